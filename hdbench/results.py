@@ -1,0 +1,164 @@
+"""Tidy result records under `results/<suite>/`, written by the runner and read by reports.
+
+Layout (everything a report needs; small enough to commit):
+
+    results/<suite>/cells/<key>.json       one record per cell: status, error, config, timings
+    results/<suite>/episodes/<key>.csv     one row per (evaluation checkpoint, episode)
+    results/<suite>/plans/<key>/<updates>.npz  a small batch of saved plans (starts, goals, plans)
+    results/<suite>/cells.csv              all cell records, one row each (config as cfg_* columns)
+    results/<suite>/episodes.csv           all episode rows, one row per episode
+
+The per-cell files are the source of truth (a cell is written atomically when it finishes or
+fails); `cells.csv` and `episodes.csv` are rebuilt from them after every cell.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+# Columns every episode row has; evaluation may add more (they are kept).
+EPISODE_COLUMNS = [
+    "cell_key",
+    "suite",
+    "label",
+    "kind",
+    "planner",
+    "env",
+    "seed",
+    "tier",
+    "updates",
+    "episode",
+    "return",
+    "score",
+    "reached",
+    "first_goal_step",
+]
+CELL_STATUSES = ("running", "finished", "failed")
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    # Write then rename, so a killed process never leaves a half-written record behind.
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + f".tmp{os.getpid()}")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+class ResultStore:
+    """Reads and writes one suite's results directory."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = Path(root)
+
+    def _cell_path(self, key: str) -> Path:
+        return self.root / "cells" / f"{key}.json"
+
+    def _episodes_path(self, key: str) -> Path:
+        return self.root / "episodes" / f"{key}.csv"
+
+    def record(self, key: str) -> dict[str, Any] | None:
+        """The stored record of a cell, or None if it never ran."""
+        path = self._cell_path(key)
+        return json.loads(path.read_text()) if path.is_file() else None
+
+    def status(self, key: str) -> str | None:
+        rec = self.record(key)
+        return rec["status"] if rec else None
+
+    def write_record(self, record: dict[str, Any]) -> None:
+        """Store a cell record (must carry `key` and a `status` in CELL_STATUSES)."""
+        if record.get("status") not in CELL_STATUSES:
+            raise ValueError(f"status must be one of {CELL_STATUSES}, got {record.get('status')}")
+        _atomic_write(self._cell_path(record["key"]), json.dumps(record, indent=1, default=str))
+
+    def write_episodes(self, key: str, episodes: pd.DataFrame) -> Path:
+        """Store a cell's episode rows (columns EPISODE_COLUMNS and any extra)."""
+        missing = [c for c in EPISODE_COLUMNS if c not in episodes.columns]
+        if missing:
+            raise ValueError(f"episode rows lack columns {missing}")
+        path = self._episodes_path(key)
+        _atomic_write(path, episodes.to_csv(index=False))
+        return path
+
+    def remove_episodes(self, key: str) -> None:
+        self._episodes_path(key).unlink(missing_ok=True)
+
+    def save_plans(
+        self, key: str, updates: int, starts: np.ndarray, goals: np.ndarray, plans: np.ndarray
+    ) -> Path:
+        """starts (N, obs_dim), goals (N, goal_dim), plans (N, L, obs_dim) -> one .npz file."""
+        path = self.root / "plans" / key / f"{updates}.npz"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(path, starts=starts, goals=goals, plans=plans)
+        return path
+
+    def consolidate(self) -> None:
+        """Rebuild cells.csv and episodes.csv from the per-cell files."""
+        cells = load_cell_records(self.root)
+        if cells:
+            _atomic_write(self.root / "cells.csv", flatten_records(cells).to_csv(index=False))
+        frames = [pd.read_csv(p) for p in sorted((self.root / "episodes").glob("*.csv"))]
+        if frames:
+            _atomic_write(
+                self.root / "episodes.csv", pd.concat(frames, ignore_index=True).to_csv(index=False)
+            )
+
+
+def load_cell_records(root: Path) -> list[dict[str, Any]]:
+    """All per-cell records of a results directory."""
+    return [json.loads(p.read_text()) for p in sorted((Path(root) / "cells").glob("*.json"))]
+
+
+def flatten_records(records: list[dict[str, Any]]) -> pd.DataFrame:
+    """Cell records -> one row per cell; config fields become cfg_<name> columns, the train
+    report's per-component numbers become <component>_<metric> columns."""
+    rows = []
+    for rec in records:
+        row = {k: v for k, v in rec.items() if k not in ("config", "train_report", "train_keys")}
+        for k, v in (rec.get("config") or {}).items():
+            row[f"cfg_{k}"] = json.dumps(v) if isinstance(v, list | tuple) else v
+        for comp, numbers in (rec.get("train_report") or {}).items():
+            for k, v in numbers.items():
+                row[f"{comp}_{k}"] = v
+        row["train_keys"] = json.dumps(rec.get("train_keys") or {})
+        row["eval_steps"] = json.dumps(rec.get("eval_steps") or [])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def load_cells(root: Path) -> pd.DataFrame:
+    """cells.csv of a results directory (rebuilt from per-cell files if only those exist)."""
+    root = Path(root)
+    if (root / "cells").is_dir():
+        records = load_cell_records(root)
+        if records:
+            return flatten_records(records)
+    if (root / "cells.csv").is_file():
+        return pd.read_csv(root / "cells.csv")
+    return pd.DataFrame()
+
+
+def load_episodes(root: Path) -> pd.DataFrame:
+    """episodes.csv of a results directory (or the per-cell files), empty if nothing ran."""
+    root = Path(root)
+    frames = [pd.read_csv(p) for p in sorted((root / "episodes").glob("*.csv"))]
+    if frames:
+        return pd.concat(frames, ignore_index=True)
+    if (root / "episodes.csv").is_file():
+        return pd.read_csv(root / "episodes.csv")
+    return pd.DataFrame(columns=EPISODE_COLUMNS)
+
+
+def load_plans(root: Path, key: str) -> dict[int, dict[str, np.ndarray]]:
+    """Saved plans of one cell: updates -> {starts, goals, plans}."""
+    out = {}
+    for path in sorted((Path(root) / "plans" / key).glob("*.npz")):
+        with np.load(path) as z:
+            out[int(path.stem)] = {k: z[k] for k in z.files}
+    return out

@@ -1,0 +1,114 @@
+# Tier defaults: the one place where budgets and per-maze hyperparameters live.
+# A suite names a tier and states only its overrides. Resolution order, later wins:
+#   PlannerConfig defaults < planner < family.<flat|hierarchical> < mazes.<maze>.<family>
+#   < suite baseline overrides < the cell's seed.
+# Families: `flat` is Diffuser; `hierarchical` is SD, SD-DA, HD, HD-DA (horizon = the training
+# window span in dense steps, divisible by K; the high level sees horizon // K points).
+
+paper:
+  # The official recipe (jannerm/diffuser maze2d branch; changchencc/Simple-Hierarchical-Planning-
+  # with-Diffusion config/maze2d_{hl,ll}.py). 2M updates is ~12 days per Diffuser model here.
+  description: "official hyperparameters (2M updates, batch 32, lr 2e-4, grad accumulation 2)"
+  dataset_tier: paper
+  episodes: 100
+  eval_checkpoints: [0.125, 0.25, 0.5, 1.0]
+  save_plans: 16
+  planner:
+    dim: 32
+    dim_mults: [1, 4, 8]
+    kernel_size: 5
+    predict_epsilon: false
+    batch_size: 32
+    lr: 2.0e-4
+    grad_accumulate: 2
+    ema_decay: 0.995
+    ema_start: 2000
+    ema_every: 10
+    train_steps: 2000000
+    checkpoint_every: 250000
+    bf16: false
+  family:
+    hierarchical:
+      K: 15
+      low_n_diffusion_steps: 128
+      low_dim_mults: [1, 4, 8]
+  mazes:
+    umaze:
+      flat: {horizon: 128, n_diffusion_steps: 64}
+      hierarchical: {horizon: 120, n_diffusion_steps: 64}
+    medium:
+      flat: {horizon: 256, n_diffusion_steps: 256}
+      hierarchical: {horizon: 255, n_diffusion_steps: 256}
+    large:
+      flat: {horizon: 384, n_diffusion_steps: 256}
+      hierarchical: {horizon: 390, n_diffusion_steps: 256}
+
+cpu:
+  # Provisional (issue 6 tunes it): the paper's horizons and K, cut updates and diffusion steps.
+  description: "2-core CPU budget: paper horizons and K, T 64, 8k updates, bf16 autocast"
+  dataset_tier: cpu
+  episodes: 100
+  eval_checkpoints: [0.125, 0.25, 0.5, 1.0]
+  save_plans: 16
+  planner:
+    dim: 32
+    dim_mults: [1, 4, 8]
+    kernel_size: 5
+    predict_epsilon: false
+    n_diffusion_steps: 64
+    batch_size: 32
+    lr: 2.0e-4
+    grad_accumulate: 1
+    ema_decay: 0.995
+    ema_start: 1000
+    ema_every: 10
+    train_steps: 8000
+    checkpoint_every: 1000
+    bf16: true
+  family:
+    hierarchical:
+      K: 15
+      low_n_diffusion_steps: 32
+  mazes:
+    umaze:
+      flat: {horizon: 128}
+      hierarchical: {horizon: 120}
+    medium:
+      flat: {horizon: 256}
+      hierarchical: {horizon: 255}
+    large:
+      flat: {horizon: 384}
+      hierarchical: {horizon: 390}
+
+smoke:
+  # Proves the pipeline end to end in minutes; its scores mean nothing.
+  description: "pipeline check only: 200 updates, T 8, dim 16; scores are not meaningful"
+  dataset_tier: smoke
+  episodes: 10
+  eval_checkpoints: [0.5, 1.0]
+  save_plans: 8
+  planner:
+    dim: 16
+    dim_mults: [1, 2, 4]
+    kernel_size: 5
+    n_diffusion_steps: 8
+    batch_size: 16
+    train_steps: 200
+    checkpoint_every: 100
+    ema_start: 50
+    ema_every: 10
+  family:
+    hierarchical:
+      K: 15
+      low_n_diffusion_steps: 8
+      low_dim_mults: [1, 2]
+  mazes:
+    umaze:
+      flat: {horizon: 128}
+      hierarchical: {horizon: 120}
+    medium:
+      flat: {horizon: 256}
+      hierarchical: {horizon: 255}
+    large:
+      flat: {horizon: 384}
+      hierarchical: {horizon: 390}
