@@ -52,9 +52,7 @@ class PlanTiming:
 class TrainablePlanner(Policy, Protocol):
     """A diffusion planner: trains from episodes, checkpoints under `model_root`, resumes."""
 
-    def fit(
-        self, episodes: list, model_root: Path, log: MetricLogger = no_log
-    ) -> TrainReport: ...
+    def fit(self, episodes: list, model_root: Path, log: MetricLogger = no_log) -> TrainReport: ...
 
     def component_keys(self, data_key: str) -> dict[str, str]:
         """Component name -> hash of what determines its weights (shared across planners)."""

@@ -1,0 +1,89 @@
+"""ms per training step and per denoising forward for the paper's maze configs, fp32 vs bf16.
+
+Run: `.venv/bin/python bench/unet.py [--repeats 5] [--threads 2]` (or `make bench`). Prints a
+Markdown table; medians over `--repeats` timed calls after one warm-up call.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import torch
+
+from hdbench.models.diffusion import GaussianDiffusion
+from hdbench.models.unet import TemporalUnet
+
+# (label, horizon, transition_dim, dim_mults, kernel): maze2d obs 4 + action 2 = 6.
+CONFIGS = [
+    ("Diffuser H128 k5", 128, 6, (1, 4, 8), 5),
+    ("Diffuser H256 k5", 256, 6, (1, 4, 8), 5),
+    ("Diffuser H384 k5", 384, 6, (1, 4, 8), 5),
+    ("Diffuser H384 k13", 384, 6, (1, 4, 8), 13),
+    ("Diffuser H384 k25", 384, 6, (1, 4, 8), 25),
+    ("HD high 26 points (states)", 26, 4, (1, 4, 8), 5),
+    ("HD low 16 steps", 16, 6, (1, 2, 4), 5),
+]
+
+
+def _median_ms(fn, repeats: int) -> float:
+    fn()
+    times = []
+    for _ in range(repeats):
+        tick = time.perf_counter()
+        fn()
+        times.append(1000 * (time.perf_counter() - tick))
+    return statistics.median(times)
+
+
+def bench(repeats: int, batch: int) -> list[tuple[str, str, float, float]]:
+    rows = []
+    for label, horizon, tdim, mults, kernel in CONFIGS:
+        net = TemporalUnet(tdim, dim=32, dim_mults=mults, kernel_size=kernel)
+        diffusion = GaussianDiffusion(net, horizon, tdim, n_timesteps=64)
+        opt = torch.optim.Adam(diffusion.parameters(), lr=2e-4)
+        x = torch.randn(batch, horizon, tdim)
+        for precision in ("fp32", "bf16"):
+            enabled = precision == "bf16"
+
+            def train_step() -> None:
+                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=enabled):
+                    loss = diffusion.loss(x)
+                loss.backward()
+                opt.step()
+                opt.zero_grad(set_to_none=True)
+
+            t = torch.zeros(1, dtype=torch.long)
+            x1 = torch.randn(1, horizon, tdim)
+
+            @torch.no_grad()
+            def forward() -> None:
+                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=enabled):
+                    net(x1, t)
+
+            rows.append(
+                (label, precision, _median_ms(train_step, repeats), _median_ms(forward, repeats))
+            )
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--batch", type=int, default=32)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    print(
+        f"torch {torch.__version__}, {args.threads} threads, batch {args.batch}, "
+        f"median of {args.repeats}"
+    )
+    print("| model | precision | ms / training step | ms / denoising forward (1 plan) |")
+    print("|---|---|---|---|")
+    for label, precision, train_ms, fwd_ms in bench(args.repeats, args.batch):
+        print(f"| {label} | {precision} | {train_ms:.0f} | {fwd_ms:.1f} |")
+
+
+if __name__ == "__main__":
+    main()

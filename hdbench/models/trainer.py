@@ -1,0 +1,190 @@
+"""A resumable training loop for any module with a loss: EMA, grad accumulation, bf16, checkpoints.
+
+Layout under `ckpt_dir`:
+  latest.pt          model, EMA, optimiser, RNG states and step (resume point, replaced atomically)
+  ema_<step>.pt      EMA weights at each checkpoint step (for evaluating along the budget)
+  extra.pt           whatever the caller must keep beside the weights (normalisers, config)
+All are plain tensors and containers, loadable with `torch.load(weights_only=True)`.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+from tqdm.auto import tqdm
+
+from hdbench.models.ema import EMA
+
+
+@dataclass(frozen=True)
+class TrainSettings:
+    steps: int
+    batch_size: int = 32
+    lr: float = 2e-4
+    grad_accumulate: int = 1
+    ema_decay: float = 0.995
+    ema_start: int = 2000
+    ema_every: int = 10
+    checkpoint_every: int = 1000
+    bf16: bool = False
+    seed: int = 0
+
+
+class NonFiniteLossError(RuntimeError):
+    """Training produced a NaN or infinite loss."""
+
+
+def _atomic_save(obj: dict, path: Path) -> None:
+    tmp = path.with_suffix(".tmp")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+def snapshot_path(ckpt_dir: Path, step: int) -> Path:
+    return Path(ckpt_dir) / f"ema_{step:08d}.pt"
+
+
+def load_snapshot(ckpt_dir: Path, step: int | None = None) -> tuple[dict, int]:
+    """EMA weights at `step` (default: the last one saved) -> (state_dict, step)."""
+    ckpt_dir = Path(ckpt_dir)
+    if step is None:
+        steps = sorted(int(p.stem.split("_")[1]) for p in ckpt_dir.glob("ema_*.pt"))
+        if not steps:
+            raise FileNotFoundError(f"no EMA snapshots in {ckpt_dir}")
+        step = steps[-1]
+    path = snapshot_path(ckpt_dir, step)
+    if not path.exists():
+        raise FileNotFoundError(f"no EMA snapshot for step {step} in {ckpt_dir}")
+    return torch.load(path, weights_only=True), step
+
+
+def completed_steps(ckpt_dir: Path) -> int:
+    """Updates recorded in `latest.pt`, 0 if training never checkpointed."""
+    path = Path(ckpt_dir) / "latest.pt"
+    if not path.exists():
+        return 0
+    return int(torch.load(path, weights_only=True)["step"])
+
+
+class Trainer:
+    """Trains `module` by minimising `loss_fn(module, batch)`, batches from `sample_batch`.
+
+    `sample_batch(rng, batch_size)` returns the batch (any structure `loss_fn` understands);
+    `rng` is a numpy Generator whose state is checkpointed, so a resumed run draws the same
+    batches as an uninterrupted one.
+    """
+
+    def __init__(
+        self,
+        module: nn.Module,
+        sample_batch: Callable[[np.random.Generator, int], object],
+        loss_fn: Callable[[nn.Module, object], torch.Tensor],
+        settings: TrainSettings,
+        ckpt_dir: Path,
+        extra: dict | None = None,
+        snapshot_steps: Iterable[int] = (),
+        desc: str = "train",
+    ):
+        self.module = module
+        self.sample_batch = sample_batch
+        self.loss_fn = loss_fn
+        self.s = settings
+        self.ckpt_dir = Path(ckpt_dir)
+        self.extra = extra or {}
+        self.snapshot_steps = {int(x) for x in snapshot_steps} | {settings.steps}
+        self.desc = desc
+        self.ema = EMA(module, settings.ema_decay, settings.ema_start, settings.ema_every)
+        self.optimizer = torch.optim.Adam(module.parameters(), lr=settings.lr)
+
+    def _save(self, step: int, rng: np.random.Generator) -> None:
+        _atomic_save(
+            {
+                "step": step,
+                "model": self.module.state_dict(),
+                "ema": self.ema.shadow.state_dict(),
+                "optimizer": self.optimizer.state_dict(),
+                "torch_rng": torch.get_rng_state(),
+                "numpy_rng": rng.bit_generator.state,
+            },
+            self.ckpt_dir / "latest.pt",
+        )
+
+    def _resume(self, rng: np.random.Generator) -> int:
+        path = self.ckpt_dir / "latest.pt"
+        if not path.exists():
+            return 0
+        state = torch.load(path, weights_only=True)
+        self.module.load_state_dict(state["model"])
+        self.ema.shadow.load_state_dict(state["ema"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        torch.set_rng_state(state["torch_rng"])
+        rng.bit_generator.state = state["numpy_rng"]
+        return int(state["step"])
+
+    def run(self, log: Callable[[str, float, int], None] | None = None) -> dict[str, float]:
+        """Train to `settings.steps` updates, resuming from `latest.pt` if present.
+
+        Returns {'updates', 'resumed_from', 'sec_per_100_updates', 'final_loss'}.
+        """
+        self.ckpt_dir.mkdir(parents=True, exist_ok=True)
+        if self.extra:
+            _atomic_save(self.extra, self.ckpt_dir / "extra.pt")
+        torch.manual_seed(self.s.seed)
+        rng = np.random.default_rng(self.s.seed)
+        start = self._resume(rng)
+        self.module.train()
+        loss_value = float("nan")
+        timed_steps, timed_seconds = 0, 0.0
+        bar = tqdm(
+            range(start, self.s.steps),
+            desc=self.desc,
+            initial=start,
+            total=self.s.steps,
+            leave=False,
+            mininterval=2.0,
+        )
+        for step in bar:
+            tick = time.perf_counter()
+            total = 0.0
+            for _ in range(self.s.grad_accumulate):
+                batch = self.sample_batch(rng, self.s.batch_size)
+                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.s.bf16):
+                    loss = self.loss_fn(self.module, batch) / self.s.grad_accumulate
+                loss.backward()
+                total += float(loss.detach())
+            if not np.isfinite(total):
+                raise NonFiniteLossError(f"{self.desc}: loss is {total} at update {step}")
+            self.optimizer.step()
+            self.optimizer.zero_grad(set_to_none=True)
+            self.ema.step(self.module, step)
+            done = step + 1
+            # The first updates pay for allocator warm-up; leave them out of the timing.
+            if step - start >= 5:
+                timed_steps += 1
+                timed_seconds += time.perf_counter() - tick
+            loss_value = total
+            if log is not None and (done % 10 == 0 or done == self.s.steps):
+                log("loss", loss_value, done)
+            if done % self.s.checkpoint_every == 0 or done in self.snapshot_steps:
+                torch.save(self.ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, done))
+                self._save(done, rng)
+            if done % 50 == 0:
+                bar.set_postfix(loss=f"{loss_value:.4f}")
+        if start >= self.s.steps and not snapshot_path(self.ckpt_dir, self.s.steps).exists():
+            torch.save(self.ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, self.s.steps))
+        sec_per_100 = 100 * timed_seconds / timed_steps if timed_steps else float("nan")
+        if log is not None and timed_steps:
+            log("sec_per_100_updates", sec_per_100, self.s.steps)
+        return {
+            "updates": float(self.s.steps),
+            "resumed_from": float(start),
+            "sec_per_100_updates": sec_per_100,
+            "final_loss": loss_value,
+        }

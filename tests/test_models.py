@@ -1,0 +1,200 @@
+"""The diffusion core: shapes, conditioning, learning a toy distribution, guidance, EMA, checkpoints."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from hdbench.models.conditioning import Conditioning
+from hdbench.models.diffusion import GaussianDiffusion, Guidance, make_loss_weights
+from hdbench.models.ema import EMA
+from hdbench.models.normalize import GaussianNormalizer, LimitsNormalizer, Normalizer
+from hdbench.models.trainer import Trainer, TrainSettings, load_snapshot
+from hdbench.models.unet import TemporalUnet, ValueNet
+
+TOY_H = 16
+
+
+@pytest.mark.parametrize("horizon", [8, 16, 17, 26, 128, 384])
+@pytest.mark.parametrize("kernel_size", [5, 13, 25])
+def test_unet_keeps_shape_for_paper_horizons(horizon: int, kernel_size: int) -> None:
+    net = TemporalUnet(6, dim=8, dim_mults=(1, 4, 8), kernel_size=kernel_size)
+    x = torch.randn(2, horizon, 6)
+    assert net(x, torch.tensor([0, 3])).shape == x.shape
+
+
+def test_unet_rejects_even_kernel() -> None:
+    with pytest.raises(ValueError, match="odd"):
+        TemporalUnet(4, dim=8, kernel_size=6)
+
+
+def test_value_net_returns_one_scalar_per_trajectory() -> None:
+    net = ValueNet(6, dim=8, dim_mults=(1, 2, 4))
+    assert net(torch.randn(5, 26, 6), torch.zeros(5, dtype=torch.long)).shape == (5,)
+
+
+def _start_goal(x: torch.Tensor) -> Conditioning:
+    return Conditioning.at_steps(
+        x.shape[0], x.shape[1], x.shape[2], [0, -1], [x[:, 0], x[:, -1]], slice(0, 2)
+    )
+
+
+def _lines(rng: np.random.Generator, n: int) -> torch.Tensor:
+    """Straight 2-D lines between random endpoints: (n, TOY_H, 2)."""
+    a, b = rng.uniform(-0.8, 0.8, (n, 2)), rng.uniform(-0.8, 0.8, (n, 2))
+    s = np.linspace(0, 1, TOY_H)[None, :, None]
+    return torch.tensor(a[:, None] + (b - a)[:, None] * s, dtype=torch.float32)
+
+
+def _toy_diffusion(predict_epsilon: bool = False) -> GaussianDiffusion:
+    net = TemporalUnet(2, dim=16, dim_mults=(1, 2), kernel_size=5)
+    return GaussianDiffusion(net, TOY_H, 2, n_timesteps=16, predict_epsilon=predict_epsilon)
+
+
+def test_conditioned_entries_are_held_exactly_in_every_sample() -> None:
+    torch.manual_seed(0)
+    diffusion = _toy_diffusion()  # untrained: conditioning must hold regardless
+    x = _lines(np.random.default_rng(0), 7)
+    cond = _start_goal(x)
+    chain = diffusion.sample(cond, 7, return_chain=True)
+    assert chain.shape == (17, 7, TOY_H, 2)
+    assert torch.equal(chain[:, :, 0], x[:, 0].expand(17, -1, -1))
+    assert torch.equal(chain[:, :, -1], x[:, -1].expand(17, -1, -1))
+
+
+@pytest.fixture(scope="module")
+def trained_toy(tmp_path_factory) -> tuple[GaussianDiffusion, list[float]]:
+    torch.manual_seed(0)
+    diffusion = _toy_diffusion()
+    losses: list[float] = []
+    settings = TrainSettings(
+        steps=400, batch_size=64, lr=1e-3, ema_start=10**9, ema_every=1, checkpoint_every=10**6
+    )
+    trainer = Trainer(
+        diffusion,
+        _lines,
+        lambda m, x: m.loss(x, _start_goal(x)),
+        settings,
+        tmp_path_factory.mktemp("toy"),
+    )
+    trainer.run(lambda name, value, step: losses.append(value) if name == "loss" else None)
+    trained = trainer.ema.shadow
+    return trained, losses
+
+
+def test_loss_falls_and_samples_follow_the_data(trained_toy) -> None:
+    diffusion, losses = trained_toy
+    assert np.mean(losses[-5:]) < 0.2 * np.mean(losses[:3])
+    x = _lines(np.random.default_rng(123), 64)
+    torch.manual_seed(1)
+    sample = diffusion.sample(_start_goal(x), 64)
+    # Stated error: mean absolute deviation from the true straight line under 0.06 (data in [-0.8, 0.8]).
+    assert (sample - x).abs().mean() < 0.06
+    untrained = _toy_diffusion().sample(_start_goal(x), 64)
+    assert (untrained - x).abs().mean() > 0.2
+
+
+def test_guided_samples_score_higher_under_the_guide(trained_toy) -> None:
+    diffusion, _ = trained_toy
+
+    def j(x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        return x[:, :, 1].mean(dim=1)  # prefer paths with high y
+
+    x = _lines(np.random.default_rng(7), 64)
+    cond = Conditioning.at_steps(64, TOY_H, 2, [0], [x[:, 0]], slice(0, 2))
+    torch.manual_seed(2)
+    plain = diffusion.sample(cond, 64)
+    torch.manual_seed(2)
+    guided = diffusion.sample(cond, 64, guidance=Guidance(j, scale=50.0, n_steps=2, t_stopgrad=0))
+    zero = torch.zeros(64, dtype=torch.long)
+    assert j(guided, zero).mean() > j(plain, zero).mean() + 0.05
+    assert torch.equal(guided[:, 0], x[:, 0])
+
+
+def test_epsilon_prediction_trains() -> None:
+    torch.manual_seed(0)
+    diffusion = _toy_diffusion(predict_epsilon=True)
+    x = _lines(np.random.default_rng(0), 32)
+    opt = torch.optim.Adam(diffusion.parameters(), lr=1e-3)
+    first = None
+    for _ in range(60):
+        loss = diffusion.loss(x, _start_goal(x))
+        first = first if first is not None else float(loss.detach())
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    assert float(loss) < first
+
+
+def test_loss_weights_put_action_weight_on_first_action() -> None:
+    w = make_loss_weights(4, 6, action_dims=slice(4, 6), action_weight=10.0, discount=0.5)
+    assert w[0, 4] == 10.0 and w[0, 5] == 10.0
+    assert w[1, 0] == pytest.approx(0.5 * w[0, 0])
+    assert w[1, 4] == pytest.approx(w[1, 0])
+
+
+def test_ema_update_arithmetic() -> None:
+    model = torch.nn.Linear(1, 1, bias=False)
+    with torch.no_grad():
+        model.weight.fill_(1.0)
+    ema = EMA(model, decay=0.9, start_step=2, every=1)
+    with torch.no_grad():
+        model.weight.fill_(3.0)
+    ema.step(model, 0)  # before start: a plain copy
+    assert ema.shadow.weight.item() == pytest.approx(3.0)
+    with torch.no_grad():
+        model.weight.fill_(13.0)
+    ema.step(model, 2)  # 0.9 * 3 + 0.1 * 13
+    assert ema.shadow.weight.item() == pytest.approx(4.0)
+    ema2 = EMA(model, decay=0.9, start_step=0, every=10)
+    with torch.no_grad():
+        model.weight.fill_(0.0)
+    ema2.step(model, 5)  # off-period: unchanged
+    assert ema2.shadow.weight.item() == pytest.approx(13.0)
+
+
+@pytest.mark.parametrize("cls", [LimitsNormalizer, GaussianNormalizer])
+def test_normalizer_round_trip_and_save(cls) -> None:
+    data = np.random.default_rng(0).normal(3.0, 2.0, (500, 3)).astype(np.float32)
+    norm = cls.fit(data)
+    z = norm.normalize(data)
+    if cls is LimitsNormalizer:
+        assert z.min() == pytest.approx(-1.0) and z.max() == pytest.approx(1.0)
+    np.testing.assert_allclose(norm.unnormalize(z), data, atol=1e-4)
+    restored = Normalizer.from_state_dict(norm.state_dict())
+    np.testing.assert_array_equal(restored.normalize(data), z)
+
+
+def test_checkpoint_round_trip_is_bit_exact(tmp_path) -> None:
+    torch.manual_seed(0)
+    diffusion = _toy_diffusion()
+    settings = TrainSettings(steps=3, batch_size=8, ema_start=0, ema_every=1, checkpoint_every=3)
+    Trainer(diffusion, _lines, lambda m, x: m.loss(x), settings, tmp_path).run()
+    state, step = load_snapshot(tmp_path)
+    assert step == 3
+    a, b = _toy_diffusion(), _toy_diffusion()
+    a.load_state_dict(state)
+    b.load_state_dict(torch.load(tmp_path / "ema_00000003.pt", weights_only=True))
+    x, t = torch.randn(4, TOY_H, 2), torch.tensor([0, 5, 10, 15])
+    assert torch.equal(a.model(x, t), b.model(x, t))
+    g1, g2 = torch.Generator().manual_seed(9), torch.Generator().manual_seed(9)
+    cond = _start_goal(x)
+    assert torch.equal(a.sample(cond, 4, generator=g1), b.sample(cond, 4, generator=g2))
+
+
+def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
+    settings = TrainSettings(steps=6, batch_size=8, checkpoint_every=3, ema_start=0, ema_every=1)
+    torch.manual_seed(0)
+    straight = Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "a")
+    straight.run()
+
+    torch.manual_seed(0)
+    short = TrainSettings(**{**settings.__dict__, "steps": 3})
+    Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), short, tmp_path / "b").run()
+    torch.manual_seed(0)
+    resumed = Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "b")
+    report = resumed.run()
+    assert report["resumed_from"] == 3 and report["updates"] == 6
+    for p, q in zip(straight.module.parameters(), resumed.module.parameters(), strict=True):
+        torch.testing.assert_close(p, q)
