@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from functools import partial
 
 import torch
 
@@ -37,34 +38,33 @@ def _median_ms(fn, repeats: int) -> float:
     return statistics.median(times)
 
 
+def _train_step(diffusion: GaussianDiffusion, opt, x: torch.Tensor, bf16: bool) -> None:
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        loss = diffusion.loss(x)
+    loss.backward()
+    opt.step()
+    opt.zero_grad(set_to_none=True)
+
+
+@torch.no_grad()
+def _forward(net: TemporalUnet, x: torch.Tensor, t: torch.Tensor, bf16: bool) -> None:
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        net(x, t)
+
+
 def bench(repeats: int, batch: int) -> list[tuple[str, str, float, float]]:
     rows = []
     for label, horizon, tdim, mults, kernel in CONFIGS:
         net = TemporalUnet(tdim, dim=32, dim_mults=mults, kernel_size=kernel)
         diffusion = GaussianDiffusion(net, horizon, tdim, n_timesteps=64)
         opt = torch.optim.Adam(diffusion.parameters(), lr=2e-4)
-        x = torch.randn(batch, horizon, tdim)
+        x, x1 = torch.randn(batch, horizon, tdim), torch.randn(1, horizon, tdim)
+        t = torch.zeros(1, dtype=torch.long)
         for precision in ("fp32", "bf16"):
-            enabled = precision == "bf16"
-
-            def train_step() -> None:
-                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=enabled):
-                    loss = diffusion.loss(x)
-                loss.backward()
-                opt.step()
-                opt.zero_grad(set_to_none=True)
-
-            t = torch.zeros(1, dtype=torch.long)
-            x1 = torch.randn(1, horizon, tdim)
-
-            @torch.no_grad()
-            def forward() -> None:
-                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=enabled):
-                    net(x1, t)
-
-            rows.append(
-                (label, precision, _median_ms(train_step, repeats), _median_ms(forward, repeats))
-            )
+            bf16 = precision == "bf16"
+            train_ms = _median_ms(partial(_train_step, diffusion, opt, x, bf16), repeats)
+            fwd_ms = _median_ms(partial(_forward, net, x1, t, bf16), repeats)
+            rows.append((label, precision, train_ms, fwd_ms))
     return rows
 
 

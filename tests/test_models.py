@@ -1,4 +1,4 @@
-"""The diffusion core: shapes, conditioning, learning a toy distribution, guidance, EMA, checkpoints."""
+"""Diffusion core: shapes, conditioning, learning a toy distribution, guidance, EMA, checkpoints."""
 
 from __future__ import annotations
 
@@ -89,7 +89,7 @@ def test_loss_falls_and_samples_follow_the_data(trained_toy) -> None:
     x = _lines(np.random.default_rng(123), 64)
     torch.manual_seed(1)
     sample = diffusion.sample(_start_goal(x), 64)
-    # Stated error: mean absolute deviation from the true straight line under 0.06 (data in [-0.8, 0.8]).
+    # Stated error: mean absolute deviation from the true line under 0.06 (data in [-0.8, 0.8]).
     assert (sample - x).abs().mean() < 0.06
     untrained = _toy_diffusion().sample(_start_goal(x), 64)
     assert (untrained - x).abs().mean() > 0.2

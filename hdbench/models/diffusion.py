@@ -34,7 +34,7 @@ def make_loss_weights(
     action_weight: float = 1.0,
     discount: float = 1.0,
 ) -> torch.Tensor:
-    """(horizon, transition_dim) weights: discount**t over time, `action_weight` on the first action."""
+    """(horizon, transition_dim) weights: discount**t over time, `action_weight` on action 0."""
     weights = torch.ones(horizon, transition_dim)
     weights *= (discount ** torch.arange(horizon, dtype=torch.float32))[:, None]
     weights = weights / weights.mean()

@@ -43,7 +43,7 @@ class PlannerConfig(BaseModel):
     dim: int = Field(32, ge=8)
     dim_mults: tuple[int, ...] = (1, 4, 8)
     n_diffusion_steps: int = Field(64, ge=1)
-    # HD's low level has its own T (the official code uses 128; 32 costs nothing here from 4k updates).
+    # HD's low level has its own T (official code: 128; here 32 cost nothing from 4k updates).
     low_n_diffusion_steps: int = Field(32, ge=1)
     low_dim_mults: tuple[int, ...] = (1, 2, 4)
     predict_epsilon: bool = False
