@@ -156,6 +156,8 @@ class Figure(_Strict):
 
     kind: Literal["budget", "plans", "param"]
     field: str | None = None
+    # param figures: the baselines along the x axis; other planner columns become flat lines.
+    labels: list[str] | None = None
 
     @model_validator(mode="after")
     def _field_for_param(self) -> Figure:
@@ -230,6 +232,18 @@ class Suite(_Strict):
                     raise ValueError(
                         f"paper[{row_id!r}] names column {label!r}; allowed: {labels}"
                     )
+        for fig in self.figures:
+            for label in fig.labels or []:
+                if label not in labels:
+                    raise ValueError(f"figure {fig.kind!r} names column {label!r}; allowed: {labels}")
+        if self.sweep is not None:
+            if self.sweep.baseline not in [b.label for b in self.baselines]:
+                raise ValueError(
+                    f"sweep.baseline {self.sweep.baseline!r}; allowed: "
+                    f"{[b.label for b in self.baselines]}"
+                )
+            if self.sweep.env not in self.envs:
+                raise ValueError(f"sweep.env {self.sweep.env!r}; allowed: {self.envs}")
         for claim in self.claims:
             for label in (claim.better, claim.worse):
                 if label not in labels:
@@ -352,13 +366,13 @@ class Cell(_Strict):
 def _format_validation(err: ValidationError, path: Path) -> str:
     lines = []
     for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"]) or "(top level)"
+        loc = ".".join(str(p) for p in e["loc"])
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
             msg = "unknown key"
         elif e["type"] == "literal_error":
             msg = f"{msg} (got {e.get('input')!r})"
-        lines.append(f"{path}: {loc}: {msg}")
+        lines.append(f"{path}: {loc}: {msg}" if loc else f"{path}: {msg}")
     if any(e["type"] == "extra_forbidden" and len(e["loc"]) == 1 for e in err.errors()):
         allowed = ", ".join(k for k in Suite.model_fields)
         lines.append(f"{path}: allowed top-level keys: {allowed}")
@@ -496,7 +510,10 @@ def resolve_config(
     try:
         config = PlannerConfig.model_validate(values)
     except ValidationError as err:
-        msgs = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors())
+        msgs = "; ".join(
+            f"key {'.'.join(map(str, e['loc']))}: {e['msg']} (got {e.get('input')!r})"
+            for e in err.errors()
+        )
         raise ConfigError(f"{where} on {env}: {msgs}") from None
     if family == "hierarchical":
         if config.horizon % config.K or config.horizon // config.K < 2:

@@ -1,0 +1,33 @@
+# Figure 3: Diffuser's score against its kernel size, with SD and HD as horizontal lines.
+# Paper values are read off the figure's plotted coordinates (averages over the three mazes).
+name: fig3_kernel
+description: "Impact of kernel size on Diffuser (paper Figure 3, Maze2D and Multi2D panels)"
+tier: cpu
+envs: [maze2d-umaze, maze2d-medium, maze2d-large, multi2d-umaze, multi2d-medium, multi2d-large]
+seeds: [0]
+baselines:
+  - {label: Diffuser-KS5, planner: diffuser, overrides: {kernel_size: 5}}
+  - {label: Diffuser-KS13, planner: diffuser, overrides: {kernel_size: 13}}
+  - {label: Diffuser-KS19, planner: diffuser, overrides: {kernel_size: 19}}
+  - {label: Diffuser-KS25, planner: diffuser, overrides: {kernel_size: 25}}
+  - {label: Diffuser-KS31, planner: diffuser, overrides: {kernel_size: 31}}
+  - {label: SD, planner: sd}
+  - {label: HD, planner: hd}
+rows:
+  - {id: maze2d, label: Maze2D, envs: [maze2d-umaze, maze2d-medium, maze2d-large]}
+  - {id: multi2d, label: Multi2D, envs: [multi2d-umaze, multi2d-medium, multi2d-large]}
+paper_source: "Figure 3 (plotted coordinates)"
+paper:
+  maze2d:
+    {Diffuser-KS5: 119.5, Diffuser-KS13: 130.4, Diffuser-KS19: 133.3, Diffuser-KS25: 136.3,
+     Diffuser-KS31: 131.4, SD: 132.5, HD: 139.9}
+  multi2d:
+    {Diffuser-KS5: 129.4, Diffuser-KS13: 139.6, Diffuser-KS19: 141.2, Diffuser-KS25: 142.9,
+     Diffuser-KS31: 141.6, SD: 145.4, HD: 149.9}
+claims:
+  - {better: Diffuser-KS25, worse: Diffuser-KS5}
+  - {better: HD, worse: Diffuser-KS25}
+figures:
+  - {kind: param, field: kernel_size,
+     labels: [Diffuser-KS5, Diffuser-KS13, Diffuser-KS19, Diffuser-KS25, Diffuser-KS31]}
+  - {kind: budget}

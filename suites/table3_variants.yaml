@@ -1,0 +1,25 @@
+# Table 3: Diffuser < SD < HD, averaged over the three mazes of Maze2D and of Multi2D.
+# The configs equal table1_maze2d's, so its trained models are reused (shared model store).
+name: table3_variants
+description: "Ablation on model variants: Diffuser, SD, HD (paper Table 3, maze rows)"
+tier: cpu
+envs: [maze2d-umaze, maze2d-medium, maze2d-large, multi2d-umaze, multi2d-medium, multi2d-large]
+seeds: [0, 1]
+baselines:
+  - {label: Diffuser, planner: diffuser}
+  - {label: SD, planner: sd}
+  - {label: HD, planner: hd}
+references: [expert, random, straight]
+rows:
+  - {id: maze2d, label: Maze2D, envs: [maze2d-umaze, maze2d-medium, maze2d-large]}
+  - {id: multi2d, label: Multi2D, envs: [multi2d-umaze, multi2d-medium, multi2d-large]}
+paper_source: "Table 3 (averages over U-Maze, Medium, Large; no s.e. reported)"
+paper:
+  maze2d: {Diffuser: 119.5, SD: 133.4, HD: 139.9}
+  multi2d: {Diffuser: 129.4, SD: 145.8, HD: 149.9}
+claims:
+  - {better: HD, worse: Diffuser}
+  - {better: SD, worse: Diffuser}
+  - {better: HD, worse: SD}
+figures:
+  - {kind: budget}

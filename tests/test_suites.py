@@ -1,0 +1,146 @@
+"""Suite schema, tier resolution, cell expansion and keys."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hdbench.errors import ConfigError
+from hdbench.suites import ENVS, expand, load_suite, project_root
+
+FIXTURES = Path(__file__).parent / "fixtures"
+SHIPPED = ["demo", "table1_maze2d", "table3_variants", "fig3_kernel", "table7_k_maze"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_suites_load_and_expand(name):
+    loaded = load_suite(name)
+    cells = expand(loaded)
+    assert cells, name
+    assert len({c.key for c in cells}) == len(cells), "cell keys must be unique"
+    planners = [c for c in cells if c.kind == "planner"]
+    s = loaded.suite
+    assert len(planners) == len(s.baselines) * len(s.envs) * len(s.seeds)
+    for cell in planners:
+        assert cell.eval_steps[-1] == cell.config.train_steps
+
+
+@pytest.mark.parametrize(
+    "fixture, expected",
+    [
+        ("unknown_key", ["episodez", "unknown key", "allowed top-level keys", "episodes"]),
+        ("wrong_type", ["seeds", "valid list"]),
+        ("unknown_env", ["envs", "maze2d-tiny", "allowed", "maze2d-umaze"]),
+        ("unknown_planner", ["planner", "difuser", "allowed", "diffuser, hd"]),
+        ("k_not_fit", ["baselines[HD]", "K=7", "horizon=120", "15"]),
+        ("unknown_override", ["overrides", "kernal_size", "allowed", "kernel_size"]),
+        ("unknown_tier", ["tier", "fast", "'smoke', 'cpu' or 'paper'"]),
+        ("paper_column", ["paper", "'HD'", "allowed", "'D'"]),
+        ("override_type", ["baselines[D]", "dim", "integer", "eight"]),
+    ],
+)
+def test_bad_suite_files_name_file_key_and_allowed(fixture, expected):
+    path = FIXTURES / "bad" / f"{fixture}.yaml"
+    with pytest.raises(ConfigError) as info:
+        load_suite(path)
+    msg = str(info.value)
+    assert str(path) in msg
+    for fragment in expected:
+        assert fragment in msg, (fragment, msg)
+
+
+def test_missing_suite_lists_known_ones():
+    with pytest.raises(ConfigError, match="known suites.*demo"):
+        load_suite("no_such_suite")
+
+
+def test_keys_are_stable_and_track_what_matters(tmp_path):
+    base = (FIXTURES / "fake_suite.yaml").read_text()
+    a = tmp_path / "a.yaml"
+    a.write_text(base)
+    keys_a = [c.key for c in expand(load_suite(a))]
+    assert keys_a == [c.key for c in expand(load_suite(a))]
+    # Renaming the suite does not change results' identity; changing a hyperparameter does.
+    b = tmp_path / "b.yaml"
+    b.write_text(base.replace("name: fake", "name: other"))
+    assert [c.key for c in expand(load_suite(b))] == keys_a
+    c = tmp_path / "c.yaml"
+    c.write_text(base.replace("checkpoint_every: 10}}\n  - {label: HD", "checkpoint_every: 10, kernel_size: 7}}\n  - {label: HD"))
+    keys_c = {x.label + x.env + str(x.seed): x.key for x in expand(load_suite(c))}
+    keys_a_named = {x.label + x.env + str(x.seed): x.key for x in expand(load_suite(a))}
+    changed = {k for k in keys_a_named if keys_a_named[k] != keys_c[k]}
+    assert changed and all(k.startswith("Diffuser") for k in changed)
+    # More episodes is a different evaluation, hence a different cell.
+    d = tmp_path / "d.yaml"
+    d.write_text(base.replace("episodes: 6", "episodes: 7"))
+    assert not set(keys_a) & {x.key for x in expand(load_suite(d))}
+
+
+def test_expansion_order_and_shared_models():
+    cells = expand(load_suite(FIXTURES / "fake_suite.yaml"))
+    planners = [c for c in cells if c.kind == "planner"]
+    assert [(c.label, c.env, c.seed) for c in planners[:4]] == [
+        ("Diffuser", "maze2d-umaze", 0),
+        ("Diffuser", "maze2d-umaze", 1),
+        ("HD", "maze2d-umaze", 0),
+        ("HD", "maze2d-umaze", 1),
+    ]
+    refs = [c for c in cells if c.kind == "reference"]
+    assert len(refs) == 2 * 2  # expert, random per env, once (no training seed)
+    # Maze2D and Multi2D on one maze: same dataset and same config, so the same trained model.
+    by = {(c.label, c.env, c.seed): c for c in planners}
+    m, u = by[("HD", "maze2d-umaze", 0)], by[("HD", "multi2d-umaze", 0)]
+    assert m.key != u.key
+    assert m.dataset == u.dataset
+    assert m.config.train_key("d") == u.config.train_key("d")
+    assert m.eval_steps == (20, 40)
+
+
+def test_per_maze_overrides_resolve(tmp_path):
+    cells = expand(load_suite("table7_k_maze"))
+    k7 = {c.env: c.config for c in cells if c.label == "HD-K7"}
+    assert (k7["maze2d-umaze"].horizon, k7["multi2d-large"].horizon) == (119, 392)
+    assert all(cfg.K == 7 and cfg.horizon % 7 == 0 for cfg in k7.values())
+
+
+# DESIGN.md section 4 / the official configs: (Diffuser H, T), (HD H, T) per maze.
+PAPER_TABLE = {
+    "umaze": ((128, 64), (120, 64)),
+    "medium": ((256, 256), (255, 256)),
+    "large": ((384, 256), (390, 256)),
+}
+
+
+def test_paper_tier_matches_official_hyperparameters(tmp_path):
+    envs = ", ".join(ENVS)
+    suite = tmp_path / "paper.yaml"
+    suite.write_text(
+        f"name: paper\ntier: paper\nenvs: [{envs}]\nbaselines:\n"
+        "  - {label: Diffuser, planner: diffuser}\n  - {label: HD, planner: hd}\n"
+        "  - {label: SD, planner: sd}\n"
+    )
+    for cell in expand(load_suite(suite, tiers_path=project_root() / "suites" / "tiers.yaml")):
+        cfg = cell.config
+        maze = ENVS[cell.env].maze
+        (dh, dt), (hh, ht) = PAPER_TABLE[maze]
+        assert (cfg.dim, tuple(cfg.dim_mults), cfg.kernel_size) == (32, (1, 4, 8), 5)
+        assert (cfg.batch_size, cfg.lr, cfg.grad_accumulate) == (32, 2e-4, 2)
+        assert (cfg.ema_decay, cfg.ema_start, cfg.ema_every) == (0.995, 2000, 10)
+        assert cfg.train_steps == 2_000_000
+        assert cfg.predict_epsilon is False
+        if cell.planner == "diffuser":
+            assert (cfg.horizon, cfg.n_diffusion_steps) == (dh, dt), cell.env
+        else:
+            assert (cfg.horizon, cfg.n_diffusion_steps, cfg.K) == (hh, ht, 15), cell.env
+            assert cfg.horizon // cfg.K in (8, 17, 26)
+            # Low level: K + 1 = 16 dense steps, T = 128.
+            assert cfg.low_n_diffusion_steps == 128
+        assert cell.episodes == 100
+
+
+def test_paper_values_parse():
+    loaded = load_suite("table1_maze2d")
+    v = loaded.suite.paper["maze2d-large"]["HD"]
+    assert (v.mean, v.se) == (155.8, 2.5)
+    assert loaded.suite.paper["multi2d-large"]["Diffuser"].se == 5.8
