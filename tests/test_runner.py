@@ -1,0 +1,134 @@
+"""The runner with a fake planner and backend: results, skipping, --force, failures, resume."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from hdbench.results import ResultStore, load_cells, load_episodes
+from hdbench.runner import Runner
+from hdbench.suites import expand, load_suite
+from hdbench.tracking import Tracker
+from tests.fixtures.fakes import FakeBackend, fake_factory
+
+FIXTURES = Path(__file__).parent / "fixtures"
+ROOT = Path(__file__).parent.parent
+
+
+def make_runner(tmp_path, suite=FIXTURES / "fake_suite.yaml", backend=None, **kw):
+    return Runner(
+        load_suite(suite),
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        backend=backend or FakeBackend(),
+        planner_factory=fake_factory,
+        progress=False,
+        echo=kw.pop("echo", lambda msg: None),
+        **kw,
+    )
+
+
+def test_run_writes_tidy_results_and_reuses_models(tmp_path):
+    backend = FakeBackend()
+    summary = make_runner(tmp_path, backend=backend).run()
+    assert len(summary.finished) == 12 and not summary.failed
+    # One dataset per (maze, tier): Maze2D and Multi2D share it; generated once per run.
+    assert backend.generated == ["maze2d-umaze"]
+    cells = load_cells(tmp_path / "results")
+    assert set(cells["status"]) == {"finished"}
+    eps = load_episodes(tmp_path / "results")
+    # planners: 2 baselines x 2 envs x 2 seeds x 2 checkpoints x 6 episodes; refs 4 x 6
+    assert len(eps) == 2 * 2 * 2 * 2 * 6 + 4 * 6
+    assert set(eps.loc[eps.kind == "planner", "updates"]) == {20, 40}
+    assert (tmp_path / "results" / "episodes.csv").is_file()
+    assert (tmp_path / "results" / "cells.csv").is_file()
+    # Multi2D reused the Maze2D model: its fit did no updates.
+    multi = cells[(cells.env == "multi2d-umaze") & (cells.kind == "planner")]
+    assert (multi["model_updates"] == 0).all()
+    # Saved plans: a small batch per evaluation checkpoint.
+    key = cells.loc[cells.label == "HD", "key"].iloc[0]
+    plans = list((tmp_path / "results" / "plans" / key).glob("*.npz"))
+    assert sorted(p.stem for p in plans) == ["20", "40"]
+
+
+def test_rerun_skips_finished_and_force_redoes(tmp_path):
+    make_runner(tmp_path).run()
+    before = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "results" / "cells").iterdir()}
+    again = make_runner(tmp_path).run()
+    assert len(again.skipped) == 12 and not again.finished
+    after = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "results" / "cells").iterdir()}
+    assert before == after, "a rerun must not touch finished cells"
+    said = []
+    forced = make_runner(tmp_path, force=True, only=["HD"], echo=said.append).run()
+    assert len(forced.finished) == 4 and not forced.skipped
+    assert sum("re-running finished cell" in s for s in said) == 4
+
+
+def test_only_rejects_unknown_labels(tmp_path):
+    from hdbench.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="allowed"):
+        make_runner(tmp_path, only=["Nope"]).run()
+
+
+def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
+    suite = tmp_path / "nan.yaml"
+    text = (FIXTURES / "fake_suite.yaml").read_text()
+    # lr >= 1 makes the fake planner's loss NaN.
+    suite.write_text(text.replace("{train_steps: 40, checkpoint_every: 10}}\n  - {label: HD",
+                                  "{train_steps: 40, checkpoint_every: 10, lr: 1.0}}\n  - {label: HD"))
+    summary = make_runner(tmp_path, suite=suite).run()
+    assert len(summary.failed) == 4 and len(summary.finished) == 8
+    cells = load_cells(tmp_path / "results")
+    failed = cells[cells.status == "failed"]
+    assert set(failed.label) == {"Diffuser"}
+    assert failed.error.str.contains("loss nan").all()
+    # A failed cell is retried on the next run (it is not finished).
+    again = make_runner(tmp_path, suite=suite).run()
+    assert len(again.failed) == 4 and len(again.skipped) == 8
+
+
+def test_killed_run_resumes_from_checkpoint(tmp_path):
+    suite = tmp_path / "slow.yaml"
+    suite.write_text(
+        "name: slow\ntier: smoke\nenvs: [maze2d-umaze]\nepisodes: 3\neval_checkpoints: [1.0]\n"
+        "baselines:\n  - {label: HD, planner: hd, overrides: {train_steps: 400, "
+        "checkpoint_every: 20}}\n"
+    )
+    args = [sys.executable, "-m", "tests.fixtures.run_fake", str(suite),
+            str(tmp_path / "results"), str(tmp_path / "models")]
+    env = {**os.environ, "FAKE_STEP_SLEEP": "0.01", "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    cell = expand(load_suite(suite))[0]
+    store = ResultStore(tmp_path / "results")
+    ckpt_dirs = lambda: list((tmp_path / "models").glob("*/latest.json"))  # noqa: E731
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        dirs = ckpt_dirs()
+        if dirs and json.loads(dirs[0].read_text())["step"] >= 60:
+            break
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    assert store.status(cell.key) == "running", "a killed cell is left running, never finished"
+    killed_at = json.loads(ckpt_dirs()[0].read_text())["step"]
+    assert 60 <= killed_at < 400
+    # The rerun trains only the remaining updates and finishes the cell.
+    env["FAKE_STEP_SLEEP"] = "0"
+    out = subprocess.run(args, cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert store.status(cell.key) == "finished"
+    record = store.record(cell.key)
+    assert record["train_report"]["model"]["updates"] == 400 - killed_at
+    log = (ckpt_dirs()[0].parent / "updates_log.txt").read_text().split()
+    assert log == [str(killed_at), "400"]
+    eps = pd.read_csv(tmp_path / "results" / "episodes.csv")
+    assert len(eps) == 3
