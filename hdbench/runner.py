@@ -72,17 +72,30 @@ class Backend(Protocol):
 
 
 class MazeBackend:
-    """The real backend: hdbench.data (Minari datasets) and hdbench.eval (batched rollouts)."""
+    """The real backend: hdbench.data (Minari datasets) and hdbench.eval (batched rollouts).
+
+    Planners are evaluated open loop in the mazes (Diffuser's maze2d protocol) unless they say
+    otherwise with an `eval_mode` attribute; reference controllers run closed loop. Env batches are
+    kept between evaluations (building a MuJoCo env costs ~0.1 s).
+    """
+
+    def __init__(self, progress: bool = True) -> None:
+        self.progress = progress
+        self._batches: dict[tuple[str, bool], Any] = {}
+        self._refs: dict[str, Any] = {}
 
     def dataset(self, spec: DatasetSpec) -> DatasetInfo:
         from hdbench.data.generate import generate_dataset
-        from hdbench.data.minari_io import dataset_hash
+        from hdbench.data.minari_io import read_local_metadata
         from hdbench.envs.maze2d import MazeBatch
 
-        dataset_id = generate_dataset(spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps)
+        dataset_id = generate_dataset(
+            spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps, progress=self.progress
+        )
+        meta = (read_local_metadata(dataset_id) or {}).get("hdbench", {})
         return DatasetInfo(
             dataset_id=dataset_id,
-            data_hash=dataset_hash(dataset_id),
+            data_hash=str(meta.get("content_sha256", "unknown"))[:16],
             obs_dim=MazeBatch.obs_dim,
             act_dim=MazeBatch.act_dim,
         )
@@ -93,17 +106,56 @@ class MazeBackend:
         return load_episodes(info.dataset_id)
 
     def reference_policy(self, name: str, cell: Cell, info: DatasetInfo) -> Policy:
-        from hdbench.eval.rollout import reference_policy
+        from hdbench.envs.maze2d import get_maze
+        from hdbench.eval.rollout import ExpertPolicy, RandomPolicy, StraightToGoalPolicy
 
-        return reference_policy(name, cell.env)
+        if name == "expert":
+            return ExpertPolicy(get_maze(cell.env_spec.maze))
+        if name == "random":
+            return RandomPolicy(seed=cell.eval_seed)
+        return StraightToGoalPolicy()
 
     def evaluate(self, policy: Policy, cell: Cell, info: DatasetInfo) -> list[dict[str, Any]]:
-        from hdbench.eval.rollout import evaluate
+        from hdbench.data.minari_io import reference_scores
+        from hdbench.envs.maze2d import MazeBatch, get_maze
+        from hdbench.eval.rollout import rollout
 
-        episodes = evaluate(
-            policy, cell.env, n_episodes=cell.episodes, seed=cell.eval_seed, dataset_id=info.dataset_id
+        spec = get_maze(cell.env_spec.maze)
+        multi = cell.env_spec.goals == "random"
+        if info.dataset_id not in self._refs:
+            self._refs[info.dataset_id] = reference_scores(info.dataset_id)
+        ref = self._refs[info.dataset_id].for_task(cell.env.split("-")[0])
+        if (spec.name, multi) not in self._batches:
+            self._batches[(spec.name, multi)] = MazeBatch(
+                spec, min(cell.episodes, 50), multi_goal=multi
+            )
+        mode = "closed" if cell.kind == "reference" else getattr(policy, "eval_mode", "open")
+        records = rollout(
+            policy,
+            spec,
+            cell.episodes,
+            seed=cell.eval_seed,
+            multi_goal=multi,
+            mode=mode,
+            replan_every=cell.config.replan_every if cell.config else 1,
+            ref=ref,
+            batch=self._batches[(spec.name, multi)],
         )
-        return [e if isinstance(e, dict) else _as_dict(e) for e in episodes]
+        rows = []
+        for rec in records:
+            row = _as_dict(rec)
+            # hdbench.eval's names -> the results schema's.
+            row["return"] = row.pop("ret")
+            row["reached"] = row.pop("reached_goal")
+            row["first_goal_step"] = row.pop("first_at_goal")
+            row["eval_episode_seed"] = row.pop("seed")
+            rows.append(row)
+        return rows
+
+    def close(self) -> None:
+        for batch in self._batches.values():
+            batch.close()
+        self._batches.clear()
 
 
 def _as_dict(record: Any) -> dict[str, Any]:

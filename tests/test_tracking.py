@@ -1,0 +1,80 @@
+"""MLflow: a run of the fake suite is found again in a temporary sqlite store."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mlflow
+
+from hdbench.runner import Runner
+from hdbench.suites import load_suite
+from hdbench.tracking import Tracker, artifact_root_for, default_tracking_uri
+from tests.fixtures.fakes import FakeBackend, fake_factory
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+
+def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    suite = tmp_path / "one.yaml"
+    suite.write_text(
+        (FIXTURES / "fake_suite.yaml").read_text().replace("envs: [maze2d-umaze, multi2d-umaze]",
+                                                           "envs: [maze2d-umaze]")
+    )
+    runner = Runner(
+        load_suite(suite),
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        tracker=Tracker(uri),
+        backend=FakeBackend(),
+        planner_factory=fake_factory,
+        progress=False,
+    )
+    summary = runner.run()
+    assert len(summary.finished) == 6
+
+    mlflow.set_tracking_uri(uri)
+    exp = mlflow.get_experiment_by_name("fake")
+    assert exp is not None and exp.artifact_location.startswith((tmp_path / "mlruns").as_uri())
+    runs = mlflow.search_runs([exp.experiment_id])
+    groups = runs[runs["tags.hdbench.role"] == "group"]
+    cells = runs[runs["tags.hdbench.role"] == "cell"]
+    # Parent per (baseline, env): Diffuser, HD, Expert, Random; nested per seed.
+    assert sorted(groups["tags.hdbench.label"]) == ["Diffuser", "Expert", "HD", "Random"]
+    assert len(cells) == 6
+    hd = cells[cells["tags.hdbench.label"] == "HD"]
+    assert len(hd) == 2
+    parent_id = groups.loc[groups["tags.hdbench.label"] == "HD", "run_id"].iloc[0]
+    assert set(hd["tags.mlflow.parentRunId"]) == {parent_id}
+    row = hd.iloc[0]
+    assert row["params.K"] == "15" and row["params.train_steps"] == "40"
+    assert row["tags.hdbench.tier"] == "smoke"
+    assert row["tags.hdbench.dataset_id"] == "fake/maze2d-umaze-smoke"
+    assert row["tags.hdbench.dataset_hash"] == "abc123"
+    assert row["tags.hdbench.git_commit"]
+    assert row["status"] == "FINISHED"
+    assert row["metrics.score_mean"] > 0
+    # Loss curve and budget curve are histories, not single values.
+    client = mlflow.MlflowClient(uri)
+    loss = client.get_metric_history(row["run_id"], "model/loss")
+    assert [m.step for m in loss] == [10, 20, 30, 40]
+    score = client.get_metric_history(row["run_id"], "score_mean")
+    assert sorted(m.step for m in score) == [20, 40]
+    artifacts = {a.path for a in client.list_artifacts(row["run_id"])}
+    assert {"results", "plans"} <= artifacts
+
+    # A second run of the same suite finds the same parents (no duplicate groups).
+    runner.force = True
+    runner.only = ["HD"]
+    runner.run()
+    runs = mlflow.search_runs([exp.experiment_id])
+    assert (runs["tags.hdbench.role"] == "group").sum() == 4
+
+
+def test_default_uri_and_artifact_root(tmp_path, monkeypatch):
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    assert default_tracking_uri(tmp_path) == f"sqlite:///{tmp_path.resolve() / 'mlflow.db'}"
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", "http://127.0.0.1:5000")
+    assert default_tracking_uri(tmp_path) == "http://127.0.0.1:5000"
+    assert artifact_root_for(f"sqlite:///{tmp_path}/x.db") == (tmp_path / "mlruns").as_uri()
+    assert artifact_root_for("http://127.0.0.1:5000") is None
