@@ -124,7 +124,7 @@ def reference_table(refs: dict[str, ReferenceScores]) -> str:
     """Ours beside D4RL's maze2d v1 values, as text."""
     lines = [
         "Reference returns (mean over episodes; min = uniform random, max = noise-free expert).",
-        "D4RL v1 columns are NOT comparable (different coordinates and goal threshold 0.5 vs 0.45).",
+        "D4RL v1 columns: not comparable (different coordinates and goal threshold, 0.5 vs 0.45).",
         f"{'maze':<8}{'steps':>6}{'maze2d min':>12}{'maze2d max':>12}"
         f"{'multi2d min':>13}{'multi2d max':>13}{'D4RL min':>10}{'D4RL max':>10}",
     ]
