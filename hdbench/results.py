@@ -117,7 +117,7 @@ def load_cell_records(root: Path) -> list[dict[str, Any]]:
 
 def flatten_records(records: list[dict[str, Any]]) -> pd.DataFrame:
     """Cell records -> one row per cell; config fields become cfg_<name> columns, the train
-    report's per-component numbers become <component>_<metric> columns."""
+    report's per-component numbers become train.<component>.<metric> columns."""
     rows = []
     for rec in records:
         row = {k: v for k, v in rec.items() if k not in ("config", "train_report", "train_keys")}
@@ -125,7 +125,7 @@ def flatten_records(records: list[dict[str, Any]]) -> pd.DataFrame:
             row[f"cfg_{k}"] = json.dumps(v) if isinstance(v, list | tuple) else v
         for comp, numbers in (rec.get("train_report") or {}).items():
             for k, v in numbers.items():
-                row[f"{comp}_{k}"] = v
+                row[f"train.{comp}.{k}"] = v
         row["train_keys"] = json.dumps(rec.get("train_keys") or {})
         row["eval_steps"] = json.dumps(rec.get("eval_steps") or [])
         rows.append(row)

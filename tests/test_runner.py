@@ -52,7 +52,7 @@ def test_run_writes_tidy_results_and_reuses_models(tmp_path):
     assert (tmp_path / "results" / "cells.csv").is_file()
     # Multi2D reused the Maze2D model: its fit did no updates.
     multi = cells[(cells.env == "multi2d-umaze") & (cells.kind == "planner")]
-    assert (multi["model_updates"] == 0).all()
+    assert (multi["train.model.updates"] == 0).all()
     # Saved plans: a small batch per evaluation checkpoint.
     key = cells.loc[cells.label == "HD", "key"].iloc[0]
     plans = list((tmp_path / "results" / "plans" / key).glob("*.npz"))

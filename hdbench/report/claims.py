@@ -1,0 +1,133 @@
+"""Claims: for each table row and each claim `better > worse`, the difference of mean scores, its
+bootstrap 95% interval (scipy), and a verdict.
+
+Verdicts: `reproduced` when the interval lies above 0 (ours agrees with the paper's direction),
+`not reproduced` when it lies below 0 (the opposite ordering), `inconclusive` when it contains 0,
+`missing` when a side has no finished results. Episodes are resampled independently within each
+(column, env) sample (pooled over training seeds), so a multi-env row's statistic is the
+difference of the means of per-env means, exactly as in the table.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from hdbench.suites import LoadedSuite
+
+CONFIDENCE = 0.95
+N_RESAMPLES = 9999
+
+
+def _samples(final: pd.DataFrame, label: str, envs: list[str]) -> list[np.ndarray] | None:
+    out = []
+    for env in envs:
+        x = final.loc[(final["label"] == label) & (final["env"] == env), "score"]
+        if x.empty:
+            return None
+        out.append(x.to_numpy(dtype=float))
+    return out
+
+
+def difference_ci(
+    better: list[np.ndarray], worse: list[np.ndarray], seed: int = 0
+) -> tuple[float, float, float]:
+    """better, worse: per-env score arrays -> (difference, CI low, CI high) of
+    mean_env(mean(better_env)) - mean_env(mean(worse_env))."""
+    k = len(better)
+
+    def statistic(*samples: np.ndarray, axis: int = -1) -> np.ndarray:
+        b = np.mean([np.mean(s, axis=axis) for s in samples[:k]], axis=0)
+        w = np.mean([np.mean(s, axis=axis) for s in samples[k:]], axis=0)
+        return b - w
+
+    diff = float(statistic(*better, *worse))
+    if any(len(s) < 2 for s in better + worse):
+        return diff, math.nan, math.nan
+    if all(np.all(s == s[0]) for s in better + worse):
+        return diff, diff, diff  # no spread: the bootstrap is degenerate
+    res = stats.bootstrap(
+        (*better, *worse),
+        statistic,
+        vectorized=True,
+        paired=False,
+        confidence_level=CONFIDENCE,
+        n_resamples=N_RESAMPLES,
+        method="percentile",
+        random_state=np.random.default_rng(seed),
+    )
+    return diff, float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def verdict(low: float, high: float) -> str:
+    if math.isnan(low) or math.isnan(high):
+        return "inconclusive"
+    if low > 0:
+        return "reproduced"
+    if high < 0:
+        return "not reproduced"
+    return "inconclusive"
+
+
+def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
+    """One row per (table row, claim): ours and the paper's difference, CI, verdict."""
+    suite = loaded.suite
+    out = []
+    for row in suite.table_rows():
+        for claim in suite.claims:
+            b = _samples(final, claim.better, row.envs)
+            w = _samples(final, claim.worse, row.envs)
+            paper = suite.paper.get(row.id, {})
+            pb, pw = paper.get(claim.better), paper.get(claim.worse)
+            paper_diff = pb.mean - pw.mean if pb and pw else math.nan
+            if b is None or w is None:
+                diff = low = high = math.nan
+                v = "missing"
+            else:
+                diff, low, high = difference_ci(b, w)
+                v = verdict(low, high)
+            out.append(
+                {
+                    "row": row.id,
+                    "row_label": row.label or row.id,
+                    "claim": f"{claim.better} > {claim.worse}",
+                    "better": claim.better,
+                    "worse": claim.worse,
+                    "difference": diff,
+                    "ci_low": low,
+                    "ci_high": high,
+                    "paper_difference": paper_diff,
+                    "verdict": v,
+                }
+            )
+    return pd.DataFrame(out)
+
+
+def to_markdown(claims: pd.DataFrame) -> str:
+    """The claims as a Markdown table."""
+    if claims.empty:
+        return "_No claims declared in the suite._"
+    lines = [
+        "| Row | Claim | Ours: difference [95% CI] | Paper: difference | Verdict |",
+        "|---|---|---|---|---|",
+    ]
+    for _, r in claims.iterrows():
+        if r["verdict"] == "missing":
+            ours = "–"
+        elif math.isnan(r["ci_low"]):
+            ours = f"{r['difference']:+.1f} [n/a]"
+        else:
+            ours = f"{r['difference']:+.1f} [{r['ci_low']:+.1f}, {r['ci_high']:+.1f}]"
+        paper = "–" if math.isnan(r["paper_difference"]) else f"{r['paper_difference']:+.1f}"
+        lines.append(f"| {r['row_label']} | {r['claim']} | {ours} | {paper} | {r['verdict']} |")
+    return "\n".join(lines)
+
+
+def summary(claims: pd.DataFrame) -> str:
+    """`3 reproduced, 1 inconclusive, ...` over all claims."""
+    counts = claims["verdict"].value_counts() if not claims.empty else {}
+    order = ["reproduced", "not reproduced", "inconclusive", "missing"]
+    return ", ".join(f"{int(counts[v])} {v}" for v in order if v in counts) or "no claims"

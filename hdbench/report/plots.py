@@ -1,0 +1,156 @@
+"""Figures (PNG): budget curves, score against a config field (kernel size, K), plans over mazes."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: reports render on machines without a display
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from hdbench.report.tables import Selection, score_table  # noqa: E402
+from hdbench.results import load_plans  # noqa: E402
+from hdbench.suites import ENVS, Figure, LoadedSuite  # noqa: E402
+
+
+def _grid(n: int) -> tuple[plt.Figure, np.ndarray]:
+    cols = min(n, 3)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.3 * rows), squeeze=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, axes.flat
+
+
+def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | None:
+    """Score (mean ± s.e. over episodes pooled over seeds) against training updates, one panel per
+    env, one line per planner; reference policies as horizontal lines."""
+    eps = sel.episodes
+    planners = eps[eps["kind"] == "planner"]
+    if planners.empty:
+        return None
+    envs = [e for e in loaded.suite.envs if e in set(eps["env"])]
+    fig, axes = _grid(len(envs))
+    for ax, env in zip(axes, envs, strict=False):
+        sub = planners[planners["env"] == env]
+        for label in [b.label for b in loaded.suite.baselines]:
+            g = sub[sub["label"] == label].groupby("updates")["score"]
+            if g.ngroups == 0:
+                continue
+            mean, se = g.mean(), g.std(ddof=1) / np.sqrt(g.count())
+            ax.errorbar(mean.index, mean.values, yerr=se.fillna(0).values, marker="o",
+                        capsize=3, label=label)
+        refs = eps[(eps["kind"] == "reference") & (eps["env"] == env)]
+        for label, g in refs.groupby("label"):
+            ax.axhline(g["score"].mean(), ls="--", lw=1, color="gray")
+            ax.annotate(str(label), (ax.get_xlim()[0], g["score"].mean()), fontsize=7,
+                        color="gray", va="bottom")
+        ax.set_title(ENVS[env].title)
+        ax.set_xlabel("training updates")
+        ax.set_ylabel("normalised score")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"{loaded.name}: score along the training budget ({loaded.suite.tier} tier)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def param_figure(loaded: LoadedSuite, spec: Figure, sel: Selection, path: Path) -> Path | None:
+    """Score against a config field (e.g. Figure 3's kernel size), one panel per table row.
+
+    The baselines in `spec.labels` form the line (x = their resolved `spec.field`); other planner
+    columns are drawn as horizontal lines, as in the paper; paper values as hollow markers."""
+    table = score_table(loaded, sel.final)
+    if table["mean"].notna().sum() == 0:
+        return None
+    labels = spec.labels or [b.label for b in loaded.suite.baselines]
+    xs = {}
+    for cell in sel.cells:
+        if cell.label in labels and cell.config is not None:
+            xs[cell.label] = getattr(cell.config, spec.field)
+    others = [b.label for b in loaded.suite.baselines if b.label not in labels]
+    rows = loaded.suite.table_rows()
+    fig, axes = _grid(len(rows))
+    for ax, row in zip(axes, rows, strict=False):
+        t = table[table["row"] == row.id].set_index("column")
+        order = sorted(labels, key=lambda lab: xs.get(lab, 0))
+        x = [xs[lab] for lab in order if lab in xs]
+        ax.errorbar(x, [t.loc[lab, "mean"] for lab in order if lab in xs],
+                    yerr=[t.loc[lab, "se"] for lab in order if lab in xs], marker="o", capsize=3,
+                    label="ours")
+        paper = [t.loc[lab, "paper_mean"] for lab in order if lab in xs]
+        if not all(math.isnan(p) for p in paper):
+            ax.plot(x, paper, ls=":", marker="o", mfc="none", color="gray", label="paper")
+        for i, lab in enumerate(others):
+            color = f"C{i + 1}"
+            if not math.isnan(t.loc[lab, "mean"]):
+                ax.axhline(t.loc[lab, "mean"], ls="--", color=color, label=lab)
+            if not math.isnan(t.loc[lab, "paper_mean"]):
+                ax.axhline(t.loc[lab, "paper_mean"], ls=":", color=color, label=f"{lab} (paper)")
+        ax.set_title(row.label or row.id)
+        ax.set_xlabel(spec.field)
+        ax.set_ylabel("normalised score")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _draw_maze(ax: plt.Axes, maze: str) -> None:
+    from hdbench.envs.maze2d import get_maze
+
+    spec = get_maze(maze)
+    for r, line in enumerate(spec.maze_map):
+        for c, wall in enumerate(line):
+            if wall:
+                x, y = spec.cell_to_xy(np.array([r, c]))
+                ax.add_patch(plt.Rectangle((x - 0.5, y - 0.5), 1, 1, color="0.25"))
+    ax.set_xlim(-spec.cols / 2, spec.cols / 2)
+    ax.set_ylim(-spec.rows / 2, spec.rows / 2)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def plan_figures(loaded: LoadedSuite, sel: Selection, results_dir: Path, out_dir: Path) -> list[Path]:
+    """Per env: each planner's saved plans at its full budget (lowest training seed), drawn over
+    the maze walls; start o, goal *."""
+    paths = []
+    records = sel.records
+    if records.empty:
+        return paths
+    planners = records[records["kind"] == "planner"]
+    for env in loaded.suite.envs:
+        sub = planners[planners["env"] == env]
+        labels = [b.label for b in loaded.suite.baselines if b.label in set(sub["label"])]
+        panels = []
+        for label in labels:
+            rec = sub[sub["label"] == label].sort_values("seed").iloc[0]
+            plans = load_plans(results_dir, rec["key"])
+            if plans:
+                updates = max(plans)
+                panels.append((label, updates, plans[updates]))
+        if not panels:
+            continue
+        fig, axes = _grid(len(panels))
+        for ax, (label, updates, p) in zip(axes, panels, strict=False):
+            _draw_maze(ax, ENVS[env].maze)
+            for i, plan in enumerate(p["plans"]):
+                ax.plot(plan[:, 0], plan[:, 1], lw=1, alpha=0.8, color=f"C{i % 10}")
+                ax.plot(*p["starts"][i, :2], "o", ms=4, color=f"C{i % 10}")
+                ax.plot(*p["goals"][i, :2], "*", ms=9, color=f"C{i % 10}", mec="k", mew=0.5)
+            ax.set_title(f"{label} ({updates:,} updates)", fontsize=9)
+        fig.suptitle(f"{ENVS[env].title}: plans (start o, goal *)")
+        fig.tight_layout()
+        path = out_dir / f"plans_{env}.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        paths.append(path)
+    return paths

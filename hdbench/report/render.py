@@ -1,0 +1,229 @@
+"""`hdbench report SUITE`: render `reports/<suite>/` from `results/<suite>/`.
+
+Writes README.md (tables, claims, figures, differences from the paper's recipe, cell status and
+training cost), table.tex, table.csv and claims.csv, and PNG figures. Every number
+comes from the results files or the suite file; nothing is typed by hand. Report code reads
+results only; it never imports the runner.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from hdbench.report import claims as claims_mod
+from hdbench.report import plots, tables
+from hdbench.results import load_cells, load_episodes
+from hdbench.suites import (
+    ENVS,
+    LoadedSuite,
+    budget_summary,
+    load_suite,
+    project_root,
+    resolve_config,
+)
+
+
+def _rel(path: Path) -> str:
+    try:
+        return str(Path(path).resolve().relative_to(project_root()))
+    except ValueError:
+        return str(path)
+
+
+def caption(loaded: LoadedSuite, sel: tables.Selection) -> str:
+    """Tier, budget, episodes, seeds, paper source and the command, from the suite and results."""
+    suite, tier = loaded.suite, loaded.tier
+    planner_cells = [c for c in sel.cells if c.kind == "planner"]
+    episodes = sorted({c.episodes for c in sel.cells})
+    path = _rel(loaded.path)
+    text = (
+        f"{suite.description or suite.name}. Ours: normalised score, mean ± s.e. over "
+        f"{'/'.join(map(str, episodes))} evaluation episodes per cell, pooled over training seeds "
+        f"{', '.join(map(str, suite.seeds))}; tier `{suite.tier}` ({tier.description})"
+    )
+    if planner_cells:
+        text += f"; budget: {budget_summary(planner_cells)}"
+    if suite.paper:
+        text += f". Paper: {suite.paper_source or 'as reported'}"
+    return text + f". Reproduce: `hdbench run {path} && hdbench report {path}`."
+
+
+def recipe_differences(loaded: LoadedSuite) -> pd.DataFrame:
+    """Per baseline and maze: every config field whose value differs from the paper tier's."""
+    if loaded.suite.tier == "paper":
+        return pd.DataFrame()
+    paper = loaded.model_copy(update={"suite": loaded.suite.model_copy(update={"tier": "paper"})})
+    rows = []
+    seen = set()
+    for baseline in loaded.suite.baselines:
+        for env in loaded.suite.envs:
+            maze = ENVS[env].maze
+            if (baseline.label, maze) in seen:
+                continue
+            seen.add((baseline.label, maze))
+            ours = resolve_config(loaded, baseline, env, 0).model_dump()
+            theirs = resolve_config(paper, baseline, env, 0).model_dump()
+            for key in ours:
+                if ours[key] != theirs[key]:
+                    rows.append(
+                        {"baseline": baseline.label, "maze": maze, "field": key,
+                         "ours": ours[key], "paper recipe": theirs[key]}
+                    )
+    return pd.DataFrame(rows)
+
+
+def _md_table(df: pd.DataFrame) -> str:
+    if df.empty:
+        return "_none_"
+    cols = list(df.columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, r in df.iterrows():
+        vals = []
+        for c in cols:
+            v = r[c]
+            if isinstance(v, float):
+                v = "–" if math.isnan(v) else f"{v:,.3g}" if abs(v) < 1000 else f"{v:,.0f}"
+            vals.append(str(v).replace("|", "/"))
+        lines.append("| " + " | ".join(vals) + " |")
+    return "\n".join(lines)
+
+
+def _compact(df: pd.DataFrame) -> pd.DataFrame:
+    """Rows of identical fields collapse: one line per (baseline, field) listing its mazes."""
+    if df.empty:
+        return df
+    df = df.assign(ours=df["ours"].astype(str), **{"paper recipe": df["paper recipe"].astype(str)})
+    out = (
+        df.groupby(["baseline", "field", "ours", "paper recipe"], sort=False)["maze"]
+        .apply(lambda m: ", ".join(m))
+        .reset_index()
+    )
+    return out[["baseline", "maze", "field", "ours", "paper recipe"]]
+
+
+def training_cost(sel: tables.Selection) -> pd.DataFrame:
+    """Per planner cell: updates this run did, seconds per 100 updates, final loss, wall time."""
+    rec = sel.records
+    if rec.empty or "train_seconds" not in rec:
+        return pd.DataFrame()
+    rec = rec[rec["kind"] == "planner"]
+    comps = sorted({c.split(".")[1] for c in rec.columns if c.startswith("train.")})
+    rows = []
+    for _, r in rec.sort_values(["label", "env", "seed"]).iterrows():
+        for comp in comps:
+            if pd.isna(r.get(f"train.{comp}.updates")):
+                continue
+            rows.append({
+                "baseline": r["label"], "env": r["env"], "seed": r["seed"], "component": comp,
+                "updates (this run)": r.get(f"train.{comp}.updates"),
+                "s / 100 updates": r.get(f"train.{comp}.sec_per_100_updates"),
+                "final loss": r.get(f"train.{comp}.final_loss"),
+                "cell train s": r.get("train_seconds"), "cell eval s": r.get("eval_seconds"),
+            })
+    return pd.DataFrame(rows)
+
+
+def render_report(
+    suite: str | Path, results_dir: Path | None = None, out_dir: Path | None = None
+) -> Path:
+    """Render the report of a suite; returns the README's path."""
+    loaded = load_suite(suite)
+    root = project_root()
+    results_dir = Path(results_dir or root / "results" / loaded.name)
+    out_dir = Path(out_dir or root / "reports" / loaded.name)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    sel = tables.select(loaded, load_cells(results_dir), load_episodes(results_dir))
+
+    cap = caption(loaded, sel)
+    scores = tables.score_table(loaded, sel.final)
+    reached = tables.score_table(loaded, sel.final, value="reached")
+    claims = claims_mod.claims_table(loaded, sel.final)
+    scores.to_csv(out_dir / "table.csv", index=False)
+    claims.to_csv(out_dir / "claims.csv", index=False)
+    (out_dir / "table.tex").write_text(
+        tables.to_latex(loaded, scores, cap, f"tab:{loaded.name}")
+    )
+
+    figures: list[tuple[str, Path]] = []
+    for spec in loaded.suite.figures:
+        if spec.kind == "budget":
+            p = plots.budget_curves(loaded, sel, out_dir / "budget_curve.png")
+            if p:
+                figures.append(("Score along the training budget", p))
+        elif spec.kind == "param":
+            p = plots.param_figure(loaded, spec, sel, out_dir / f"{spec.field}.png")
+            if p:
+                figures.append((f"Score against {spec.field}", p))
+        elif spec.kind == "plans":
+            for p in plots.plan_figures(loaded, sel, results_dir, out_dir):
+                figures.append((f"Plans: {p.stem.removeprefix('plans_')}", p))
+
+    done = len(sel.cells) - len(sel.missing)
+    lines = [
+        f"# {loaded.name}",
+        "",
+        f"_Rendered by `hdbench report` from `{_rel(results_dir)}`: {done} of {len(sel.cells)} "
+        f"cells finished; no number here is typed by hand._",
+        "",
+        "## Table",
+        "",
+        cap,
+        "",
+        tables.to_markdown(loaded, scores),
+        "",
+        "Goal reached (% of episodes, at the full budget); read the score first, reach rate alone "
+        "is misleading:",
+        "",
+        tables.to_markdown(loaded, reached, percent=True),
+        "",
+        "## Claims",
+        "",
+        f"Difference of mean scores, bootstrap {int(claims_mod.CONFIDENCE * 100)}% interval "
+        f"(scipy, percentile, {claims_mod.N_RESAMPLES} resamples of episodes within each column "
+        f"and env). Verdict: reproduced if the interval lies above 0, not reproduced if below, "
+        f"inconclusive if it contains 0. Summary: {claims_mod.summary(claims)}.",
+        "",
+        claims_mod.to_markdown(claims),
+        "",
+    ]
+    if figures:
+        lines += ["## Figures", ""]
+        for title, path in figures:
+            lines += [f"**{title}**", "", f"![{title}]({path.name})", ""]
+    diffs = recipe_differences(loaded)
+    lines += [
+        "## Differences from the paper's recipe",
+        "",
+        "Resolved config fields that differ from the `paper` tier (the official hyperparameters):",
+        "",
+        _md_table(_compact(diffs)) if not diffs.empty else "_none: this is the paper tier_",
+        "",
+        "## Cells",
+        "",
+    ]
+    if sel.missing:
+        lines += [f"Not finished ({len(sel.missing)}): "
+                  + ", ".join(f"{c.label} / {c.env} / seed {c.seed}" for c in sel.missing), ""]
+    if not sel.failed.empty:
+        lines += ["Failed:", ""]
+        lines += [f"- {r.label} / {r.env} / seed {r.seed}: `{r.error}`"
+                  for r in sel.failed.itertuples()]
+        lines += [""]
+    if not sel.stale.empty:
+        lines += [f"{len(sel.stale)} stored cell(s) from other configs (stale keys) are ignored.",
+                  ""]
+    datasets = sorted(set(sel.records.get("dataset_id", pd.Series(dtype=str)).dropna()))
+    if datasets:
+        lines += ["Datasets: " + ", ".join(f"`{d}`" for d in datasets), ""]
+    commits = sorted(set(sel.records.get("git_commit", pd.Series(dtype=str)).dropna()))
+    if commits:
+        lines += ["Code: " + ", ".join(f"`{c}`" for c in commits), ""]
+    cost = training_cost(sel)
+    lines += ["Training cost (this machine):", "", _md_table(cost), ""]
+    lines += ["Files: `table.tex`, `table.csv`, `claims.csv`, figures as PNG.", ""]
+    readme = out_dir / "README.md"
+    readme.write_text("\n".join(lines))
+    return readme

@@ -1,0 +1,181 @@
+"""Tables from results: which records count, per (row, column) mean ± s.e., Markdown and LaTeX.
+
+Only finished cells whose key is in the suite's current expansion count: a result computed under
+another config (a stale key) or a failed cell never enters a table; `select` reports them.
+The table's number is each cell's evaluation at its full budget (the last evaluation checkpoint);
+episodes are pooled over training seeds. A row spanning several envs (Table 3's averages) is the
+mean of its envs' means, with s.e. sqrt(sum s.e.^2) / n_envs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from hdbench.suites import Cell, LoadedSuite, expand
+
+
+@dataclass
+class Selection:
+    """The records a report uses, and what it left out and why."""
+
+    cells: list[Cell]
+    episodes: pd.DataFrame  # finished, current cells, every evaluation checkpoint
+    final: pd.DataFrame  # the same, at each cell's full budget only
+    records: pd.DataFrame  # cell records of the finished, current cells
+    missing: list[Cell] = field(default_factory=list)
+    failed: pd.DataFrame = field(default_factory=pd.DataFrame)
+    stale: pd.DataFrame = field(default_factory=pd.DataFrame)
+
+
+def select(loaded: LoadedSuite, cells_df: pd.DataFrame, episodes: pd.DataFrame) -> Selection:
+    """Match result records to the suite's current cells by key."""
+    cells = expand(loaded)
+    keys = {c.key for c in cells}
+    if cells_df.empty:
+        cells_df = pd.DataFrame(columns=["key", "status", "label", "env", "seed", "error"])
+    current = cells_df[cells_df["key"].isin(keys)]
+    finished = current[current["status"] == "finished"]
+    failed = current[current["status"] == "failed"]
+    stale = cells_df[~cells_df["key"].isin(keys)]
+    done = set(finished["key"])
+    eps = episodes[episodes["cell_key"].isin(done)].copy()
+    last = eps.groupby("cell_key")["updates"].transform("max")
+    return Selection(
+        cells=cells,
+        episodes=eps,
+        final=eps[eps["updates"] == last],
+        records=finished,
+        missing=[c for c in cells if c.key not in done],
+        failed=failed,
+        stale=stale,
+    )
+
+
+def _mean_se(x: np.ndarray) -> tuple[float, float]:
+    x = np.asarray(x, dtype=float)
+    if len(x) == 0:
+        return math.nan, math.nan
+    se = float(x.std(ddof=1) / math.sqrt(len(x))) if len(x) > 1 else math.nan
+    return float(x.mean()), se
+
+
+def score_table(loaded: LoadedSuite, final: pd.DataFrame, value: str = "score") -> pd.DataFrame:
+    """Long table: one row per (row id, column) with mean, se, n_episodes, n_seeds, and the
+    paper's mean / se. `value` is an episode column (`score`, or `reached` for reach rates)."""
+    suite = loaded.suite
+    out = []
+    for row in suite.table_rows():
+        for col in suite.columns():
+            means, ses, n_eps, seeds = [], [], 0, set()
+            for env in row.envs:
+                sel = final[(final["env"] == env) & (final["label"] == col)]
+                x = sel[value].astype(float).to_numpy()
+                if len(x) == 0:
+                    means = []
+                    break
+                m, s = _mean_se(x)
+                means.append(m)
+                ses.append(s)
+                n_eps += len(x)
+                seeds |= set(sel["seed"])
+            paper = suite.paper.get(row.id, {}).get(col)
+            if means:
+                mean = float(np.mean(means))
+                se = float(math.sqrt(sum(s * s for s in ses)) / len(ses))
+            else:
+                mean = se = math.nan
+            out.append(
+                {
+                    "row": row.id,
+                    "row_label": row.label or row.id,
+                    "column": col,
+                    "mean": mean,
+                    "se": se,
+                    "n_episodes": n_eps,
+                    "n_seeds": len(seeds),
+                    "paper_mean": paper.mean if paper else math.nan,
+                    "paper_se": paper.se if paper and paper.se is not None else math.nan,
+                }
+            )
+    return pd.DataFrame(out)
+
+
+def fmt(mean: float, se: float, digits: int = 1, pm: str = "±") -> str:
+    """`mean ± se`, `mean` without an s.e., `–` for a missing value."""
+    if mean is None or (isinstance(mean, float) and math.isnan(mean)):
+        return "–"
+    if se is None or (isinstance(se, float) and math.isnan(se)):
+        return f"{mean:.{digits}f}"
+    return f"{mean:.{digits}f} {pm} {se:.{digits}f}"
+
+
+def _layout(loaded: LoadedSuite, table: pd.DataFrame) -> list[tuple[str, str, bool]]:
+    """(header, column label, is_paper) in display order: each column, then the paper's value
+    beside it where the paper reports one."""
+    cols = []
+    for col in loaded.suite.columns():
+        cols.append((col, col, False))
+        if table.loc[table["column"] == col, "paper_mean"].notna().any():
+            cols.append((f"{col} (paper)", col, True))
+    return cols
+
+
+def to_markdown(loaded: LoadedSuite, table: pd.DataFrame, percent: bool = False) -> str:
+    """The paper's layout: a row per env (or env group), our value beside the paper's."""
+    layout = _layout(loaded, table) if not percent else [
+        (c, c, False) for c in loaded.suite.columns()
+    ]
+    head = "| Environment | " + " | ".join(h for h, _, _ in layout) + " |"
+    lines = [head, "|" + "---|" * (len(layout) + 1)]
+    for row in loaded.suite.table_rows():
+        cells = []
+        for _, col, is_paper in layout:
+            r = table[(table["row"] == row.id) & (table["column"] == col)].iloc[0]
+            if percent:
+                cells.append(fmt(100 * r["mean"], math.nan, 0) + ("%" if r["n_episodes"] else ""))
+            elif is_paper:
+                cells.append(fmt(r["paper_mean"], r["paper_se"]))
+            else:
+                cells.append(fmt(r["mean"], r["se"]))
+        lines.append(f"| {row.label or row.id} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _tex_escape(text: str) -> str:
+    for a, b in (("&", r"\&"), ("%", r"\%"), ("_", r"\_"), ("#", r"\#"), ("$", r"\$")):
+        text = text.replace(a, b)
+    return text
+
+
+def to_latex(loaded: LoadedSuite, table: pd.DataFrame, caption: str, label: str) -> str:
+    """A booktabs table in the paper's layout (needs \\usepackage{booktabs})."""
+    layout = _layout(loaded, table)
+    lines = [
+        r"\begin{table}[t]",
+        r"\centering",
+        f"\\caption{{{_tex_escape(caption)}}}",
+        f"\\label{{{label}}}",
+        r"\begin{tabular}{l" + "r" * len(layout) + "}",
+        r"\toprule",
+        r"\textbf{Environment} & "
+        + " & ".join(
+            r"\textit{paper}" if p else f"\\textbf{{{_tex_escape(c)}}}" for _, c, p in layout
+        )
+        + r" \\",
+        r"\midrule",
+    ]
+    for row in loaded.suite.table_rows():
+        cells = []
+        for _, col, is_paper in layout:
+            r = table[(table["row"] == row.id) & (table["column"] == col)].iloc[0]
+            text = fmt(r["paper_mean"], r["paper_se"], pm=r"\pm") if is_paper else fmt(
+                r["mean"], r["se"], pm=r"\pm"
+            )
+            cells.append("--" if text == "–" else f"${text}$")
+        lines.append(f"{_tex_escape(row.label or row.id)} & " + " & ".join(cells) + r" \\")
+    lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}"]
+    return "\n".join(lines) + "\n"

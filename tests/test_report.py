@@ -1,0 +1,93 @@
+"""Reports render from results files: tables, claims, figures; stale and failed cells stay out."""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hdbench.report.claims import difference_ci, verdict
+from hdbench.report.render import render_report
+from hdbench.runner import Runner
+from hdbench.suites import load_suite
+from hdbench.tracking import Tracker
+from tests.fixtures.fakes import FakeBackend, fake_factory
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+
+@pytest.fixture(scope="module")
+def fake_results(tmp_path_factory):
+    """Results of the fake suite, as the runner writes them (fake planner, no training)."""
+    tmp = tmp_path_factory.mktemp("fake")
+    suite = tmp / "fake.yaml"
+    shutil.copy(FIXTURES / "fake_suite.yaml", suite)
+    Runner(load_suite(suite), results_dir=tmp / "results", model_root=tmp / "models",
+           tracker=Tracker(enabled=False), backend=FakeBackend(), planner_factory=fake_factory,
+           progress=False).run()
+    return suite, tmp / "results"
+
+
+def test_report_renders_tables_claims_and_figures(fake_results, tmp_path):
+    suite, results = fake_results
+    readme = render_report(suite, results_dir=results, out_dir=tmp_path / "report")
+    text = readme.read_text()
+    out = tmp_path / "report"
+    # Our value is computed from the episodes at the full budget, pooled over seeds.
+    eps = pd.read_csv(results / "episodes.csv")
+    hd = eps[(eps.label == "HD") & (eps.env == "maze2d-umaze") & (eps.updates == 40)]["score"]
+    ours = f"{hd.mean():.1f} ± {hd.std(ddof=1) / math.sqrt(len(hd)):.1f}"
+    assert ours in text
+    assert "| HD (paper) |" in text and "128.4 ± 3.6" in text
+    assert "tier `smoke`" in text and "hdbench run" in text and "40 updates" in text
+    # Fake HD scores 10 above Diffuser with s.d. 5 over 12 episodes: clearly reproduced.
+    claims = pd.read_csv(out / "claims.csv")
+    row = claims[claims.row == "maze2d-umaze"].iloc[0]
+    assert row.verdict == "reproduced" and row.ci_low > 0
+    assert math.isclose(row.paper_difference, 128.4 - 113.9, rel_tol=1e-9)
+    for name in ("budget_curve.png", "plans_maze2d-umaze.png", "table.tex", "table.csv"):
+        assert (out / name).stat().st_size > 0, name
+    tex = (out / "table.tex").read_text()
+    assert r"\pm" in tex and r"\toprule" in tex
+    assert "Differences from the paper's recipe" in text and "| n_diffusion_steps | 8 | 64 |" in text
+
+
+def test_report_reads_consolidated_csv_only(fake_results, tmp_path):
+    # What a fresh clone has if only cells.csv / episodes.csv were committed.
+    suite, results = fake_results
+    only_csv = tmp_path / "results"
+    only_csv.mkdir()
+    for name in ("cells.csv", "episodes.csv"):
+        shutil.copy(results / name, only_csv / name)
+    text = render_report(suite, results_dir=only_csv, out_dir=tmp_path / "r").read_text()
+    assert "12 of 12 cells finished" in text
+
+
+def test_stale_and_failed_cells_stay_out_of_tables(fake_results, tmp_path):
+    suite, results = fake_results
+    changed = tmp_path / "fake.yaml"
+    # A changed HD config: its stored cells no longer match and must not be shown.
+    changed.write_text(suite.read_text().replace(
+        "{label: HD, planner: hd, overrides: {train_steps: 40, checkpoint_every: 10}}",
+        "{label: HD, planner: hd, overrides: {train_steps: 40, checkpoint_every: 10, dim: 64}}"))
+    text = render_report(changed, results_dir=results, out_dir=tmp_path / "r").read_text()
+    assert "stale keys" in text and "Not finished (4)" in text
+    claims = pd.read_csv(tmp_path / "r" / "claims.csv")
+    assert set(claims.verdict) == {"missing"}
+
+
+def test_bootstrap_difference_and_verdicts():
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(10, 1, 200), rng.normal(0, 1, 200)
+    diff, lo, hi = difference_ci([a], [b])
+    assert lo < diff < hi and 9 < lo and hi < 11
+    # Two envs: the statistic is the difference of means of per-env means.
+    diff2, _, _ = difference_ci([a, a + 2], [b, b])
+    assert math.isclose(diff2, (a.mean() + a.mean() + 2) / 2 - b.mean())
+    same, lo, hi = difference_ci([a], [a.copy()])
+    assert lo < 0 < hi and verdict(lo, hi) == "inconclusive"
+    assert verdict(1.0, 2.0) == "reproduced" and verdict(-2.0, -1.0) == "not reproduced"
