@@ -21,6 +21,19 @@ def _cmd_data_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_data_refs(args: argparse.Namespace) -> int:
+    from hdbench.data.generate import NAMES, dataset_id_for
+    from hdbench.data.minari_io import reference_scores
+    from hdbench.eval.scores import reference_table
+
+    refs = {
+        name.split("-", 1)[1]: reference_scores(dataset_id_for(name, args.tier, args.seed))
+        for name in NAMES
+    }
+    print(reference_table(refs))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hdbench",
@@ -39,6 +52,12 @@ def build_parser() -> argparse.ArgumentParser:
     info = data_sub.add_parser("info", help="print a dataset's size, reference scores, provenance")
     info.add_argument("dataset_id")
     info.set_defaults(func=_cmd_data_info)
+    refs = data_sub.add_parser(
+        "refs", help="print the generated mazes' reference scores beside D4RL's"
+    )
+    refs.add_argument("--tier", default="cpu")
+    refs.add_argument("--seed", type=int, default=0)
+    refs.set_defaults(func=_cmd_data_refs)
     return parser
 
 

@@ -157,3 +157,15 @@ def test_aggregate_uses_scipy_bootstrap() -> None:
 def test_reference_table_labels_d4rl_not_comparable(refs: ReferenceScores) -> None:
     table = reference_table({"umaze": refs})
     assert "not comparable" in table and "161.86" in table and f"{refs.maze2d_max:.2f}" in table
+
+
+def test_summarize_records(refs: ReferenceScores) -> None:
+    from hdbench.eval.scores import summarize
+
+    recs = rollout(
+        ExpertPolicy(UMAZE), UMAZE, 5, seed=REF_SEED, mode="closed", ref=refs.for_task("maze2d")
+    )
+    out = summarize(recs)
+    assert out["n"] == 5 and out["reached"] == 1.0
+    assert out["return"].mean == pytest.approx(np.mean([r.ret for r in recs]))
+    assert 0 <= out["first_at_goal"] < UMAZE.max_steps

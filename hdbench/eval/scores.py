@@ -66,6 +66,19 @@ def aggregate(values: np.ndarray, *, seed: int = 0, n_resamples: int = 9999) -> 
     )
 
 
+def summarize(records: list, *, seed: int = 0) -> dict:
+    """EpisodeRecords -> {"n", "score": Aggregate, "return": Aggregate, "reached": fraction,
+    "first_at_goal": median first step at the goal among episodes that reached it (or -1)}."""
+    reached = [r.first_at_goal for r in records if r.reached_goal]
+    return {
+        "n": len(records),
+        "score": aggregate(np.array([r.score for r in records]), seed=seed),
+        "return": aggregate(np.array([r.ret for r in records]), seed=seed),
+        "reached": float(np.mean([r.reached_goal for r in records])) if records else float("nan"),
+        "first_at_goal": float(np.median(reached)) if reached else -1.0,
+    }
+
+
 @dataclass
 class ReferenceScores:
     """ref_min (uniform random) and ref_max (noise-free expert) mean returns per task."""
