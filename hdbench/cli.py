@@ -1,9 +1,10 @@
-"""The `hdbench` command line: data, run, report, ui, demo."""
+"""The `hdbench` command line: data, run, report, ui, sweep, demo."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
 def _cmd_data_generate(args: argparse.Namespace) -> int:
@@ -34,6 +35,122 @@ def _cmd_data_refs(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- run / report / ui / sweep / demo (the harness) ------------------------------------------
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from hdbench.runner import Runner
+    from hdbench.suites import load_suite
+    from hdbench.tracking import Tracker
+
+    loaded = load_suite(args.suite)
+    tracker = Tracker(enabled=not args.no_mlflow)
+    runner = Runner(loaded, force=args.force, only=args.only, tracker=tracker)
+    summary = runner.run()
+    print(f"{loaded.name}: {summary}; results in {runner.store.root}")
+    if tracker.enabled:
+        print(f"MLflow store: {tracker.uri} (browse with `make ui` or `hdbench ui`)")
+    return 1 if summary.failed else 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from hdbench.report.render import render_report
+
+    readme = render_report(args.suite, results_dir=args.results_dir, out_dir=args.out)
+    print(f"report: {readme}")
+    return 0
+
+
+def _cmd_ui(args: argparse.Namespace) -> int:
+    import os
+
+    from hdbench.tracking import default_tracking_uri
+
+    uri = default_tracking_uri()
+    print(f"MLflow UI on http://{args.host}:{args.port} over {uri} (Ctrl-C stops it)")
+    cmd = [
+        sys.executable,
+        "-m",
+        "mlflow",
+        "server",
+        "--backend-store-uri",
+        uri,
+        "--host",
+        args.host,
+        "--port",
+        str(args.port),
+    ]
+    os.execv(sys.executable, cmd)
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from hdbench.suites import load_suite
+    from hdbench.sweep import run_sweep
+
+    study = run_sweep(load_suite(args.suite), trials=args.trials)
+    done = [t for t in study.trials if t.value is not None]
+    if done:
+        print(f"best of {len(done)} trials: {study.best_value:.1f} with {study.best_params}")
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    import time
+
+    from hdbench.report.render import render_report
+    from hdbench.runner import Runner
+    from hdbench.suites import load_suite
+    from hdbench.tracking import Tracker
+
+    t0 = time.perf_counter()
+    loaded = load_suite("demo")
+    tracker = Tracker()
+    summary = Runner(loaded, force=args.force, tracker=tracker).run()
+    readme = render_report(loaded.path)
+    print(f"demo: {summary} in {time.perf_counter() - t0:.0f} s")
+    print(f"report: {readme}")
+    print(f"MLflow store: {tracker.uri} (browse with `make ui`)")
+    return 1 if summary.failed else 0
+
+
+def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
+    run = sub.add_parser(
+        "run",
+        help="run a suite: datasets, training (resumable), evaluation, results, MLflow",
+        description="Expand SUITE into cells (baseline x env x seed) and run each; finished "
+        "cells are skipped, killed training resumes, a failing cell is recorded and the suite "
+        "goes on.",
+    )
+    run.add_argument("suite", help="suite name (suites/<name>.yaml) or path")
+    run.add_argument("--force", action="store_true", help="redo finished cells")
+    run.add_argument("--only", nargs="+", metavar="LABEL", help="only these baseline labels")
+    run.add_argument("--no-mlflow", action="store_true", help="do not log to MLflow")
+    run.set_defaults(func=_cmd_run)
+
+    report = sub.add_parser(
+        "report", help="render reports/<suite>/ (Markdown, LaTeX, claims, PNG) from results/"
+    )
+    report.add_argument("suite", help="suite name or path")
+    report.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
+    report.add_argument("--out", type=Path, default=None, help="default reports/<suite>")
+    report.set_defaults(func=_cmd_report)
+
+    ui = sub.add_parser("ui", help="MLflow UI over the tracking store (mlflow server)")
+    ui.add_argument("--host", default="127.0.0.1")
+    ui.add_argument("--port", type=int, default=5000)
+    ui.set_defaults(func=_cmd_ui)
+
+    sweep = sub.add_parser("sweep", help="Optuna search over a suite's `sweep:` space")
+    sweep.add_argument("suite", help="suite name or path (needs a `sweep:` section)")
+    sweep.add_argument("--trials", type=int, default=None, help="default: the suite's")
+    sweep.set_defaults(func=_cmd_sweep)
+
+    demo = sub.add_parser("demo", help="run and report suites/demo.yaml (Diffuser vs HD, smoke)")
+    demo.add_argument("--force", action="store_true", help="redo finished cells")
+    demo.set_defaults(func=_cmd_demo)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hdbench",
@@ -58,6 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     refs.add_argument("--tier", default="cpu")
     refs.add_argument("--seed", type=int, default=0)
     refs.set_defaults(func=_cmd_data_refs)
+    _add_harness_commands(sub)
     return parser
 
 

@@ -274,14 +274,18 @@ class Runner:
                 summary.skipped.append(cell.key)
                 continue
             if status == "finished":
-                self.echo(f"--force: re-running finished cell {cell.label} {cell.env} seed "
-                          f"{cell.seed} ({cell.key}); its old results are replaced")
+                self.echo(
+                    f"--force: re-running finished cell {cell.label} {cell.env} seed "
+                    f"{cell.seed} ({cell.key}); its old results are replaced"
+                )
             record = self.run_cell(cell)
             (summary.finished if record["status"] == "finished" else summary.failed).append(
                 cell.key
             )
             if record["status"] == "failed":
-                self.echo(f"cell {cell.label} {cell.env} seed {cell.seed} failed: {record['error']}")
+                self.echo(
+                    f"cell {cell.label} {cell.env} seed {cell.seed} failed: {record['error']}"
+                )
         self.store.consolidate()
         return summary
 
@@ -324,7 +328,9 @@ class Runner:
             record["mlflow_run_id"] = run.run_id
             info = self._dataset(cell.dataset)
             record.update(dataset_id=info.dataset_id, dataset_hash=info.data_hash)
-            run.set_tags({"hdbench.dataset_id": info.dataset_id, "hdbench.dataset_hash": info.data_hash})
+            run.set_tags(
+                {"hdbench.dataset_id": info.dataset_id, "hdbench.dataset_hash": info.data_hash}
+            )
             run.log_params(_params(cell))
             frames = self._train_and_evaluate(cell, info, run, record)
             episodes = pd.concat(frames, ignore_index=True)
@@ -421,9 +427,11 @@ class Runner:
         df = df[EPISODE_COLUMNS + [c for c in df.columns if c not in EPISODE_COLUMNS]]
         scores = df["score"].to_numpy(dtype=float)
         run.log_metric("score_mean", float(scores.mean()), updates)
-        run.log_metric("score_se", float(scores.std(ddof=1) / math.sqrt(len(scores))) if len(
-            scores
-        ) > 1 else 0.0, updates)
+        run.log_metric(
+            "score_se",
+            float(scores.std(ddof=1) / math.sqrt(len(scores))) if len(scores) > 1 else 0.0,
+            updates,
+        )
         run.log_metric("reached_rate", float(df["reached"].astype(float).mean()), updates)
         run.log_metric("return_mean", float(df["return"].astype(float).mean()), updates)
         if recorder.saved is not None:

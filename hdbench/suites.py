@@ -122,7 +122,9 @@ class Baseline(_Strict):
     @classmethod
     def _known_planner(cls, name: str) -> str:
         if name not in available_planners():
-            raise ValueError(f"unknown planner {name!r}; allowed: {', '.join(available_planners())}")
+            raise ValueError(
+                f"unknown planner {name!r}; allowed: {', '.join(available_planners())}"
+            )
         return name
 
     @field_validator("overrides")
@@ -229,13 +231,13 @@ class Suite(_Strict):
                 raise ValueError(f"paper row {row_id!r} is not a table row; allowed: {row_ids}")
             for label in values:
                 if label not in labels:
-                    raise ValueError(
-                        f"paper[{row_id!r}] names column {label!r}; allowed: {labels}"
-                    )
+                    raise ValueError(f"paper[{row_id!r}] names column {label!r}; allowed: {labels}")
         for fig in self.figures:
             for label in fig.labels or []:
                 if label not in labels:
-                    raise ValueError(f"figure {fig.kind!r} names column {label!r}; allowed: {labels}")
+                    raise ValueError(
+                        f"figure {fig.kind!r} names column {label!r}; allowed: {labels}"
+                    )
         if self.sweep is not None:
             if self.sweep.baseline not in [b.label for b in self.baselines]:
                 raise ValueError(
@@ -490,9 +492,7 @@ def _pick(value: Any, env: EnvSpec) -> Any:
 _MISSING = object()
 
 
-def resolve_config(
-    loaded: LoadedSuite, baseline: Baseline, env: str, seed: int
-) -> PlannerConfig:
+def resolve_config(loaded: LoadedSuite, baseline: Baseline, env: str, seed: int) -> PlannerConfig:
     """Tier defaults + the baseline's overrides for one env and seed -> a validated config."""
     spec = ENVS[env]
     tier = loaded.tier

@@ -1,4 +1,4 @@
-"""MLflow tracking: one experiment per suite, a parent run per (baseline, env), a nested run per seed.
+"""MLflow tracking: an experiment per suite, a parent run per (baseline, env), a run per seed.
 
 Everything goes through an explicit `MlflowClient` (no active-run global state), so several
 trackers (tests, sweeps) can coexist in one process. The default store is

@@ -26,9 +26,15 @@ def fake_results(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("fake")
     suite = tmp / "fake.yaml"
     shutil.copy(FIXTURES / "fake_suite.yaml", suite)
-    Runner(load_suite(suite), results_dir=tmp / "results", model_root=tmp / "models",
-           tracker=Tracker(enabled=False), backend=FakeBackend(), planner_factory=fake_factory,
-           progress=False).run()
+    Runner(
+        load_suite(suite),
+        results_dir=tmp / "results",
+        model_root=tmp / "models",
+        tracker=Tracker(enabled=False),
+        backend=FakeBackend(),
+        planner_factory=fake_factory,
+        progress=False,
+    ).run()
     return suite, tmp / "results"
 
 
@@ -53,7 +59,9 @@ def test_report_renders_tables_claims_and_figures(fake_results, tmp_path):
         assert (out / name).stat().st_size > 0, name
     tex = (out / "table.tex").read_text()
     assert r"\pm" in tex and r"\toprule" in tex
-    assert "Differences from the paper's recipe" in text and "| n_diffusion_steps | 8 | 64 |" in text
+    assert (
+        "Differences from the paper's recipe" in text and "| n_diffusion_steps | 8 | 64 |" in text
+    )
 
 
 def test_report_reads_consolidated_csv_only(fake_results, tmp_path):
@@ -71,9 +79,12 @@ def test_stale_and_failed_cells_stay_out_of_tables(fake_results, tmp_path):
     suite, results = fake_results
     changed = tmp_path / "fake.yaml"
     # A changed HD config: its stored cells no longer match and must not be shown.
-    changed.write_text(suite.read_text().replace(
-        "{label: HD, planner: hd, overrides: {train_steps: 40, checkpoint_every: 10}}",
-        "{label: HD, planner: hd, overrides: {train_steps: 40, checkpoint_every: 10, dim: 64}}"))
+    changed.write_text(
+        suite.read_text().replace(
+            "{label: HD, planner: hd, overrides: {train_steps: 40, checkpoint_every: 10}}",
+            "{label: HD, planner: hd, overrides: {train_steps: 40, checkpoint_every: 10, dim: 64}}",
+        )
+    )
     text = render_report(changed, results_dir=results, out_dir=tmp_path / "r").read_text()
     assert "stale keys" in text and "Not finished (4)" in text
     claims = pd.read_csv(tmp_path / "r" / "claims.csv")

@@ -83,8 +83,12 @@ def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
     suite = tmp_path / "nan.yaml"
     text = (FIXTURES / "fake_suite.yaml").read_text()
     # lr >= 1 makes the fake planner's loss NaN.
-    suite.write_text(text.replace("{train_steps: 40, checkpoint_every: 10}}\n  - {label: HD",
-                                  "{train_steps: 40, checkpoint_every: 10, lr: 1.0}}\n  - {label: HD"))
+    suite.write_text(
+        text.replace(
+            "{train_steps: 40, checkpoint_every: 10}}\n  - {label: HD",
+            "{train_steps: 40, checkpoint_every: 10, lr: 1.0}}\n  - {label: HD",
+        )
+    )
     summary = make_runner(tmp_path, suite=suite).run()
     assert len(summary.failed) == 4 and len(summary.finished) == 8
     cells = load_cells(tmp_path / "results")
@@ -103,8 +107,14 @@ def test_killed_run_resumes_from_checkpoint(tmp_path):
         "baselines:\n  - {label: HD, planner: hd, overrides: {train_steps: 400, "
         "checkpoint_every: 20}}\n"
     )
-    args = [sys.executable, "-m", "tests.fixtures.run_fake", str(suite),
-            str(tmp_path / "results"), str(tmp_path / "models")]
+    args = [
+        sys.executable,
+        "-m",
+        "tests.fixtures.run_fake",
+        str(suite),
+        str(tmp_path / "results"),
+        str(tmp_path / "models"),
+    ]
     env = {**os.environ, "FAKE_STEP_SLEEP": "0.01", "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     cell = expand(load_suite(suite))[0]

@@ -66,7 +66,12 @@ def test_keys_are_stable_and_track_what_matters(tmp_path):
     b.write_text(base.replace("name: fake", "name: other"))
     assert [c.key for c in expand(load_suite(b))] == keys_a
     c = tmp_path / "c.yaml"
-    c.write_text(base.replace("checkpoint_every: 10}}\n  - {label: HD", "checkpoint_every: 10, kernel_size: 7}}\n  - {label: HD"))
+    c.write_text(
+        base.replace(
+            "checkpoint_every: 10}}\n  - {label: HD",
+            "checkpoint_every: 10, kernel_size: 7}}\n  - {label: HD",
+        )
+    )
     keys_c = {x.label + x.env + str(x.seed): x.key for x in expand(load_suite(c))}
     keys_a_named = {x.label + x.env + str(x.seed): x.key for x in expand(load_suite(a))}
     changed = {k for k in keys_a_named if keys_a_named[k] != keys_c[k]}

@@ -18,8 +18,9 @@ def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     suite = tmp_path / "one.yaml"
     suite.write_text(
-        (FIXTURES / "fake_suite.yaml").read_text().replace("envs: [maze2d-umaze, multi2d-umaze]",
-                                                           "envs: [maze2d-umaze]")
+        (FIXTURES / "fake_suite.yaml")
+        .read_text()
+        .replace("envs: [maze2d-umaze, multi2d-umaze]", "envs: [maze2d-umaze]")
     )
     runner = Runner(
         load_suite(suite),

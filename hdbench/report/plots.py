@@ -41,13 +41,24 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
             if g.ngroups == 0:
                 continue
             mean, se = g.mean(), g.std(ddof=1) / np.sqrt(g.count())
-            ax.errorbar(mean.index, mean.values, yerr=se.fillna(0).values, marker="o",
-                        capsize=3, label=label)
+            ax.errorbar(
+                mean.index,
+                mean.values,
+                yerr=se.fillna(0).values,
+                marker="o",
+                capsize=3,
+                label=label,
+            )
         refs = eps[(eps["kind"] == "reference") & (eps["env"] == env)]
         for label, g in refs.groupby("label"):
             ax.axhline(g["score"].mean(), ls="--", lw=1, color="gray")
-            ax.annotate(str(label), (ax.get_xlim()[0], g["score"].mean()), fontsize=7,
-                        color="gray", va="bottom")
+            ax.annotate(
+                str(label),
+                (ax.get_xlim()[0], g["score"].mean()),
+                fontsize=7,
+                color="gray",
+                va="bottom",
+            )
         ax.set_title(ENVS[env].title)
         ax.set_xlabel("training updates")
         ax.set_ylabel("normalised score")
@@ -80,9 +91,14 @@ def param_figure(loaded: LoadedSuite, spec: Figure, sel: Selection, path: Path) 
         t = table[table["row"] == row.id].set_index("column")
         order = sorted(labels, key=lambda lab: xs.get(lab, 0))
         x = [xs[lab] for lab in order if lab in xs]
-        ax.errorbar(x, [t.loc[lab, "mean"] for lab in order if lab in xs],
-                    yerr=[t.loc[lab, "se"] for lab in order if lab in xs], marker="o", capsize=3,
-                    label="ours")
+        ax.errorbar(
+            x,
+            [t.loc[lab, "mean"] for lab in order if lab in xs],
+            yerr=[t.loc[lab, "se"] for lab in order if lab in xs],
+            marker="o",
+            capsize=3,
+            label="ours",
+        )
         paper = [t.loc[lab, "paper_mean"] for lab in order if lab in xs]
         if not all(math.isnan(p) for p in paper):
             ax.plot(x, paper, ls=":", marker="o", mfc="none", color="gray", label="paper")
@@ -119,7 +135,9 @@ def _draw_maze(ax: plt.Axes, maze: str) -> None:
     ax.set_yticks([])
 
 
-def plan_figures(loaded: LoadedSuite, sel: Selection, results_dir: Path, out_dir: Path) -> list[Path]:
+def plan_figures(
+    loaded: LoadedSuite, sel: Selection, results_dir: Path, out_dir: Path
+) -> list[Path]:
     """Per env: each planner's saved plans at its full budget (lowest training seed), drawn over
     the maze walls; start o, goal *."""
     paths = []

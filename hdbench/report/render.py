@@ -69,8 +69,13 @@ def recipe_differences(loaded: LoadedSuite) -> pd.DataFrame:
             for key in ours:
                 if ours[key] != theirs[key]:
                     rows.append(
-                        {"baseline": baseline.label, "maze": maze, "field": key,
-                         "ours": ours[key], "paper recipe": theirs[key]}
+                        {
+                            "baseline": baseline.label,
+                            "maze": maze,
+                            "field": key,
+                            "ours": ours[key],
+                            "paper recipe": theirs[key],
+                        }
                     )
     return pd.DataFrame(rows)
 
@@ -116,13 +121,19 @@ def training_cost(sel: tables.Selection) -> pd.DataFrame:
         for comp in comps:
             if pd.isna(r.get(f"train.{comp}.updates")):
                 continue
-            rows.append({
-                "baseline": r["label"], "env": r["env"], "seed": r["seed"], "component": comp,
-                "updates (this run)": r.get(f"train.{comp}.updates"),
-                "s / 100 updates": r.get(f"train.{comp}.sec_per_100_updates"),
-                "final loss": r.get(f"train.{comp}.final_loss"),
-                "cell train s": r.get("train_seconds"), "cell eval s": r.get("eval_seconds"),
-            })
+            rows.append(
+                {
+                    "baseline": r["label"],
+                    "env": r["env"],
+                    "seed": r["seed"],
+                    "component": comp,
+                    "updates (this run)": r.get(f"train.{comp}.updates"),
+                    "s / 100 updates": r.get(f"train.{comp}.sec_per_100_updates"),
+                    "final loss": r.get(f"train.{comp}.final_loss"),
+                    "cell train s": r.get("train_seconds"),
+                    "cell eval s": r.get("eval_seconds"),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -143,9 +154,7 @@ def render_report(
     claims = claims_mod.claims_table(loaded, sel.final)
     scores.to_csv(out_dir / "table.csv", index=False)
     claims.to_csv(out_dir / "claims.csv", index=False)
-    (out_dir / "table.tex").write_text(
-        tables.to_latex(loaded, scores, cap, f"tab:{loaded.name}")
-    )
+    (out_dir / "table.tex").write_text(tables.to_latex(loaded, scores, cap, f"tab:{loaded.name}"))
 
     figures: list[tuple[str, Path]] = []
     for spec in loaded.suite.figures:
@@ -205,16 +214,22 @@ def render_report(
         "",
     ]
     if sel.missing:
-        lines += [f"Not finished ({len(sel.missing)}): "
-                  + ", ".join(f"{c.label} / {c.env} / seed {c.seed}" for c in sel.missing), ""]
+        lines += [
+            f"Not finished ({len(sel.missing)}): "
+            + ", ".join(f"{c.label} / {c.env} / seed {c.seed}" for c in sel.missing),
+            "",
+        ]
     if not sel.failed.empty:
         lines += ["Failed:", ""]
-        lines += [f"- {r.label} / {r.env} / seed {r.seed}: `{r.error}`"
-                  for r in sel.failed.itertuples()]
+        lines += [
+            f"- {r.label} / {r.env} / seed {r.seed}: `{r.error}`" for r in sel.failed.itertuples()
+        ]
         lines += [""]
     if not sel.stale.empty:
-        lines += [f"{len(sel.stale)} stored cell(s) from other configs (stale keys) are ignored.",
-                  ""]
+        lines += [
+            f"{len(sel.stale)} stored cell(s) from other configs (stale keys) are ignored.",
+            "",
+        ]
     datasets = sorted(set(sel.records.get("dataset_id", pd.Series(dtype=str)).dropna()))
     if datasets:
         lines += ["Datasets: " + ", ".join(f"`{d}`" for d in datasets), ""]

@@ -126,9 +126,9 @@ def _layout(loaded: LoadedSuite, table: pd.DataFrame) -> list[tuple[str, str, bo
 
 def to_markdown(loaded: LoadedSuite, table: pd.DataFrame, percent: bool = False) -> str:
     """The paper's layout: a row per env (or env group), our value beside the paper's."""
-    layout = _layout(loaded, table) if not percent else [
-        (c, c, False) for c in loaded.suite.columns()
-    ]
+    layout = (
+        _layout(loaded, table) if not percent else [(c, c, False) for c in loaded.suite.columns()]
+    )
     head = "| Environment | " + " | ".join(h for h, _, _ in layout) + " |"
     lines = [head, "|" + "---|" * (len(layout) + 1)]
     for row in loaded.suite.table_rows():
@@ -172,8 +172,10 @@ def to_latex(loaded: LoadedSuite, table: pd.DataFrame, caption: str, label: str)
         cells = []
         for _, col, is_paper in layout:
             r = table[(table["row"] == row.id) & (table["column"] == col)].iloc[0]
-            text = fmt(r["paper_mean"], r["paper_se"], pm=r"\pm") if is_paper else fmt(
-                r["mean"], r["se"], pm=r"\pm"
+            text = (
+                fmt(r["paper_mean"], r["paper_se"], pm=r"\pm")
+                if is_paper
+                else fmt(r["mean"], r["se"], pm=r"\pm")
             )
             cells.append("--" if text == "–" else f"${text}$")
         lines.append(f"{_tex_escape(row.label or row.id)} & " + " & ".join(cells) + r" \\")
