@@ -70,8 +70,12 @@ class PlannerConfig(BaseModel):
     discount: float = Field(0.99, gt=0, le=1)
     # Closed loop: re-plan every n environment steps.
     replan_every: int = Field(1, ge=1)
+    # Mazes pin the plan's last state to the goal; reward tasks pin only the start and guide.
+    goal_conditioned: bool = True
+    # SD / the high level also diffuses the action at each jump (needed for SD's closed loop).
+    sparse_actions: bool = False
     # Standalone SD in a maze: how the controller advances along subgoals.
-    sd_waypoint_mode: str = "time_or_arrival"
+    sd_waypoint_mode: str = "every_k"
 
     def train_key(self, data_key: str) -> str:
         """Hash of what determines the trained weights: data, model, budget, seed."""

@@ -1,0 +1,189 @@
+"""Shared machinery of the diffusion planners: components from a config, fit, load, timing."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from hdbench.data import windows
+from hdbench.models.trainer import TrainSettings
+from hdbench.planners.base import MetricLogger, PlanTiming, TrainReport, no_log
+from hdbench.planners.components import DENSE, Component, ComponentSpec
+from hdbench.planners.config import PlannerConfig
+
+
+def train_settings(config: PlannerConfig) -> TrainSettings:
+    return TrainSettings(
+        steps=config.train_steps,
+        batch_size=config.batch_size,
+        lr=config.lr,
+        grad_accumulate=config.grad_accumulate,
+        ema_decay=config.ema_decay,
+        ema_start=config.ema_start,
+        ema_every=config.ema_every,
+        checkpoint_every=config.checkpoint_every,
+        bf16=config.bf16,
+        seed=config.seed,
+    )
+
+
+def component_spec(
+    config: PlannerConfig,
+    kind: str,
+    length: int,
+    K: int,
+    obs_dim: int,
+    act_dim: int,
+    with_actions: bool,
+    low_level: bool = False,
+    condition_goal: bool = True,
+) -> ComponentSpec:
+    """The spec of one component of `config`'s planner; `low_level` picks HD's low-level knobs."""
+    return ComponentSpec(
+        kind=kind,
+        length=length,
+        K=K,
+        obs_dim=obs_dim,
+        act_dim=act_dim,
+        with_actions=with_actions,
+        dim=config.dim,
+        dim_mults=tuple(config.low_dim_mults if low_level else config.dim_mults),
+        kernel_size=config.kernel_size,
+        n_diffusion_steps=config.low_n_diffusion_steps if low_level else config.n_diffusion_steps,
+        predict_epsilon=config.predict_epsilon,
+        clip_denoised=config.clip_denoised,
+        action_weight=config.action_weight,
+        loss_discount=config.loss_discount,
+        normalizer=config.normalizer,
+        train=train_settings(config),
+        value_steps=config.value_train_steps,
+        discount=config.discount,
+        condition_goal=condition_goal,
+        value_in_window=low_level,
+    )
+
+
+def goal_observation(goals: np.ndarray, obs_dim: int) -> np.ndarray:
+    """goals: (N, goal_dim) positions -> (N, obs_dim) goal states at rest (zero velocity)."""
+    out = np.zeros((goals.shape[0], obs_dim), dtype=np.float32)
+    out[:, : goals.shape[1]] = goals
+    return out
+
+
+def data_key_of(flat: windows.FlatData) -> str:
+    """A content hash of the training data, for when the caller does not supply a dataset key."""
+    digest = hashlib.sha256()
+    for array in (flat.obs, flat.act):
+        digest.update(np.ascontiguousarray(array).tobytes())
+    return digest.hexdigest()[:16]
+
+
+class DiffusionPlanner:
+    """Base of every diffusion planner. Subclasses build `self.components` and implement
+    `plan` and `act`. Checkpoints live under `model_root/<component key>/`."""
+
+    name = "base"
+
+    def __init__(self, config: PlannerConfig, obs_dim: int, act_dim: int, device: str = "cpu"):
+        self.config = config
+        self.obs_dim = obs_dim
+        self.act_dim = act_dim
+        self.device = device
+        self.components: dict[str, Component] = {
+            name: Component(spec, name, device) for name, spec in self.specs().items()
+        }
+        self.generator = torch.Generator(device=device).manual_seed(config.seed)
+        self.data_key: str | None = None
+
+    # Subclasses: name -> ComponentSpec.
+    def specs(self) -> dict[str, ComponentSpec]:
+        raise NotImplementedError
+
+    @property
+    def guidance(self) -> dict:
+        c = self.config
+        return {
+            "scale": c.guide_scale,
+            "n_steps": c.n_guide_steps,
+            "t_stopgrad": c.t_stopgrad,
+            "scale_grad_by_std": c.scale_grad_by_std,
+        }
+
+    def component_keys(self, data_key: str) -> dict[str, str]:
+        return {name: spec.key(data_key) for name, spec in self.specs().items()}
+
+    def fit(
+        self,
+        episodes: list,
+        model_root: Path,
+        log: MetricLogger = no_log,
+        data_key: str | None = None,
+        snapshot_steps: tuple[int, ...] = (),
+    ) -> TrainReport:
+        """Train every component (each resumes from its own checkpoints) and load the result.
+
+        The components are independent (HD's two levels could train in parallel); here they
+        train one after another. Each reports its own seconds per 100 updates.
+        """
+        flat = windows.FlatData.from_episodes(episodes)
+        self.data_key = data_key or data_key_of(flat)
+        keys = self.component_keys(self.data_key)
+        report = TrainReport()
+        for name, component in self.components.items():
+            ckpt = Path(model_root) / keys[name]
+            result = component.fit(flat, ckpt, log, snapshot_steps)
+            timing_file = ckpt / "timing.json"
+            if math.isfinite(result.get("sec_per_100_updates", float("nan"))):
+                timing_file.write_text(json.dumps(result))
+            elif timing_file.exists():
+                # Trained in an earlier process: keep the timing measured then.
+                result = {
+                    **json.loads(timing_file.read_text()),
+                    "resumed_from": result["resumed_from"],
+                }
+            report.components[name] = result
+        return report
+
+    def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:
+        """Load every component's EMA weights at `step` (default: the last); returns the step."""
+        self.data_key = data_key
+        keys = self.component_keys(data_key)
+        loaded = {
+            name: c.load(Path(model_root) / keys[name], step) for name, c in self.components.items()
+        }
+        return min(loaded.values())
+
+    def plan_timing(
+        self, starts: np.ndarray, goals: np.ndarray | None, batch_sizes: tuple[int, ...] = (1,)
+    ) -> list[PlanTiming]:
+        """Seconds per `plan` call for each batch size, after one warm-up call."""
+        out = []
+        self.plan(starts[:1], None if goals is None else goals[:1])  # warm-up
+        for n in batch_sizes:
+            tick = time.perf_counter()
+            self.plan(starts[:n], None if goals is None else goals[:n])
+            out.append(PlanTiming(batch_size=n, seconds=time.perf_counter() - tick))
+        return out
+
+    def _pins(
+        self, starts: np.ndarray, goals: np.ndarray | None, last: int
+    ) -> dict[int, np.ndarray]:
+        pins = {0: np.asarray(starts, dtype=np.float32)}
+        if goals is not None and self.config.goal_conditioned:
+            pins[last] = goal_observation(np.asarray(goals), self.obs_dim)
+        return pins
+
+    def plan(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        raise NotImplementedError
+
+    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        raise NotImplementedError
+
+
+__all__ = ["DENSE", "DiffusionPlanner", "component_spec", "goal_observation", "train_settings"]

@@ -1,0 +1,294 @@
+"""One trainable diffusion model (plus an optional return model) over one kind of training window.
+
+A planner is a composition of components: Diffuser has one dense component, SD one sparse
+component, HD a sparse high level and a K+1-step low level. Each component's weights are
+determined by its own key (data, window kind, shape, network, budget, seed), so HD's high level
+and SD share one trained model on disk.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from hdbench.data import windows
+from hdbench.models.conditioning import Conditioning
+from hdbench.models.diffusion import GaussianDiffusion, Guidance, make_loss_weights
+from hdbench.models.normalize import Normalizer, fit_normalizer
+from hdbench.models.trainer import Trainer, TrainSettings, completed_steps, load_snapshot
+from hdbench.models.unet import TemporalUnet, ValueNet
+from hdbench.models.value import value_loss
+from hdbench.planners.base import MetricLogger
+
+# Window kinds: what one training example x: (length, feature) holds.
+DENSE = "dense"  # s_t, a_t for H consecutive steps
+SPARSE = "sparse"  # every K-th state s_0, s_K, ... (optionally with a_0, a_K, ...)
+SPARSE_DA = "sparse_da"  # every K-th state with the K dense actions of each jump
+KINDS = (DENSE, SPARSE, SPARSE_DA)
+
+
+@dataclass(frozen=True)
+class ComponentSpec:
+    """Everything that determines one component's trained weights (with the data key)."""
+
+    kind: str
+    length: int  # points in x (H for dense, n_points for sparse kinds, K + 1 for segments)
+    K: int  # stride between points (1 for dense)
+    obs_dim: int
+    act_dim: int
+    with_actions: bool  # dense/sparse: append a_t to each point
+    dim: int
+    dim_mults: tuple[int, ...]
+    kernel_size: int
+    n_diffusion_steps: int
+    predict_epsilon: bool
+    clip_denoised: bool
+    action_weight: float
+    loss_discount: float
+    normalizer: str
+    train: TrainSettings
+    value_steps: int = 0  # updates of the return model J; 0 = no J
+    discount: float = 0.99
+    condition_goal: bool = True  # mazes pin the last point to the goal; reward tasks do not
+    # J's target: False = discounted return-to-go of the whole trajectory from the window's start
+    # (Diffuser; SD's "return of the full trajectory"), True = the return inside the window (HD's
+    # low-level segments).
+    value_in_window: bool = False
+
+    @property
+    def feature_dim(self) -> int:
+        if self.kind == SPARSE_DA:
+            return self.obs_dim + self.K * self.act_dim
+        return self.obs_dim + (self.act_dim if self.with_actions else 0)
+
+    @property
+    def span(self) -> int:
+        """Dense steps one window covers in the data."""
+        if self.kind == DENSE:
+            return self.length
+        # Sparse kinds need states up to s_{(n-1)K}; SD-DA's last actions are zero-padded past
+        # an episode's end, so it uses the same windows as SD.
+        return windows.sparse_span(self.length, self.K)
+
+    def key(self, data_key: str) -> str:
+        blob = json.dumps({"data": data_key, **asdict(self)}, sort_keys=True, default=list)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+class Component:
+    """A diffusion model over one window kind, in the data's units at its interface.
+
+    Inputs and outputs of `sample` are unnormalised: x: (batch, length, feature_dim) with the
+    observation in features [0, obs_dim).
+    """
+
+    def __init__(self, spec: ComponentSpec, name: str, device: str = "cpu"):
+        self.spec = spec
+        self.name = name
+        self.device = device
+        self.normalizer: Normalizer | None = None
+        self.diffusion = self._build_diffusion()
+        self.value_net: ValueNet | None = None
+        self.value_scale = (0.0, 1.0)  # (mean, std) of training returns, J predicts z-scores
+        self.step: int | None = None
+
+    def _build_diffusion(self) -> GaussianDiffusion:
+        s = self.spec
+        net = TemporalUnet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size)
+        act_slice = (
+            slice(s.obs_dim, s.obs_dim + s.act_dim)
+            if s.act_dim and (s.with_actions or s.kind == SPARSE_DA)
+            else None
+        )
+        weights = make_loss_weights(
+            s.length, s.feature_dim, act_slice, s.action_weight, s.loss_discount
+        )
+        return GaussianDiffusion(
+            net,
+            s.length,
+            s.feature_dim,
+            s.n_diffusion_steps,
+            s.predict_epsilon,
+            s.clip_denoised,
+            weights,
+        ).to(self.device)
+
+    # ---- data ---------------------------------------------------------------------------------
+    def gather(self, flat: windows.FlatData, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """starts: (B,) -> windows x: (B, length, feature_dim) and their returns (B,)."""
+        s = self.spec
+        if s.kind == DENSE:
+            obs, act = windows.dense(flat, starts, s.length)
+            x = np.concatenate([obs, act], axis=-1) if s.with_actions else obs
+        elif s.kind == SPARSE:
+            if s.with_actions:
+                x = np.concatenate(
+                    windows.sparse(flat, starts, s.length, s.K, with_actions=True), -1
+                )
+            else:
+                x = windows.sparse(flat, starts, s.length, s.K)
+        else:
+            x = windows.sparse_dense_actions(flat, starts, s.length, s.K)
+        span = s.span if s.value_in_window else None
+        returns = windows.discounted_return(flat, starts, s.discount, span)
+        return x.astype(np.float32), returns.astype(np.float32)
+
+    def _fit_normalizer(self, flat: windows.FlatData) -> Normalizer:
+        s = self.spec
+        parts = [flat.obs]
+        if s.kind == SPARSE_DA:
+            parts += [flat.act] * s.K
+        elif s.with_actions:
+            parts.append(flat.act)
+        return fit_normalizer(s.normalizer, np.concatenate(parts, axis=-1))
+
+    def condition(self, x_norm: torch.Tensor, goal: bool) -> Conditioning:
+        """Training-time conditions: the first (and with `goal` the last) observation."""
+        s = self.spec
+        steps = [0, -1] if goal else [0]
+        return Conditioning.at_steps(
+            x_norm.shape[0],
+            s.length,
+            s.feature_dim,
+            steps,
+            [x_norm[:, i, : s.obs_dim] for i in steps],
+            slice(0, s.obs_dim),
+        )
+
+    # ---- training -----------------------------------------------------------------------------
+    def fit(
+        self,
+        flat: windows.FlatData,
+        ckpt_dir: Path,
+        log: MetricLogger,
+        snapshot_steps: tuple[int, ...] = (),
+    ) -> dict[str, float]:
+        """Train (resuming from `ckpt_dir`) and leave the final EMA weights loaded."""
+        s = self.spec
+        starts_all = windows.window_starts(flat, s.span)
+        if len(starts_all) == 0:
+            raise ValueError(
+                f"{self.name}: no training window of {s.span} steps fits inside any episode"
+            )
+        self.normalizer = self._fit_normalizer(flat)
+        norm = self.normalizer
+
+        def sample_batch(rng: np.random.Generator, batch: int) -> torch.Tensor:
+            x, _ = self.gather(flat, rng.choice(starts_all, batch))
+            return torch.as_tensor(norm.normalize(x), device=self.device)
+
+        def loss_fn(diffusion: GaussianDiffusion, x: torch.Tensor) -> torch.Tensor:
+            return diffusion.loss(x, self.condition(x, s.condition_goal))
+
+        trainer = Trainer(
+            self.diffusion,
+            sample_batch,
+            loss_fn,
+            s.train,
+            ckpt_dir,
+            extra={"normalizer": norm.state_dict()},
+            snapshot_steps=snapshot_steps,
+            desc=self.name,
+        )
+        report = trainer.run(lambda k, v, step: log(f"{self.name}/{k}", v, step))
+        self.diffusion = trainer.ema.shadow
+        self.step = s.train.steps
+        if s.value_steps:
+            report.update(self._fit_value(flat, starts_all, ckpt_dir / "value", log))
+        return report
+
+    def _fit_value(
+        self, flat: windows.FlatData, starts_all: np.ndarray, ckpt_dir: Path, log: MetricLogger
+    ) -> dict[str, float]:
+        s = self.spec
+        _, returns = self.gather(flat, starts_all[:: max(1, len(starts_all) // 20000)])
+        self.value_scale = (float(returns.mean()), float(returns.std() + 1e-6))
+        mean, std = self.value_scale
+        norm = self.normalizer
+        self.value_net = ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size).to(self.device)
+        diffusion = self.diffusion
+
+        def sample_batch(rng: np.random.Generator, batch: int):
+            x, ret = self.gather(flat, rng.choice(starts_all, batch))
+            x = torch.as_tensor(norm.normalize(x), device=self.device)
+            return x, torch.as_tensor((ret - mean) / std, device=self.device)
+
+        def loss_fn(net: ValueNet, batch) -> torch.Tensor:
+            x, target = batch
+            return value_loss(net, diffusion, x, target, self.condition(x, goal=False))
+
+        settings = TrainSettings(**{**asdict(s.train), "steps": s.value_steps})
+        trainer = Trainer(
+            self.value_net,
+            sample_batch,
+            loss_fn,
+            settings,
+            ckpt_dir,
+            extra={"value_scale": torch.tensor(self.value_scale)},
+            desc=f"{self.name}-J",
+        )
+        report = trainer.run(lambda k, v, step: log(f"{self.name}/value_{k}", v, step))
+        self.value_net = trainer.ema.shadow
+        return {f"value_{k}": v for k, v in report.items()}
+
+    def trained_steps(self, ckpt_dir: Path) -> int:
+        return completed_steps(ckpt_dir)
+
+    def load(self, ckpt_dir: Path, step: int | None = None) -> int:
+        """Load EMA weights at `step` (default: the last) and the normaliser; returns the step."""
+        ckpt_dir = Path(ckpt_dir)
+        state, step = load_snapshot(ckpt_dir, step)
+        self.diffusion.load_state_dict(state)
+        extra = torch.load(ckpt_dir / "extra.pt", weights_only=True)
+        self.normalizer = Normalizer.from_state_dict(extra["normalizer"])
+        if self.spec.value_steps and (ckpt_dir / "value").exists():
+            s = self.spec
+            self.value_net = ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size)
+            value_state, _ = load_snapshot(ckpt_dir / "value")
+            self.value_net.load_state_dict(value_state)
+            scale = torch.load(ckpt_dir / "value" / "extra.pt", weights_only=True)["value_scale"]
+            self.value_scale = (float(scale[0]), float(scale[1]))
+        self.diffusion.eval()
+        self.step = step
+        return step
+
+    # ---- sampling -----------------------------------------------------------------------------
+    def sample(
+        self,
+        pins: dict[int, np.ndarray],
+        batch: int,
+        generator: torch.Generator,
+        guidance: dict | None = None,
+    ) -> np.ndarray:
+        """pins: point index -> observations (batch, obs_dim) to hold (unnormalised).
+
+        Returns x: (batch, length, feature_dim), unnormalised; pinned observations exactly equal
+        the normalised-then-unnormalised pins (float32 round trip).
+        """
+        if self.normalizer is None:
+            raise RuntimeError(f"{self.name}: not trained or loaded")
+        s = self.spec
+        norm = self.normalizer
+        steps = list(pins)
+        values = []
+        for step in steps:
+            full = np.zeros((batch, s.feature_dim), dtype=np.float32)
+            full[:, : s.obs_dim] = pins[step]
+            values.append(torch.as_tensor(norm.normalize(full)[:, : s.obs_dim], device=self.device))
+        cond = Conditioning.at_steps(
+            batch, s.length, s.feature_dim, steps, values, slice(0, s.obs_dim)
+        )
+        guide = None
+        if guidance and guidance.get("scale", 0) and self.value_net is not None:
+            guide = Guidance(self.value_net, **guidance)
+        x = self.diffusion.sample(cond, batch, guidance=guide, generator=generator)
+        out = norm.unnormalize(x.float().cpu().numpy())
+        for step in steps:
+            # Pins are held exactly in normalised space; restore the caller's values bit for bit.
+            out[:, step, : s.obs_dim] = pins[step]
+        return out

@@ -1,0 +1,150 @@
+"""Planners: registry, plan shapes, HD's segment endpoints, SD's stride, training and resume."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hdbench import planners
+from hdbench.errors import ConfigError
+from hdbench.planners.config import PlannerConfig
+from hdbench.planners.sparse import expand_subgoals
+
+TINY = dict(
+    dim=8,
+    dim_mults=(1, 2),
+    low_dim_mults=(1, 2),
+    n_diffusion_steps=4,
+    low_n_diffusion_steps=4,
+    train_steps=4,
+    batch_size=4,
+    checkpoint_every=2,
+    ema_start=0,
+    ema_every=1,
+)
+
+
+@pytest.fixture(scope="module")
+def umaze_episodes(tmp_path_factory) -> list:
+    import os
+
+    root = tmp_path_factory.mktemp("minari")
+    old = os.environ.get("MINARI_DATASETS_PATH")
+    os.environ["MINARI_DATASETS_PATH"] = str(root)
+    try:
+        from hdbench.data.generate import generate_dataset
+        from hdbench.data.minari_io import load_episodes
+
+        dataset_id = generate_dataset(
+            "maze2d-umaze", tier="smoke", steps=3000, progress=False, ref_episodes=2
+        )
+        return load_episodes(dataset_id)
+    finally:
+        if old is None:
+            os.environ.pop("MINARI_DATASETS_PATH")
+        else:
+            os.environ["MINARI_DATASETS_PATH"] = old
+
+
+def _starts_goals(n: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(0)
+    starts = np.concatenate([rng.uniform(-1, 1, (n, 2)), np.zeros((n, 2))], axis=1)
+    return starts.astype(np.float32), rng.uniform(-1, 1, (n, 2)).astype(np.float32)
+
+
+def test_registry_lists_planners_and_rejects_unknown() -> None:
+    assert {"diffuser", "sd", "sd_da", "hd", "hd_da"} <= set(planners.available())
+    with pytest.raises(ConfigError) as err:
+        planners.planner_class("transformer")
+    for name in planners.available():
+        assert name in str(err.value)
+
+
+def test_expand_subgoals_advances_every_k_steps() -> None:
+    sub = np.arange(3)[None, :, None].astype(float)  # g_0, g_1, g_2
+    plan = expand_subgoals(sub, K=4)
+    assert plan.shape == (1, 9, 1)
+    # The controller follows plan[t + 1]: g_1 for t = 0..3, g_2 for t = 4..7.
+    assert [plan[0, t + 1, 0] for t in range(8)] == [1, 1, 1, 1, 2, 2, 2, 2]
+
+
+@pytest.mark.parametrize("name", ["diffuser", "sd", "sd_da", "hd", "hd_da"])
+def test_each_planner_trains_and_plans_on_umaze(name: str, umaze_episodes, tmp_path: Path) -> None:
+    horizon = 32 if name == "diffuser" else 30
+    config = PlannerConfig(planner=name, horizon=horizon, K=5, **TINY)
+    planner = planners.build(config, obs_dim=4, act_dim=2)
+    report = planner.fit(umaze_episodes, tmp_path, data_key="umaze-test")
+    assert all(c["updates"] == 4 for c in report.components.values())
+    starts, goals = _starts_goals(3)
+    plans = planner.plan(starts, goals)
+    expected = 32 if name == "diffuser" else (30 // 5 - 1) * 5 + 1
+    assert plans.shape == (3, expected, 4)
+    assert np.isfinite(plans).all()
+    np.testing.assert_array_equal(plans[:, 0], starts)
+    np.testing.assert_array_equal(plans[:, -1, :2], goals)
+    np.testing.assert_array_equal(plans[:, -1, 2:], 0.0)
+
+
+def test_hd_segments_end_exactly_at_subgoals(umaze_episodes, tmp_path: Path) -> None:
+    config = PlannerConfig(planner="hd", horizon=120, K=15, **TINY)
+    planner = planners.build(config, obs_dim=4, act_dim=2)
+    planner.fit(umaze_episodes, tmp_path, data_key="umaze-test")
+    starts, goals = _starts_goals(2)
+    subgoals, full = planner.plan_full(starts, goals)
+    assert subgoals.shape == (2, 8, 4)  # 120 // 15 points
+    assert full.shape == (2, 7 * 15 + 1, 6)
+    # Every K-th state of the dense plan is a subgoal, exactly: SD subgoals are K steps apart.
+    np.testing.assert_array_equal(full[:, ::15, :4], subgoals)
+    seg = planner.segments(subgoals)
+    assert seg.shape == (2, 7, 16, 6)
+    np.testing.assert_array_equal(seg[:, :, 0, :4], subgoals[:, :-1])
+    np.testing.assert_array_equal(seg[:, :, -1, :4], subgoals[:, 1:])
+    assert planner.act(starts, goals).shape == (2, 2)
+
+
+def test_hd_high_level_is_sd_and_shared_by_key() -> None:
+    sd = planners.build(PlannerConfig(planner="sd", **TINY), 4, 2)
+    hd = planners.build(PlannerConfig(planner="hd", **TINY), 4, 2)
+    hd_da = planners.build(PlannerConfig(planner="hd_da", **TINY), 4, 2)
+    assert sd.component_keys("d")["high"] == hd.component_keys("d")["high"]
+    assert hd.component_keys("d")["high"] != hd_da.component_keys("d")["high"]
+    assert hd.component_keys("d")["high"] != hd.component_keys("other")["high"]
+
+
+def test_resumed_training_continues_from_checkpoint(umaze_episodes, tmp_path: Path) -> None:
+    short = PlannerConfig(planner="diffuser", horizon=16, **{**TINY, "train_steps": 2})
+    planners.build(short, 4, 2).fit(umaze_episodes, tmp_path / "a", data_key="k")
+    # Same weights-determining fields but a longer budget has another key: copy the checkpoint
+    # into the longer run's folder to simulate a run killed at update 2 of 4.
+    full = PlannerConfig(planner="diffuser", horizon=16, **TINY)
+    planner = planners.build(full, 4, 2)
+    src = tmp_path / "a" / planners.build(short, 4, 2).component_keys("k")["dense"]
+    dst = tmp_path / "b" / planner.component_keys("k")["dense"]
+    dst.mkdir(parents=True)
+    (dst / "latest.pt").write_bytes((src / "latest.pt").read_bytes())
+    report = planner.fit(umaze_episodes, tmp_path / "b", data_key="k")
+    assert report.components["dense"]["resumed_from"] == 2
+    assert report.components["dense"]["updates"] == 4
+    again = planner.fit(umaze_episodes, tmp_path / "b", data_key="k")
+    assert again.components["dense"]["resumed_from"] == 4
+
+
+def test_value_guidance_trains_a_return_model(umaze_episodes, tmp_path: Path) -> None:
+    config = PlannerConfig(
+        planner="hd",
+        horizon=20,
+        K=5,
+        goal_conditioned=False,
+        guide_scale=0.1,
+        value_train_steps=3,
+        **TINY,
+    )
+    planner = planners.build(config, 4, 2)
+    report = planner.fit(umaze_episodes, tmp_path, data_key="k")
+    assert report.components["high"]["value_updates"] == 3
+    assert planner.components["low"].value_net is not None
+    starts, _ = _starts_goals(2)
+    actions = planner.act(starts, None)
+    assert actions.shape == (2, 2) and np.isfinite(actions).all()
