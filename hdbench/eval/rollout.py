@@ -86,6 +86,10 @@ def rollout(
     """
     from hdbench.eval.scores import normalized_score
 
+    if mode not in ("open", "closed", "replan"):
+        raise ValueError(f"mode must be open, closed or replan, got {mode!r}")
+    if replan_every < 1:
+        raise ValueError(f"replan_every must be >= 1, got {replan_every}")
     seeds = seed + np.arange(n_episodes)
     if batch is None:
         batch = MazeBatch(spec, min(n_episodes, max_envs), multi_goal=multi_goal)
