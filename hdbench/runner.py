@@ -371,25 +371,27 @@ class Runner:
         run.set_tags({f"hdbench.train_key.{name}": key for name, key in keys.items()})
         episodes = self.backend.episodes(info)
         t0 = time.perf_counter()
-        report = planner.fit(episodes, self.model_root, log=run.log_metric)
+        # Snapshots at every evaluation step, so the budget curve reloads exactly those weights.
+        report = planner.fit(
+            episodes,
+            self.model_root,
+            log=run.log_metric,
+            data_key=info.data_key,
+            snapshot_steps=tuple(cell.eval_steps),
+        )
         record["train_seconds"] = round(time.perf_counter() - t0, 3)
-        record["train_report"] = {k: dict(v) for k, v in report.components.items()}
-        for comp, numbers in report.components.items():
+        record["train_report"] = {k: _plain(v) for k, v in report.components.items()}
+        for comp, numbers in record["train_report"].items():
             loss = numbers.get("final_loss")
             if loss is not None and not math.isfinite(float(loss)):
                 raise CellFailed(f"component {comp!r} ended training with loss {loss}")
             for name, value in numbers.items():
-                run.log_metric(f"{comp}/{name}", float(value), cell.config.train_steps)
+                if isinstance(value, int | float):
+                    run.log_metric(f"{comp}/{name}", float(value), cell.config.train_steps)
         frames = []
         t0 = time.perf_counter()
         for step in cell.eval_steps:
-            if step != cell.eval_steps[-1] or hasattr(planner, "load_step"):
-                if not hasattr(planner, "load_step"):
-                    record.setdefault("notes", []).append(
-                        f"planner has no load_step: evaluation at {step} updates skipped"
-                    )
-                    continue
-                planner.load_step(self.model_root, step)
+            planner.load(self.model_root, info.data_key, step)
             frames.append(self._evaluate(cell, info, planner, step, run))
         record["eval_seconds"] = round(time.perf_counter() - t0, 3)
         if self.log_checkpoints:
@@ -438,6 +440,11 @@ class Runner:
             path = self.store.save_plans(cell.key, updates, *recorder.saved)
             run.log_artifact(path, "plans")
         return df
+
+
+def _plain(numbers: dict[str, Any]) -> dict[str, Any]:
+    """A train report's numbers as JSON-safe Python values."""
+    return {k: (v.item() if hasattr(v, "item") else v) for k, v in dict(numbers).items()}
 
 
 def _final_checkpoint_files(ckpt_dir: Path) -> list[Path]:

@@ -557,14 +557,6 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
             for seed in suite.seeds:
                 config = resolve_config(loaded, baseline, env, seed)
                 steps = eval_steps(config.train_steps, fractions)
-                off = [s for s in steps if s % config.checkpoint_every and s != config.train_steps]
-                if off:
-                    raise ConfigError(
-                        f"{loaded.path}: baselines[{baseline.label}] on {env}: evaluation at "
-                        f"updates {off} needs a checkpoint there, but checkpoint_every="
-                        f"{config.checkpoint_every}; allowed: eval_checkpoints whose updates "
-                        f"are multiples of checkpoint_every"
-                    )
                 cells.append(
                     Cell(
                         label=baseline.label,
