@@ -3,7 +3,12 @@ PY      := .venv/bin/python
 STAMP   := .venv/.installed
 export MLFLOW_TRACKING_URI ?= sqlite:///$(CURDIR)/mlflow.db
 
-.PHONY: test demo lint format ui bench clean-venv
+.PHONY: test demo lint format ui sweep bench clean-venv
+
+# One `reproduce-<suite>` target per suite file (tiers.yaml holds defaults, not a suite).
+SUITES    := $(filter-out tiers,$(basename $(notdir $(wildcard suites/*.yaml))))
+REPRODUCE := $(addprefix reproduce-,$(SUITES))
+.PHONY: $(REPRODUCE)
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
@@ -29,6 +34,16 @@ format: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/unet.py
+
+# Run (resumable: rerun to continue) and report one suite, e.g. `make reproduce-table1_maze2d`.
+$(REPRODUCE): reproduce-%: $(STAMP)
+	$(PY) -m hdbench.cli run suites/$*.yaml
+	$(PY) -m hdbench.cli report suites/$*.yaml
+
+# Optuna over a suite's `sweep:` space: `make sweep SUITE=table7_k_maze TRIALS=8`.
+SUITE  ?= table7_k_maze
+sweep: $(STAMP)
+	$(PY) -m hdbench.cli sweep suites/$(SUITE).yaml $(if $(TRIALS),--trials $(TRIALS))
 
 ui: $(STAMP)
 	$(PY) -m mlflow server --backend-store-uri $(MLFLOW_TRACKING_URI) --host 127.0.0.1 --port 5000
