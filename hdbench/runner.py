@@ -287,6 +287,8 @@ class Runner:
                     f"cell {cell.label} {cell.env} seed {cell.seed} failed: {record['error']}"
                 )
         self.store.consolidate()
+        if hasattr(self.backend, "close"):
+            self.backend.close()
         return summary
 
     # ------------------------------------------------------------------------------------

@@ -50,9 +50,9 @@ def test_run_writes_tidy_results_and_reuses_models(tmp_path):
     assert set(eps.loc[eps.kind == "planner", "updates"]) == {20, 40}
     assert (tmp_path / "results" / "episodes.csv").is_file()
     assert (tmp_path / "results" / "cells.csv").is_file()
-    # Multi2D reused the Maze2D model: its fit did no updates.
+    # Multi2D reused the Maze2D model: its fit resumed from the finished checkpoint.
     multi = cells[(cells.env == "multi2d-umaze") & (cells.kind == "planner")]
-    assert (multi["train.model.updates"] == 0).all()
+    assert (multi["train.model.resumed_from"] == 40).all()
     # Saved plans: a small batch per evaluation checkpoint.
     key = cells.loc[cells.label == "HD", "key"].iloc[0]
     plans = list((tmp_path / "results" / "plans" / key).glob("*.npz"))
@@ -137,7 +137,7 @@ def test_killed_run_resumes_from_checkpoint(tmp_path):
     assert out.returncode == 0, out.stderr
     assert store.status(cell.key) == "finished"
     record = store.record(cell.key)
-    assert record["train_report"]["model"]["updates"] == 400 - killed_at
+    assert record["train_report"]["model"]["resumed_from"] == killed_at
     log = (ckpt_dirs()[0].parent / "updates_log.txt").read_text().split()
     assert log == [str(killed_at), "400"]
     eps = pd.read_csv(tmp_path / "results" / "episodes.csv")

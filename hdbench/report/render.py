@@ -110,7 +110,9 @@ def _compact(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def training_cost(sel: tables.Selection) -> pd.DataFrame:
-    """Per planner cell: updates this run did, seconds per 100 updates, final loss, wall time."""
+    """Per planner cell and component: updates, where the last run resumed from (= updates when
+    the model was trained by another cell, e.g. Multi2D reusing Maze2D's), seconds per 100
+    updates, final loss, the cell's wall time."""
     rec = sel.records
     if rec.empty or "train_seconds" not in rec:
         return pd.DataFrame()
@@ -127,7 +129,8 @@ def training_cost(sel: tables.Selection) -> pd.DataFrame:
                     "env": r["env"],
                     "seed": r["seed"],
                     "component": comp,
-                    "updates (this run)": r.get(f"train.{comp}.updates"),
+                    "updates": r.get(f"train.{comp}.updates"),
+                    "resumed from": r.get(f"train.{comp}.resumed_from"),
                     "s / 100 updates": r.get(f"train.{comp}.sec_per_100_updates"),
                     "final loss": r.get(f"train.{comp}.final_loss"),
                     "cell train s": r.get("train_seconds"),
