@@ -200,11 +200,12 @@ class RunSummary:
     finished: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     failed: list[str] = field(default_factory=list)
+    reused: list[str] = field(default_factory=list)
 
     def __str__(self) -> str:
         return (
             f"{len(self.finished)} finished, {len(self.skipped)} skipped (already finished), "
-            f"{len(self.failed)} failed"
+            f"{len(self.reused)} copied from other suites, {len(self.failed)} failed"
         )
 
 
@@ -278,6 +279,10 @@ class Runner:
                     f"--force: re-running finished cell {cell.label} {cell.env} seed "
                     f"{cell.seed} ({cell.key}); its old results are replaced"
                 )
+            record = None if self.force else self._reuse(cell)
+            if record is not None:
+                summary.reused.append(cell.key)
+                continue
             record = self.run_cell(cell)
             (summary.finished if record["status"] == "finished" else summary.failed).append(
                 cell.key
@@ -290,6 +295,30 @@ class Runner:
         if hasattr(self.backend, "close"):
             self.backend.close()
         return summary
+
+    def _reuse(self, cell: Cell) -> dict[str, Any] | None:
+        """Copy a finished cell with the same key from a sibling suite's results (e.g. Table 3
+        shares Table 1's cells): same config, env, seed and evaluation, so the same result."""
+        for other in sorted(self.store.root.parent.glob(f"*/cells/{cell.key}.json")):
+            src = ResultStore(other.parent.parent)
+            if src.root == self.store.root:
+                continue
+            record = src.record(cell.key)
+            episodes = src.root / "episodes" / f"{cell.key}.csv"
+            if not record or record.get("status") != "finished" or not episodes.is_file():
+                continue
+            eps = pd.read_csv(episodes).assign(suite=cell.suite)
+            self.store.write_episodes(cell.key, eps)
+            for plan in sorted((src.root / "plans" / cell.key).glob("*.npz")):
+                with np.load(plan) as z:
+                    self.store.save_plans(
+                        cell.key, int(plan.stem), z["starts"], z["goals"], z["plans"]
+                    )
+            record = {**record, "suite": cell.suite, "reused_from": src.root.name}
+            self.store.write_record(record)
+            self.echo(f"{cell.label} {cell.env} seed {cell.seed}: copied from {src.root.name}")
+            return record
+        return None
 
     # ------------------------------------------------------------------------------------
     def _dataset(self, spec: DatasetSpec) -> DatasetInfo:

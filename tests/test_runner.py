@@ -142,3 +142,23 @@ def test_killed_run_resumes_from_checkpoint(tmp_path):
     assert log == [str(killed_at), "400"]
     eps = pd.read_csv(tmp_path / "results" / "episodes.csv")
     assert len(eps) == 3
+
+
+def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
+    make_runner(tmp_path).run()
+    other = tmp_path / "other.yaml"
+    other.write_text((FIXTURES / "fake_suite.yaml").read_text().replace("name: fake", "name: b"))
+    runner = Runner(
+        load_suite(other),
+        results_dir=tmp_path / "b",
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        backend=FakeBackend(),
+        planner_factory=fake_factory,
+        progress=False,
+        echo=lambda msg: None,
+    )
+    summary = runner.run()
+    assert len(summary.reused) == 12 and not summary.finished
+    eps = load_episodes(tmp_path / "b")
+    assert set(eps.suite) == {"b"} and len(eps) == len(load_episodes(tmp_path / "results"))
