@@ -79,3 +79,38 @@ def test_default_uri_and_artifact_root(tmp_path, monkeypatch):
     assert default_tracking_uri(tmp_path) == "http://127.0.0.1:5000"
     assert artifact_root_for(f"sqlite:///{tmp_path}/x.db") == (tmp_path / "mlruns").as_uri()
     assert artifact_root_for("http://127.0.0.1:5000") is None
+
+
+def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
+    from hdbench.sweep import run_sweep
+
+    suite = tmp_path / "sw.yaml"
+    suite.write_text(
+        (FIXTURES / "fake_suite.yaml").read_text()
+        + "sweep:\n  baseline: HD\n  env: maze2d-umaze\n  space: {K: [7, 8, 15]}\n  trials: 4\n"
+    )
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    study = run_sweep(
+        load_suite(suite),
+        storage=f"sqlite:///{tmp_path / 'optuna.db'}",
+        tracker=Tracker(uri),
+        backend=FakeBackend(),
+        planner_factory=fake_factory,
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        progress=False,
+    )
+    states = {t.state.name for t in study.trials}
+    assert len(study.trials) == 4 and "COMPLETE" in states
+    # K=7 does not fit horizon 120: pruned with the reason, never trained.
+    for t in study.trials:
+        if t.params["K"] == 7:
+            assert t.state.name == "PRUNED" and "does not fit" in t.user_attrs["pruned_because"]
+    mlflow.set_tracking_uri(uri)
+    exp = mlflow.get_experiment_by_name("fake-sweep")
+    runs = mlflow.search_runs([exp.experiment_id])
+    sweep_id = runs.loc[runs["tags.hdbench.role"] == "sweep", "run_id"].iloc[0]
+    trials = runs[runs["tags.hdbench.role"] == "trial"]
+    assert len(trials) == sum(t.state.name == "COMPLETE" for t in study.trials)
+    assert set(trials["tags.mlflow.parentRunId"]) == {sweep_id}
+    assert trials["metrics.score_mean"].notna().all()
