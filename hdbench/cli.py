@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -38,12 +39,22 @@ def _cmd_data_refs(args: argparse.Namespace) -> int:
 # --- run / report / ui / sweep / demo (the harness) ------------------------------------------
 
 
+def _set_threads(n: int | None) -> None:
+    # On a busy 2-core machine, torch's default of one thread per core loses ~10x to
+    # oversubscription (measured: 78 ms vs 1-3 s per smoke update); 1 thread avoids it.
+    if n:
+        import torch
+
+        torch.set_num_threads(n)
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from hdbench.runner import Runner
     from hdbench.suites import load_suite
     from hdbench.tracking import Tracker
 
     loaded = load_suite(args.suite)
+    _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)
     runner = Runner(loaded, force=args.force, only=args.only, tracker=tracker)
     summary = runner.run()
@@ -62,7 +73,6 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_ui(args: argparse.Namespace) -> int:
-    import os
 
     from hdbench.tracking import default_tracking_uri
 
@@ -105,6 +115,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     loaded = load_suite("demo")
+    _set_threads(args.threads)
     tracker = Tracker()
     summary = Runner(loaded, force=args.force, tracker=tracker).run()
     readme = render_report(loaded.path)
@@ -149,6 +160,15 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     demo = sub.add_parser("demo", help="run and report suites/demo.yaml (Diffuser vs HD, smoke)")
     demo.add_argument("--force", action="store_true", help="redo finished cells")
     demo.set_defaults(func=_cmd_demo)
+
+    for p in (run, demo):
+        p.add_argument(
+            "--threads",
+            type=int,
+            default=int(os.environ.get("HDBENCH_THREADS", "0")) or None,
+            help="torch CPU threads (default: $HDBENCH_THREADS, else torch's default); use 1 "
+            "when other jobs share the cores",
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:
