@@ -73,7 +73,6 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_ui(args: argparse.Namespace) -> int:
-
     from hdbench.tracking import default_tracking_uri
 
     uri = default_tracking_uri()
