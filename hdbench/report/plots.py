@@ -64,7 +64,9 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
         ax.set_ylabel("normalised score")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.suptitle(f"{loaded.name}: score along the training budget ({loaded.suite.tier} tier)")
+    fig.suptitle(
+        f"{loaded.name}: score along the training budget ({loaded.suite.tier} tier)", fontsize=10
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -41,8 +41,8 @@ def caption(loaded: LoadedSuite, sel: tables.Selection) -> str:
     path = _rel(loaded.path)
     text = (
         f"{suite.description or suite.name}. Ours: normalised score, mean ± s.e. over "
-        f"{'/'.join(map(str, episodes))} evaluation episodes per cell, pooled over training seeds "
-        f"{', '.join(map(str, suite.seeds))}; tier `{suite.tier}` ({tier.description})"
+        f"{'/'.join(map(str, episodes))} evaluation episodes per cell, pooled over training "
+        f"seed(s) {', '.join(map(str, suite.seeds))}; tier `{suite.tier}` ({tier.description})"
     )
     if planner_cells:
         text += f"; budget: {budget_summary(planner_cells)}"
