@@ -11,14 +11,25 @@ baselines:
   - {label: SD, planner: sd}
   - {label: HD, planner: hd}
 references: [expert, random, straight]
+rows:
+  - {id: maze2d-umaze, label: Maze2D U-Maze, envs: [maze2d-umaze]}
+  - {id: maze2d-medium, label: Maze2D Medium, envs: [maze2d-medium]}
+  - {id: maze2d-large, label: Maze2D Large, envs: [maze2d-large]}
+  - {id: maze2d-avg, label: Single-task average, envs: [maze2d-umaze, maze2d-medium, maze2d-large]}
+  - {id: multi2d-umaze, label: Multi2D U-Maze, envs: [multi2d-umaze]}
+  - {id: multi2d-medium, label: Multi2D Medium, envs: [multi2d-medium]}
+  - {id: multi2d-large, label: Multi2D Large, envs: [multi2d-large]}
+  - {id: multi2d-avg, label: Multi-task average, envs: [multi2d-umaze, multi2d-medium, multi2d-large]}
 paper_source: "Table 1 (mean ± s.e. over 100 planning seeds)"
 paper:
   maze2d-umaze: {Diffuser: "113.9 ± 3.1", HD: "128.4 ± 3.6"}
   maze2d-medium: {Diffuser: "121.5 ± 2.7", HD: "135.6 ± 3.0"}
   maze2d-large: {Diffuser: "123.0 ± 6.4", HD: "155.8 ± 2.5"}
+  maze2d-avg: {Diffuser: 119.5, HD: 139.9}
   multi2d-umaze: {Diffuser: "128.9 ± 1.8", HD: "144.1 ± 1.2"}
   multi2d-medium: {Diffuser: "127.2 ± 3.4", HD: "140.2 ± 1.6"}
   multi2d-large: {Diffuser: "132.1 ± 5.8", HD: "165.5 ± 0.6"}
+  multi2d-avg: {Diffuser: 129.4, HD: 149.9}
 claims:
   - {better: HD, worse: Diffuser}
   - {better: SD, worse: Diffuser}

@@ -10,6 +10,7 @@ mean of its envs' means, with s.e. sqrt(sum s.e.^2) / n_envs.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -146,7 +147,21 @@ def to_markdown(loaded: LoadedSuite, table: pd.DataFrame, percent: bool = False)
 
 
 def _tex_escape(text: str) -> str:
-    for a, b in (("&", r"\&"), ("%", r"\%"), ("_", r"\_"), ("#", r"\#"), ("$", r"\$")):
+    # Markdown `code` -> \texttt{code}; escape the rest.
+    parts = re.split(r"`([^`]*)`", text)
+    if len(parts) > 1:
+        return "".join(
+            f"\\texttt{{{_tex_escape(p)}}}" if i % 2 else _tex_escape(p)
+            for i, p in enumerate(parts)
+        )
+    for a, b in (
+        ("&", r"\&"),
+        ("%", r"\%"),
+        ("_", r"\_"),
+        ("#", r"\#"),
+        ("$", r"\$"),
+        ("±", r"$\pm$"),
+    ):
         text = text.replace(a, b)
     return text
 
