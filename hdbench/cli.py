@@ -69,7 +69,21 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     readme = render_report(args.suite, results_dir=args.results_dir, out_dir=args.out)
     print(f"report: {readme}")
+    if not args.no_mlflow:
+        _log_report(readme)
     return 0
+
+
+def _log_report(readme: Path) -> None:
+    """The rendered report (tables, figures) as artifacts of a `report` run in the suite's
+    experiment, so the MLflow UI shows the plots beside the runs."""
+    from hdbench.tracking import Tracker
+
+    tracker = Tracker()
+    suite = readme.parent.name
+    run = tracker.start_run(suite, run_name="report", tags={"hdbench.role": "report"})
+    run.log_artifact(readme.parent, "report")
+    run.end("FINISHED")
 
 
 def _cmd_ui(args: argparse.Namespace) -> int:
@@ -118,6 +132,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     tracker = Tracker()
     summary = Runner(loaded, force=args.force, tracker=tracker).run()
     readme = render_report(loaded.path)
+    _log_report(readme)
     print(f"demo: {summary} in {time.perf_counter() - t0:.0f} s")
     print(f"report: {readme}")
     print(f"MLflow store: {tracker.uri} (browse with `make ui`)")
@@ -144,6 +159,7 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     report.add_argument("suite", help="suite name or path")
     report.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
     report.add_argument("--out", type=Path, default=None, help="default reports/<suite>")
+    report.add_argument("--no-mlflow", action="store_true", help="do not log the report to MLflow")
     report.set_defaults(func=_cmd_report)
 
     ui = sub.add_parser("ui", help="MLflow UI over the tracking store (mlflow server)")
