@@ -70,17 +70,18 @@ def _cmd_report(args: argparse.Namespace) -> int:
     readme = render_report(args.suite, results_dir=args.results_dir, out_dir=args.out)
     print(f"report: {readme}")
     if not args.no_mlflow:
-        _log_report(readme)
+        from hdbench.suites import load_suite
+
+        _log_report(readme, load_suite(args.suite).name)
     return 0
 
 
-def _log_report(readme: Path) -> None:
+def _log_report(readme: Path, suite: str) -> None:
     """The rendered report (tables, figures) as artifacts of a `report` run in the suite's
     experiment, so the MLflow UI shows the plots beside the runs."""
     from hdbench.tracking import Tracker
 
     tracker = Tracker()
-    suite = readme.parent.name
     run = tracker.start_run(suite, run_name="report", tags={"hdbench.role": "report"})
     run.log_artifact(readme.parent, "report")
     run.end("FINISHED")
@@ -132,7 +133,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     tracker = Tracker()
     summary = Runner(loaded, force=args.force, tracker=tracker).run()
     readme = render_report(loaded.path)
-    _log_report(readme)
+    _log_report(readme, loaded.name)
     print(f"demo: {summary} in {time.perf_counter() - t0:.0f} s")
     print(f"report: {readme}")
     print(f"MLflow store: {tracker.uri} (browse with `make ui`)")
