@@ -114,21 +114,22 @@ def test_hd_high_level_is_sd_and_shared_by_key() -> None:
 
 
 def test_resumed_training_continues_from_checkpoint(umaze_episodes, tmp_path: Path) -> None:
+    # A run stopped at update 2 (as if killed) leaves its checkpoint; the same config with a
+    # budget of 4 finds it by key and continues from update 2, not from zero.
     short = PlannerConfig(planner="diffuser", horizon=16, **{**TINY, "train_steps": 2})
-    planners.build(short, 4, 2).fit(umaze_episodes, tmp_path / "a", data_key="k")
-    # Same weights-determining fields but a longer budget has another key: copy the checkpoint
-    # into the longer run's folder to simulate a run killed at update 2 of 4.
+    first = planners.build(short, 4, 2).fit(umaze_episodes, tmp_path, data_key="k")
+    assert first.components["dense"]["resumed_from"] == 0
     full = PlannerConfig(planner="diffuser", horizon=16, **TINY)
     planner = planners.build(full, 4, 2)
-    src = tmp_path / "a" / planners.build(short, 4, 2).component_keys("k")["dense"]
-    dst = tmp_path / "b" / planner.component_keys("k")["dense"]
-    dst.mkdir(parents=True)
-    (dst / "latest.pt").write_bytes((src / "latest.pt").read_bytes())
-    report = planner.fit(umaze_episodes, tmp_path / "b", data_key="k")
+    assert planner.component_keys("k") == planners.build(short, 4, 2).component_keys("k")
+    report = planner.fit(umaze_episodes, tmp_path, data_key="k")
     assert report.components["dense"]["resumed_from"] == 2
     assert report.components["dense"]["updates"] == 4
-    again = planner.fit(umaze_episodes, tmp_path / "b", data_key="k")
+    again = planner.fit(umaze_episodes, tmp_path, data_key="k")
     assert again.components["dense"]["resumed_from"] == 4
+    # Both budgets' EMA snapshots stay readable for the budget curve.
+    assert planner.load(tmp_path, "k", step=2) == 2
+    assert planner.load(tmp_path, "k") == 4
 
 
 def test_value_guidance_trains_a_return_model(umaze_episodes, tmp_path: Path) -> None:

@@ -151,13 +151,13 @@ class DiffusionPlanner:
         return report
 
     def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:
-        """Load every component's EMA weights at `step` (default: the last); returns the step."""
+        """Load every component's EMA weights at `step` (default: `config.train_steps`)."""
         self.data_key = data_key
         keys = self.component_keys(data_key)
-        loaded = {
-            name: c.load(Path(model_root) / keys[name], step) for name, c in self.components.items()
-        }
-        return min(loaded.values())
+        step = self.config.train_steps if step is None else step
+        for name, component in self.components.items():
+            component.load(Path(model_root) / keys[name], step)
+        return step
 
     def plan_timing(
         self, starts: np.ndarray, goals: np.ndarray | None, batch_sizes: tuple[int, ...] = (1,)

@@ -76,7 +76,13 @@ class ComponentSpec:
         return windows.sparse_span(self.length, self.K)
 
     def key(self, data_key: str) -> str:
-        blob = json.dumps({"data": data_key, **asdict(self)}, sort_keys=True, default=list)
+        """Hash of everything but the number of updates: with a constant learning rate and
+        checkpointed RNG state, a shorter budget is a prefix of a longer one, so a longer run
+        resumes from a shorter one's checkpoint and budget curves read snapshots of one run."""
+        fields = asdict(self)
+        fields["train"].pop("steps")
+        fields["train"].pop("checkpoint_every")
+        blob = json.dumps({"data": data_key, **fields}, sort_keys=True, default=list)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -175,6 +181,16 @@ class Component:
             raise ValueError(
                 f"{self.name}: no training window of {s.span} steps fits inside any episode"
             )
+        if completed_steps(ckpt_dir) >= s.train.steps:
+            # A run with a longer budget already passed this one: read its snapshot.
+            done = completed_steps(ckpt_dir)
+            self.load(ckpt_dir, s.train.steps)
+            return {
+                "updates": float(s.train.steps),
+                "resumed_from": float(done),
+                "sec_per_100_updates": float("nan"),
+                "final_loss": float("nan"),
+            }
         self.normalizer = self._fit_normalizer(flat)
         norm = self.normalizer
 
