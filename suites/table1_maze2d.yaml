@@ -4,7 +4,8 @@
 name: table1_maze2d
 description: "Long-horizon planning on Maze2D / Multi2D (paper Table 1)"
 tier: cpu
-envs: [maze2d-umaze, maze2d-medium, maze2d-large, multi2d-umaze, multi2d-medium, multi2d-large]
+# Ordered maze by maze so a partial run finishes whole mazes (Multi2D reuses the Maze2D models).
+envs: [maze2d-umaze, multi2d-umaze, maze2d-medium, multi2d-medium, maze2d-large, multi2d-large]
 seeds: [0, 1]
 baselines:
   - {label: Diffuser, planner: diffuser}

@@ -45,7 +45,12 @@ paper:
 
 cpu:
   # Provisional (issue 6 tunes it): the paper's horizons and K, cut updates and diffusion steps.
-  description: "2-core CPU budget: paper horizons and K, T 64, 8k updates, bf16 autocast"
+  # Issue 6's budget: every planner gets 8k updates (as the paper gives all the same count);
+  # 2 training seeds of Diffuser, SD and HD on the three mazes are ~7.5 core-hours here (1 torch
+  # thread per process, two processes side by side). bf16 autocast only for Diffuser: it halves
+  # the cost of H128-H384 windows, while on HD's 8-26-point and 16-step models it is slower
+  # (measured: 95 vs 68 ms per update on 8 points, 44 vs 36 on 16 steps, 126 vs 274 on H128).
+  description: "2-core CPU budget: paper horizons and K, T 64 (HD low level 32), 8k updates, bf16 for Diffuser only"
   dataset_tier: cpu
   episodes: 100
   eval_checkpoints: [0.125, 0.25, 0.5, 1.0]
@@ -69,6 +74,7 @@ cpu:
     hierarchical:
       K: 15
       low_n_diffusion_steps: 32
+      bf16: false
   mazes:
     umaze:
       flat: {horizon: 128}
