@@ -95,7 +95,11 @@ class _Encoder(nn.Module):
     def encode(
         self, x: torch.Tensor, t: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor, list[torch.Tensor]]:
-        """x: (batch, horizon, transition_dim) already padded -> (h, t_emb, skips)."""
+        """x: (batch, horizon, transition_dim) -> (h, t_emb, skips), zero-padding the horizon
+        at the end to `padded_length` so every halving is exact."""
+        pad = self.padded_length(x.shape[1]) - x.shape[1]
+        if pad:
+            x = F.pad(x, (0, 0, 0, pad))
         h = x.transpose(1, 2)
         t_emb = self.time_mlp(t)
         skips = []
@@ -142,9 +146,6 @@ class TemporalUnet(_Encoder):
 
     def forward(self, x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
         horizon = x.shape[1]
-        pad = self.padded_length(horizon) - horizon
-        if pad:
-            x = F.pad(x, (0, 0, 0, pad))
         h, t_emb, skips = self.encode(x, t)
         h = self.mid2(self.mid1(h, t_emb), t_emb)
         for block1, block2, up in self.ups:
@@ -174,10 +175,6 @@ class ValueNet(_Encoder):
         self.head = nn.Sequential(nn.Linear(mid + dim, mid // 2), nn.Mish(), nn.Linear(mid // 2, 1))
 
     def forward(self, x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
-        horizon = x.shape[1]
-        pad = self.padded_length(horizon) - horizon
-        if pad:
-            x = F.pad(x, (0, 0, 0, pad))
         h, t_emb, _ = self.encode(x, t)
         h = self.mid(h, t_emb).mean(dim=-1)
         return self.head(torch.cat((h, t_emb), dim=-1)).squeeze(-1)
