@@ -124,7 +124,7 @@ def test_epsilon_prediction_trains() -> None:
         opt.zero_grad()
         loss.backward()
         opt.step()
-    assert float(loss) < first
+    assert float(loss.detach()) < first
 
 
 def test_loss_weights_put_action_weight_on_first_action() -> None:

@@ -149,3 +149,14 @@ def test_value_guidance_trains_a_return_model(umaze_episodes, tmp_path: Path) ->
     starts, _ = _starts_goals(2)
     actions = planner.act(starts, None)
     assert actions.shape == (2, 2) and np.isfinite(actions).all()
+
+
+def test_a_planner_can_train_again_in_the_same_process(umaze_episodes, tmp_path: Path) -> None:
+    import shutil
+
+    planner = planners.build(PlannerConfig(planner="diffuser", horizon=16, **TINY), 4, 2)
+    planner.fit(umaze_episodes, tmp_path, data_key="k")
+    shutil.rmtree(tmp_path)
+    report = planner.fit(umaze_episodes, tmp_path, data_key="k")
+    assert report.components["dense"]["resumed_from"] == 0
+    assert report.components["dense"]["updates"] == 4

@@ -111,6 +111,7 @@ class Trainer:
                 "ema": self.ema.shadow.state_dict(),
                 "optimizer": self.optimizer.state_dict(),
                 "torch_rng": torch.get_rng_state(),
+                "cuda_rng": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else [],
                 "numpy_rng": rng.bit_generator.state,
             },
             self.ckpt_dir / "latest.pt",
@@ -125,6 +126,8 @@ class Trainer:
         self.ema.shadow.load_state_dict(state["ema"])
         self.optimizer.load_state_dict(state["optimizer"])
         torch.set_rng_state(state["torch_rng"])
+        if state.get("cuda_rng") and torch.cuda.is_available():
+            torch.cuda.set_rng_state_all(state["cuda_rng"])
         rng.bit_generator.state = state["numpy_rng"]
         return int(state["step"])
 
@@ -140,6 +143,7 @@ class Trainer:
         rng = np.random.default_rng(self.s.seed)
         start = self._resume(rng)
         self.module.train()
+        device_type = next(self.module.parameters()).device.type
         loss_value = float("nan")
         timed_steps, timed_seconds = 0, 0.0
         bar = tqdm(
@@ -155,7 +159,7 @@ class Trainer:
             total = 0.0
             for _ in range(self.s.grad_accumulate):
                 batch = self.sample_batch(rng, self.s.batch_size)
-                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.s.bf16):
+                with torch.autocast(device_type, dtype=torch.bfloat16, enabled=self.s.bf16):
                     loss = self.loss_fn(self.module, batch) / self.s.grad_accumulate
                 loss.backward()
                 total += float(loss.detach())

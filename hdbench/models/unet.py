@@ -140,9 +140,8 @@ class TemporalUnet(_Encoder):
                     ]
                 )
             )
-        self.final = nn.Sequential(
-            Conv1dBlock(dim, dim, kernel_size), nn.Conv1d(dim, transition_dim, 1)
-        )
+        # Diffuser fixes the output block's kernel at 5 whatever the blocks' kernel size.
+        self.final = nn.Sequential(Conv1dBlock(dim, dim, 5), nn.Conv1d(dim, transition_dim, 1))
 
     def forward(self, x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
         horizon = x.shape[1]

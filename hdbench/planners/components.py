@@ -176,21 +176,41 @@ class Component:
     ) -> dict[str, float]:
         """Train (resuming from `ckpt_dir`) and leave the final EMA weights loaded."""
         s = self.spec
+        ckpt_dir = Path(ckpt_dir)
         starts_all = windows.window_starts(flat, s.span)
         if len(starts_all) == 0:
             raise ValueError(
                 f"{self.name}: no training window of {s.span} steps fits inside any episode"
             )
-        if completed_steps(ckpt_dir) >= s.train.steps:
-            # A run with a longer budget already passed this one: read its snapshot.
-            done = completed_steps(ckpt_dir)
-            self.load(ckpt_dir, s.train.steps)
-            return {
+        done = completed_steps(ckpt_dir)
+        if done >= s.train.steps:
+            # Trained before, perhaps by a run with a longer budget: read this budget's snapshot.
+            self._load_diffusion(ckpt_dir, s.train.steps)
+            report = {
                 "updates": float(s.train.steps),
                 "resumed_from": float(done),
                 "sec_per_100_updates": float("nan"),
                 "final_loss": float("nan"),
             }
+        else:
+            report = self._train_diffusion(flat, starts_all, ckpt_dir, log, snapshot_steps)
+        if s.value_steps:
+            value_dir = ckpt_dir / "value"
+            if completed_steps(value_dir) >= s.value_steps:
+                self._load_value(value_dir)
+            else:
+                report.update(self._fit_value(flat, starts_all, value_dir, log))
+        return report
+
+    def _train_diffusion(
+        self,
+        flat: windows.FlatData,
+        starts_all: np.ndarray,
+        ckpt_dir: Path,
+        log: MetricLogger,
+        snapshot_steps: tuple[int, ...],
+    ) -> dict[str, float]:
+        s = self.spec
         self.normalizer = self._fit_normalizer(flat)
         norm = self.normalizer
 
@@ -201,8 +221,11 @@ class Component:
         def loss_fn(diffusion: GaussianDiffusion, x: torch.Tensor) -> torch.Tensor:
             return diffusion.loss(x, self.condition(x, s.condition_goal))
 
+        # A fresh module per fit, so the initial weights depend on the seed alone and the
+        # sampling module (`self.diffusion`, EMA weights, no grads) never doubles as the trainee.
+        torch.manual_seed(s.train.seed)
         trainer = Trainer(
-            self.diffusion,
+            self._build_diffusion(),
             sample_batch,
             loss_fn,
             s.train,
@@ -212,10 +235,9 @@ class Component:
             desc=self.name,
         )
         report = trainer.run(lambda k, v, step: log(f"{self.name}/{k}", v, step))
-        self.diffusion = trainer.ema.shadow
+        self.diffusion.load_state_dict(trainer.ema.shadow.state_dict())
+        self.diffusion.eval()
         self.step = s.train.steps
-        if s.value_steps:
-            report.update(self._fit_value(flat, starts_all, ckpt_dir / "value", log))
         return report
 
     def _fit_value(
@@ -226,7 +248,6 @@ class Component:
         self.value_scale = (float(returns.mean()), float(returns.std() + 1e-6))
         mean, std = self.value_scale
         norm = self.normalizer
-        self.value_net = ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size).to(self.device)
         diffusion = self.diffusion
 
         def sample_batch(rng: np.random.Generator, batch: int):
@@ -239,8 +260,9 @@ class Component:
             return value_loss(net, diffusion, x, target, self.condition(x, goal=False))
 
         settings = TrainSettings(**{**asdict(s.train), "steps": s.value_steps})
+        torch.manual_seed(s.train.seed)
         trainer = Trainer(
-            self.value_net,
+            self._build_value_net(),
             sample_batch,
             loss_fn,
             settings,
@@ -252,25 +274,34 @@ class Component:
         self.value_net = trainer.ema.shadow
         return {f"value_{k}": v for k, v in report.items()}
 
-    def trained_steps(self, ckpt_dir: Path) -> int:
-        return completed_steps(ckpt_dir)
+    def _build_value_net(self) -> ValueNet:
+        s = self.spec
+        return ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size).to(self.device)
 
-    def load(self, ckpt_dir: Path, step: int | None = None) -> int:
-        """Load EMA weights at `step` (default: the last) and the normaliser; returns the step."""
-        ckpt_dir = Path(ckpt_dir)
+    def _load_diffusion(self, ckpt_dir: Path, step: int | None) -> int:
         state, step = load_snapshot(ckpt_dir, step)
         self.diffusion.load_state_dict(state)
         extra = torch.load(ckpt_dir / "extra.pt", weights_only=True)
         self.normalizer = Normalizer.from_state_dict(extra["normalizer"])
-        if self.spec.value_steps and (ckpt_dir / "value").exists():
-            s = self.spec
-            self.value_net = ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size)
-            value_state, _ = load_snapshot(ckpt_dir / "value")
-            self.value_net.load_state_dict(value_state)
-            scale = torch.load(ckpt_dir / "value" / "extra.pt", weights_only=True)["value_scale"]
-            self.value_scale = (float(scale[0]), float(scale[1]))
         self.diffusion.eval()
         self.step = step
+        return step
+
+    def _load_value(self, value_dir: Path) -> None:
+        """J has its own budget (`value_steps`), independent of the diffusion model's step."""
+        self.value_net = self._build_value_net()
+        state, _ = load_snapshot(value_dir, self.spec.value_steps)
+        self.value_net.load_state_dict(state)
+        self.value_net.eval()
+        scale = torch.load(value_dir / "extra.pt", weights_only=True)["value_scale"]
+        self.value_scale = (float(scale[0]), float(scale[1]))
+
+    def load(self, ckpt_dir: Path, step: int | None = None) -> int:
+        """Load EMA weights at `step` (default: the last), the normaliser and J; -> the step."""
+        ckpt_dir = Path(ckpt_dir)
+        step = self._load_diffusion(ckpt_dir, step)
+        if self.spec.value_steps:
+            self._load_value(ckpt_dir / "value")
         return step
 
     # ---- sampling -----------------------------------------------------------------------------
@@ -301,7 +332,14 @@ class Component:
         )
         guide = None
         if guidance and guidance.get("scale", 0) and self.value_net is not None:
-            guide = Guidance(self.value_net, **guidance)
+            net, std = self.value_net, self.value_scale[1]
+
+            def value_fn(x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+                # J regresses z-scored returns; in return units, so `guide_scale` means what it
+                # means in Diffuser (whose J predicts raw returns).
+                return net(x, t) * std
+
+            guide = Guidance(value_fn, **guidance)
         x = self.diffusion.sample(cond, batch, guidance=guide, generator=generator)
         out = norm.unnormalize(x.float().cpu().numpy())
         for step in steps:
