@@ -199,6 +199,9 @@ class Suite(_Strict):
     claims: list[Claim] = Field(default_factory=list)
     figures: list[Figure] = Field(default_factory=lambda: [Figure(kind="budget")])
     sweep: SweepSpec | None = None
+    # Findings written by people (what a defect hunt found, what differs from the paper and
+    # why); rendered verbatim under "Notes". Numbers belong in results, not here.
+    notes: list[str] = Field(default_factory=list)
 
     @field_validator("envs")
     @classmethod

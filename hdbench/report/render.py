@@ -201,6 +201,8 @@ def render_report(
         claims_mod.to_markdown(claims),
         "",
     ]
+    if loaded.suite.notes:
+        lines += ["## Notes", ""] + [f"- {note}" for note in loaded.suite.notes] + [""]
     if figures:
         lines += ["## Figures", ""]
         for title, path in figures:
