@@ -38,3 +38,9 @@ claims:
 figures:
   - {kind: budget}
   - {kind: plans}
+notes:
+  - "Budget: every planner gets the same 8k updates (the paper: 2M). On this 2-core machine the two seeds of Diffuser, SD and HD on the three mazes are about 7.5 core-hours, run as resumable processes side by side (`hdbench run table1_maze2d --only Diffuser --threads 1` and `--only SD HD --threads 1`). Cells listed under 'Not finished' had not run when this report was rendered; a rerun continues from the finished cells."
+  - "SD alone (no low level) uses its subgoals as the controller's waypoints, advancing to the next subgoal every K steps; it shares HD's trained high level by component key, so SD and HD differ only in the low level."
+  - "HD's open-loop plan covers (H // K - 1) K + 1 steps (106 / 241 / 376 for H 120 / 255 / 390 with K 15, the official code's convention), shorter than Diffuser's 128 / 256 / 384; past its end the controller heads straight for the goal."
+  - "EMA uses the official decay 0.995 every 10 updates, which averages over roughly the last 2000 updates: early budget-curve points (1k, 2k) read nearly unaveraged or lagging weights."
+  - "Defect hunt before the runs: an HD prototype at 1k updates scored well below the earlier calibration; a review of conditioning, normalisation, loss weights, sampling, windows and the controller found no defect in those paths, and the same model at 3k updates matched the calibration. Side-path bugs found in the review (re-fitting a component in one process, resuming the return model, autocast on GPU, CUDA RNG state) were fixed while these runs went on; none is on the path these cells take (CPU, no return model, one fit per component per process)."
