@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
+from hdbench.models.trainer import snapshot_path
 from hdbench.planners.base import Policy
 from hdbench.planners.config import PlannerConfig
 from hdbench.results import EPISODE_COLUMNS, ResultStore
@@ -427,7 +428,7 @@ class Runner:
         record["eval_seconds"] = round(time.perf_counter() - t0, 3)
         if self.log_checkpoints:
             for name, key in keys.items():
-                for path in _final_checkpoint_files(self.model_root / key):
+                for path in _final_checkpoint_files(self.model_root / key, cell.config.train_steps):
                     run.log_artifact(path, f"checkpoints/{name}")
         return frames
 
@@ -478,11 +479,12 @@ def _plain(numbers: dict[str, Any]) -> dict[str, Any]:
     return {k: (v.item() if hasattr(v, "item") else v) for k, v in dict(numbers).items()}
 
 
-def _final_checkpoint_files(ckpt_dir: Path) -> list[Path]:
-    """The last EMA snapshot and the extras beside it (not the optimiser-carrying resume point)."""
-    snaps = sorted(ckpt_dir.glob("ema_*.pt"))
-    extras = [p for p in (ckpt_dir / "extra.pt",) if p.is_file()]
-    return snaps[-1:] + extras
+def _final_checkpoint_files(ckpt_dir: Path, step: int) -> list[Path]:
+    """The EMA snapshot at this cell's budget and the extras beside it (not the optimiser-carrying
+    resume point). The folder is shared across budgets, so its last snapshot may be a longer
+    run's."""
+    snap = snapshot_path(ckpt_dir, step)
+    return [p for p in (snap, ckpt_dir / "extra.pt") if p.is_file()]
 
 
 def _params(cell: Cell) -> dict[str, Any]:
