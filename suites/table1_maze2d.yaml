@@ -39,7 +39,7 @@ figures:
   - {kind: budget}
   - {kind: plans}
 notes:
-  - "Budget: every planner gets the same 8k updates (the paper: 2M). On this 2-core machine the two seeds of Diffuser, SD and HD on the three mazes are about 7.5 core-hours, run as resumable processes side by side (`hdbench run table1_maze2d --only Diffuser --threads 1` and `--only SD HD --threads 1`). Cells listed under 'Not finished' had not run when this report was rendered; a rerun continues from the finished cells."
+  - "Budget: every planner gets the same 8k updates (the paper: 2M). Chosen so that two seeds of Diffuser, SD and HD on the three mazes fit in the issue's 8-hour compute budget on this 2-core machine (each cell's training seconds are in results/), run as resumable processes side by side (`hdbench run table1_maze2d --only Diffuser --threads 1` and `--only SD HD --threads 1`). Cells listed under 'Not finished' had not run when this report was rendered; a rerun continues from the finished cells."
   - "SD alone (no low level) uses its subgoals as the controller's waypoints, advancing to the next subgoal every K steps; it shares HD's trained high level by component key, so SD and HD differ only in the low level."
   - "HD's open-loop plan covers (H // K - 1) K + 1 steps (106 / 241 / 376 for H 120 / 255 / 390 with K 15, the official code's convention), shorter than Diffuser's 128 / 256 / 384; past its end the controller heads straight for the goal."
   - "EMA uses the official decay 0.995 every 10 updates, which averages over roughly the last 2000 updates: early budget-curve points (1k, 2k) read nearly unaveraged or lagging weights."

@@ -46,8 +46,8 @@ paper:
 cpu:
   # Provisional (issue 6 tunes it): the paper's horizons and K, cut updates and diffusion steps.
   # Issue 6's budget: every planner gets 8k updates (as the paper gives all the same count);
-  # 2 training seeds of Diffuser, SD and HD on the three mazes are ~7.5 core-hours here (1 torch
-  # thread per process, two processes side by side). bf16 autocast only for Diffuser: it halves
+  # 2 training seeds of Diffuser, SD and HD on the three mazes are estimated at 6-7 core-hours
+  # from the update rates measured here (1 torch thread per process, two processes side by side). bf16 autocast only for Diffuser: it halves
   # the cost of H128-H384 windows, while on HD's 8-26-point and 16-step models it is slower
   # (measured: 95 vs 68 ms per update on 8 points, 44 vs 36 on 16 steps, 126 vs 274 on H128).
   description: "2-core CPU budget: paper horizons and K, T 64 (HD low level 32), 8k updates, bf16 for Diffuser only"
