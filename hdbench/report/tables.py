@@ -137,7 +137,9 @@ def to_markdown(loaded: LoadedSuite, table: pd.DataFrame, percent: bool = False)
         for _, col, is_paper in layout:
             r = table[(table["row"] == row.id) & (table["column"] == col)].iloc[0]
             if percent:
-                cells.append(fmt(100 * r["mean"], math.nan, 0) + ("%" if r["n_episodes"] else ""))
+                # An average row over envs not all finished has episodes but no mean.
+                known = r["n_episodes"] and math.isfinite(r["mean"])
+                cells.append(fmt(100 * r["mean"], math.nan, 0) + ("%" if known else ""))
             elif is_paper:
                 cells.append(fmt(r["paper_mean"], r["paper_se"]))
             else:
