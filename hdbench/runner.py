@@ -285,6 +285,8 @@ class Runner:
                 summary.reused.append(cell.key)
                 continue
             record = self.run_cell(cell)
+            # Keep the tidy CSVs current, so a long run killed later still leaves them whole.
+            self.store.consolidate()
             (summary.finished if record["status"] == "finished" else summary.failed).append(
                 cell.key
             )
