@@ -103,3 +103,19 @@ def test_bootstrap_difference_and_verdicts():
     same, lo, hi = difference_ci([a], [a.copy()])
     assert lo < 0 < hi and verdict(lo, hi) == "inconclusive"
     assert verdict(1.0, 2.0) == "reproduced" and verdict(-2.0, -1.0) == "not reproduced"
+
+
+def test_table_says_when_a_planner_pools_fewer_seeds(fake_results):
+    from hdbench.report import tables
+
+    suite, results = fake_results
+    loaded = load_suite(suite)
+    assert len(loaded.suite.seeds) == 2
+    eps = pd.read_csv(results / "episodes.csv")
+    final = eps[(eps.updates == eps.groupby("cell_key")["updates"].transform("max"))]
+    one_seed = final[~((final.label == "HD") & (final.seed == 1))]
+    text = tables.to_markdown(loaded, tables.score_table(loaded, one_seed))
+    hd_row = next(line for line in text.splitlines() if "U-Maze" in line)
+    assert "(1 of 2 seeds)" in hd_row
+    full = tables.to_markdown(loaded, tables.score_table(loaded, final))
+    assert "of 2 seeds" not in full

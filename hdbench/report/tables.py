@@ -130,6 +130,8 @@ def to_markdown(loaded: LoadedSuite, table: pd.DataFrame, percent: bool = False)
     layout = (
         _layout(loaded, table) if not percent else [(c, c, False) for c in loaded.suite.columns()]
     )
+    baselines = {b.label for b in loaded.suite.baselines}
+    n_seeds = len(loaded.suite.seeds)
     head = "| Environment | " + " | ".join(h for h, _, _ in layout) + " |"
     lines = [head, "|" + "---|" * (len(layout) + 1)]
     for row in loaded.suite.table_rows():
@@ -143,7 +145,11 @@ def to_markdown(loaded: LoadedSuite, table: pd.DataFrame, percent: bool = False)
             elif is_paper:
                 cells.append(fmt(r["paper_mean"], r["paper_se"]))
             else:
-                cells.append(fmt(r["mean"], r["se"]))
+                text = fmt(r["mean"], r["se"])
+                # Say so when a planner's value pools fewer training seeds than the suite asks.
+                if col in baselines and 0 < r["n_seeds"] < n_seeds and math.isfinite(r["mean"]):
+                    text += f" ({r['n_seeds']} of {n_seeds} seeds)"
+                cells.append(text)
         lines.append(f"| {row.label or row.id} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
