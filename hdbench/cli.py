@@ -56,7 +56,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     loaded = load_suite(args.suite)
     _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)
-    runner = Runner(loaded, force=args.force, only=args.only, tracker=tracker)
+    runner = Runner(
+        loaded, force=args.force, only=args.only, reuse_only=args.reuse_only, tracker=tracker
+    )
     summary = runner.run()
     print(f"{loaded.name}: {summary}; results in {runner.store.root}")
     if tracker.enabled:
@@ -152,6 +154,11 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--force", action="store_true", help="redo finished cells")
     run.add_argument("--only", nargs="+", metavar="LABEL", help="only these baseline labels")
     run.add_argument("--no-mlflow", action="store_true", help="do not log to MLflow")
+    run.add_argument(
+        "--reuse-only",
+        action="store_true",
+        help="only copy cells finished by other suites (same key); train and evaluate nothing",
+    )
     run.set_defaults(func=_cmd_run)
 
     report = sub.add_parser(

@@ -202,12 +202,14 @@ class RunSummary:
     skipped: list[str] = field(default_factory=list)
     failed: list[str] = field(default_factory=list)
     reused: list[str] = field(default_factory=list)
+    not_run: list[str] = field(default_factory=list)  # reuse_only: nothing to copy
 
     def __str__(self) -> str:
-        return (
+        text = (
             f"{len(self.finished)} finished, {len(self.skipped)} skipped (already finished), "
             f"{len(self.reused)} copied from other suites, {len(self.failed)} failed"
         )
+        return text + (f", {len(self.not_run)} not run (--reuse-only)" if self.not_run else "")
 
 
 def default_results_dir(suite_name: str, root: Path | None = None) -> Path:
@@ -233,6 +235,7 @@ class Runner:
         planner_factory: PlannerFactory | None = None,
         force: bool = False,
         only: list[str] | None = None,
+        reuse_only: bool = False,
         progress: bool = True,
         log_checkpoints: bool = True,
         echo: Callable[[str], None] = print,
@@ -245,6 +248,9 @@ class Runner:
         self.planner_factory = planner_factory or _build_planner
         self.force = force
         self.only = only
+        # Only copy finished cells from sibling suites, compute nothing (safe beside a run that
+        # is training the same models).
+        self.reuse_only = reuse_only
         self.progress = progress
         self.log_checkpoints = log_checkpoints
         self.echo = echo
@@ -283,6 +289,9 @@ class Runner:
             record = None if self.force else self._reuse(cell)
             if record is not None:
                 summary.reused.append(cell.key)
+                continue
+            if self.reuse_only:
+                summary.not_run.append(cell.key)
                 continue
             record = self.run_cell(cell)
             # Keep the tidy CSVs current, so a long run killed later still leaves them whole.

@@ -162,3 +162,25 @@ def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
     assert len(summary.reused) == 12 and not summary.finished
     eps = load_episodes(tmp_path / "b")
     assert set(eps.suite) == {"b"} and len(eps) == len(load_episodes(tmp_path / "results"))
+
+
+def test_reuse_only_copies_finished_cells_and_computes_nothing(tmp_path):
+    first = make_runner(tmp_path, only=["HD"]).run()
+    other = tmp_path / "other.yaml"
+    other.write_text((FIXTURES / "fake_suite.yaml").read_text().replace("name: fake", "name: b"))
+    runner = Runner(
+        load_suite(other),
+        results_dir=tmp_path / "b",
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        backend=FakeBackend(),
+        planner_factory=fake_factory,
+        progress=False,
+        echo=lambda msg: None,
+        reuse_only=True,
+    )
+    summary = runner.run()
+    assert len(summary.reused) == len(first.finished) > 0
+    assert not summary.finished and not summary.failed
+    assert len(summary.not_run) == len(expand(load_suite(other))) - len(first.finished)
+    assert set(load_cells(tmp_path / "b").label) == {"HD"}
