@@ -33,10 +33,13 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
     if planners.empty:
         return None
     envs = [e for e in loaded.suite.envs if e in set(eps["env"])]
+    labels = [b.label for b in loaded.suite.baselines]
+    # One colour per planner across all panels, so a panel missing a planner does not shift them.
+    colours = {label: f"C{i % 10}" for i, label in enumerate(labels)}
     fig, axes = _grid(len(envs))
     for ax, env in zip(axes, envs, strict=False):
         sub = planners[planners["env"] == env]
-        for label in [b.label for b in loaded.suite.baselines]:
+        for label in labels:
             g = sub[sub["label"] == label].groupby("updates")["score"]
             if g.ngroups == 0:
                 continue
@@ -48,6 +51,7 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
                 marker="o",
                 capsize=3,
                 label=label,
+                color=colours[label],
             )
         refs = eps[(eps["kind"] == "reference") & (eps["env"] == env)]
         for label, g in refs.groupby("label"):
@@ -63,7 +67,8 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
         ax.set_xlabel("training updates")
         ax.set_ylabel("normalised score")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
     fig.suptitle(
         f"{loaded.name}: score along the training budget ({loaded.suite.tier} tier)", fontsize=10
     )
