@@ -10,8 +10,16 @@ baselines:
   - {label: SD, planner: sd}
   - {label: HD, planner: hd}
 references: [expert, random, straight]
+# The paper reports only the averages; the per-maze rows show what each average is made of
+# (and what a partial run has so far).
 rows:
+  - {id: maze2d-umaze, label: Maze2D U-Maze, envs: [maze2d-umaze]}
+  - {id: maze2d-medium, label: Maze2D Medium, envs: [maze2d-medium]}
+  - {id: maze2d-large, label: Maze2D Large, envs: [maze2d-large]}
   - {id: maze2d, label: Maze2D, envs: [maze2d-umaze, maze2d-medium, maze2d-large]}
+  - {id: multi2d-umaze, label: Multi2D U-Maze, envs: [multi2d-umaze]}
+  - {id: multi2d-medium, label: Multi2D Medium, envs: [multi2d-medium]}
+  - {id: multi2d-large, label: Multi2D Large, envs: [multi2d-large]}
   - {id: multi2d, label: Multi2D, envs: [multi2d-umaze, multi2d-medium, multi2d-large]}
 paper_source: "Table 3 (averages over U-Maze, Medium, Large; no s.e. reported)"
 paper:
