@@ -22,10 +22,12 @@ FIXTURES = Path(__file__).parent / "fixtures"
 ROOT = Path(__file__).parent.parent
 
 
-def make_runner(tmp_path, suite=FIXTURES / "fake_suite.yaml", backend=None, **kw):
+def make_runner(
+    tmp_path, suite=FIXTURES / "fake_suite.yaml", backend=None, results="results", **kw
+):
     return Runner(
         load_suite(suite),
-        results_dir=tmp_path / "results",
+        results_dir=tmp_path / results,
         model_root=tmp_path / "models",
         tracker=Tracker(enabled=False),
         backend=backend or FakeBackend(),
@@ -148,17 +150,7 @@ def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
     make_runner(tmp_path).run()
     other = tmp_path / "other.yaml"
     other.write_text((FIXTURES / "fake_suite.yaml").read_text().replace("name: fake", "name: b"))
-    runner = Runner(
-        load_suite(other),
-        results_dir=tmp_path / "b",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        backend=FakeBackend(),
-        planner_factory=fake_factory,
-        progress=False,
-        echo=lambda msg: None,
-    )
-    summary = runner.run()
+    summary = make_runner(tmp_path, suite=other, results="b").run()
     assert len(summary.reused) == 12 and not summary.finished
     eps = load_episodes(tmp_path / "b")
     assert set(eps.suite) == {"b"} and len(eps) == len(load_episodes(tmp_path / "results"))
@@ -168,18 +160,7 @@ def test_reuse_only_copies_finished_cells_and_computes_nothing(tmp_path):
     first = make_runner(tmp_path, only=["HD"]).run()
     other = tmp_path / "other.yaml"
     other.write_text((FIXTURES / "fake_suite.yaml").read_text().replace("name: fake", "name: b"))
-    runner = Runner(
-        load_suite(other),
-        results_dir=tmp_path / "b",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        backend=FakeBackend(),
-        planner_factory=fake_factory,
-        progress=False,
-        echo=lambda msg: None,
-        reuse_only=True,
-    )
-    summary = runner.run()
+    summary = make_runner(tmp_path, suite=other, results="b", reuse_only=True).run()
     assert len(summary.reused) == len(first.finished) > 0
     assert not summary.finished and not summary.failed
     assert len(summary.not_run) == len(expand(load_suite(other))) - len(first.finished)
