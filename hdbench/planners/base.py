@@ -52,7 +52,18 @@ class PlanTiming:
 class TrainablePlanner(Policy, Protocol):
     """A diffusion planner: trains from episodes, checkpoints under `model_root`, resumes."""
 
-    def fit(self, episodes: list, model_root: Path, log: MetricLogger = no_log) -> TrainReport: ...
+    def fit(
+        self,
+        episodes: list,
+        model_root: Path,
+        log: MetricLogger = no_log,
+        data_key: str | None = None,
+        snapshot_steps: tuple[int, ...] = (),
+    ) -> TrainReport: ...
+
+    def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:
+        """Load the EMA weights at `step` (default: the configured budget); returns the step."""
+        ...
 
     def component_keys(self, data_key: str) -> dict[str, str]:
         """Component name -> hash of what determines its weights (shared across planners)."""

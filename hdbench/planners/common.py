@@ -14,7 +14,7 @@ import torch
 from hdbench.data import windows
 from hdbench.models.trainer import TrainSettings
 from hdbench.planners.base import MetricLogger, PlanTiming, TrainReport, no_log
-from hdbench.planners.components import DENSE, Component, ComponentSpec
+from hdbench.planners.components import Component, ComponentSpec
 from hdbench.planners.config import PlannerConfig
 
 
@@ -184,6 +184,3 @@ class DiffusionPlanner:
 
     def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         raise NotImplementedError
-
-
-__all__ = ["DENSE", "DiffusionPlanner", "component_spec", "goal_observation", "train_settings"]
