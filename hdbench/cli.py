@@ -57,7 +57,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)
     runner = Runner(
-        loaded, force=args.force, only=args.only, reuse_only=args.reuse_only, tracker=tracker
+        loaded,
+        force=args.force,
+        only=args.only,
+        seeds=args.seeds,
+        reuse_only=args.reuse_only,
+        tracker=tracker,
     )
     summary = runner.run()
     print(f"{loaded.name}: {summary}; results in {runner.store.root}")
@@ -153,6 +158,13 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     run.add_argument("suite", help="suite name (suites/<name>.yaml) or path")
     run.add_argument("--force", action="store_true", help="redo finished cells")
     run.add_argument("--only", nargs="+", metavar="LABEL", help="only these baseline labels")
+    run.add_argument(
+        "--seeds",
+        nargs="+",
+        type=int,
+        metavar="SEED",
+        help="only these training seeds (split a suite across processes or machines)",
+    )
     run.add_argument("--no-mlflow", action="store_true", help="do not log to MLflow")
     run.add_argument(
         "--reuse-only",

@@ -235,6 +235,7 @@ class Runner:
         planner_factory: PlannerFactory | None = None,
         force: bool = False,
         only: list[str] | None = None,
+        seeds: list[int] | None = None,
         reuse_only: bool = False,
         progress: bool = True,
         log_checkpoints: bool = True,
@@ -248,6 +249,9 @@ class Runner:
         self.planner_factory = planner_factory or _build_planner
         self.force = force
         self.only = only
+        # Splitting a suite by seed lets two processes (or machines) share it without ever
+        # training the same model directory at once.
+        self.seeds = seeds
         # Only copy finished cells from sibling suites, compute nothing (safe beside a run that
         # is training the same models).
         self.reuse_only = reuse_only
@@ -258,16 +262,24 @@ class Runner:
         self._commit = git_commit()
 
     def cells(self) -> list[Cell]:
-        """The suite's cells, filtered by `only` (baseline labels)."""
+        """The suite's cells, filtered by `only` (baseline labels) and `seeds`."""
+        from hdbench.errors import ConfigError
+
         cells = expand(self.loaded)
         if self.only:
-            from hdbench.errors import ConfigError
-
             labels = {c.label for c in cells}
             unknown = [x for x in self.only if x not in labels]
             if unknown:
                 raise ConfigError(f"--only {unknown}: no such baseline; allowed: {sorted(labels)}")
             cells = [c for c in cells if c.label in self.only]
+        if self.seeds is not None:
+            allowed = sorted(set(self.loaded.suite.seeds))
+            unknown_seeds = [x for x in self.seeds if x not in allowed]
+            if unknown_seeds:
+                raise ConfigError(
+                    f"--seeds {unknown_seeds}: not among the suite's seeds; allowed: {allowed}"
+                )
+            cells = [c for c in cells if c.seed in self.seeds]
         return cells
 
     def run(self) -> RunSummary:

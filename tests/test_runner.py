@@ -81,6 +81,20 @@ def test_only_rejects_unknown_labels(tmp_path):
         make_runner(tmp_path, only=["Nope"]).run()
 
 
+def test_seeds_split_a_suite_into_disjoint_processes(tmp_path):
+    from hdbench.errors import ConfigError
+
+    seed_of = {c.key: c.seed for c in make_runner(tmp_path).cells()}
+    first = make_runner(tmp_path, seeds=[0]).run()
+    # References are evaluated once, with seed 0, so they belong to the seed-0 share.
+    assert {seed_of[k] for k in first.finished} == {0}
+    second = make_runner(tmp_path, seeds=[1]).run()
+    assert {seed_of[k] for k in second.finished} == {1} and not second.skipped
+    assert set(first.finished) | set(second.finished) == set(seed_of)
+    with pytest.raises(ConfigError, match=r"--seeds \[7\].*allowed: \[0, 1\]"):
+        make_runner(tmp_path, seeds=[7]).cells()
+
+
 def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
     suite = tmp_path / "nan.yaml"
     text = (FIXTURES / "fake_suite.yaml").read_text()
