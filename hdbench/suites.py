@@ -177,6 +177,22 @@ class Claim(_Strict):
     worse: str
 
 
+class Floor(_Strict):
+    """A sanity floor, not a paper claim: each of `labels` on each of `rows` must score at least
+    `min` (normalised), or above the column `above` (e.g. the no-planning Straight-to-goal row)."""
+
+    rows: list[str] = Field(min_length=1)
+    labels: list[str] = Field(min_length=1)
+    min: float | None = None
+    above: str | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> Floor:
+        if (self.min is None) == (self.above is None):
+            raise ValueError("a floor sets exactly one of `min` (a score) or `above` (a column)")
+        return self
+
+
 class Suite(_Strict):
     """A suite file, validated. `tiers` is not part of the file: `load_suite` attaches it."""
 
@@ -197,6 +213,7 @@ class Suite(_Strict):
     paper: dict[str, dict[str, PaperValue]] = Field(default_factory=dict)
     paper_source: str = ""
     claims: list[Claim] = Field(default_factory=list)
+    floors: list[Floor] = Field(default_factory=list)
     figures: list[Figure] = Field(default_factory=lambda: [Figure(kind="budget")])
     sweep: SweepSpec | None = None
     # Findings written by people (what a defect hunt found, what differs from the paper and
@@ -253,6 +270,13 @@ class Suite(_Strict):
             for label in (claim.better, claim.worse):
                 if label not in labels:
                     raise ValueError(f"claim names column {label!r}; allowed: {labels}")
+        for floor in self.floors:
+            for row_id in floor.rows:
+                if row_id not in row_ids:
+                    raise ValueError(f"floor names row {row_id!r}; allowed: {row_ids}")
+            for label in floor.labels + ([floor.above] if floor.above else []):
+                if label not in labels:
+                    raise ValueError(f"floor names column {label!r}; allowed: {labels}")
         return self
 
     def table_rows(self) -> list[Row]:

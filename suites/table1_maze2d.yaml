@@ -35,6 +35,13 @@ claims:
   - {better: HD, worse: Diffuser}
   - {better: SD, worse: Diffuser}
   - {better: HD, worse: SD}
+# Not claims of the paper: the issue's floor (a trained Diffuser and HD reach 60 on U-Maze), and
+# whether planning beats steering straight at the goal without a plan.
+floors:
+  - {rows: [maze2d-umaze], labels: [Diffuser, HD], min: 60}
+  - rows: [maze2d-umaze, maze2d-medium, maze2d-large, multi2d-umaze, multi2d-medium, multi2d-large]
+    labels: [Diffuser, SD, HD]
+    above: Straight-to-goal
 figures:
   - {kind: budget}
   - {kind: plans}

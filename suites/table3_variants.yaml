@@ -29,5 +29,7 @@ claims:
   - {better: HD, worse: Diffuser}
   - {better: SD, worse: Diffuser}
   - {better: HD, worse: SD}
+floors:
+  - {rows: [maze2d, multi2d], labels: [Diffuser, SD, HD], above: Straight-to-goal}
 figures:
   - {kind: budget}

@@ -92,6 +92,38 @@ def test_stale_and_failed_cells_stay_out_of_tables(fake_results, tmp_path):
     assert set(claims.verdict) == {"missing"}
 
 
+def test_sanity_floors_pass_fail_and_missing(fake_results, tmp_path):
+    from hdbench.report.floors import floors_table, mean_ci
+
+    suite, results = fake_results
+    floored = tmp_path / "fake.yaml"
+    # Fake scores at the full budget: Diffuser ~100, HD ~110, Random ~0, Expert ~100 (s.d. 5).
+    floored.write_text(
+        suite.read_text()
+        + "floors:\n"
+        + "  - {rows: [maze2d-umaze], labels: [Diffuser, HD], min: 60}\n"
+        + "  - {rows: [maze2d-umaze], labels: [Diffuser], min: 120}\n"
+        + "  - {rows: [maze2d-umaze, multi2d-umaze], labels: [HD], above: Random}\n"
+        + "  - {rows: [maze2d-umaze], labels: [Random], above: Expert}\n"
+    )
+    text = render_report(floored, results_dir=results, out_dir=tmp_path / "r").read_text()
+    assert "## Sanity floors" in text
+    floors = pd.read_csv(tmp_path / "r" / "floors.csv")
+    assert list(floors.verdict) == ["pass", "pass", "below", "pass", "pass", "below"]
+    hd = floors[(floors.label == "HD") & (floors.floor == "score ≥ 60")].iloc[0]
+    assert hd.ci_low < hd.value < hd.ci_high and hd.value > 100
+    # A column with no finished episodes is missing, never a pass.
+    loaded = load_suite(floored)
+    eps = pd.read_csv(results / "episodes.csv")
+    no_hd = eps[
+        (eps.label != "HD") & (eps.updates == eps.groupby("cell_key").updates.transform("max"))
+    ]
+    assert set(floors_table(loaded, no_hd).query("label == 'HD'").verdict) == {"missing"}
+    # The mean of per-env means, as in the table.
+    a = np.arange(10.0)
+    assert math.isclose(mean_ci([a, a + 4])[0], a.mean() + 2)
+
+
 def test_bootstrap_difference_and_verdicts():
     rng = np.random.default_rng(0)
     a, b = rng.normal(10, 1, 200), rng.normal(0, 1, 200)

@@ -38,6 +38,8 @@ def test_shipped_suites_load_and_expand(name):
         ("unknown_tier", ["tier", "fast", "'smoke', 'cpu' or 'paper'"]),
         ("paper_column", ["paper", "'HD'", "allowed", "'D'"]),
         ("override_type", ["baselines[D]", "dim", "integer", "eight"]),
+        ("floor_kind", ["floors", "exactly one of `min`", "`above`"]),
+        ("floor_column", ["floor names column", "'Straight-to-goal'", "allowed", "'D'"]),
     ],
 )
 def test_bad_suite_files_name_file_key_and_allowed(fixture, expected):

@@ -22,7 +22,8 @@ CONFIDENCE = 0.95
 N_RESAMPLES = 9999
 
 
-def _samples(final: pd.DataFrame, label: str, envs: list[str]) -> list[np.ndarray] | None:
+def samples(final: pd.DataFrame, label: str, envs: list[str]) -> list[np.ndarray] | None:
+    """Per-env arrays of `label`'s final scores, or None when an env has none."""
     out = []
     for env in envs:
         x = final.loc[(final["label"] == label) & (final["env"] == env), "score"]
@@ -78,8 +79,8 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
     out = []
     for row in suite.table_rows():
         for claim in suite.claims:
-            b = _samples(final, claim.better, row.envs)
-            w = _samples(final, claim.worse, row.envs)
+            b = samples(final, claim.better, row.envs)
+            w = samples(final, claim.worse, row.envs)
             paper = suite.paper.get(row.id, {})
             pb, pw = paper.get(claim.better), paper.get(claim.worse)
             paper_diff = pb.mean - pw.mean if pb and pw else math.nan

@@ -14,6 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from hdbench.report import claims as claims_mod
+from hdbench.report import floors as floors_mod
 from hdbench.report import plots, tables
 from hdbench.results import load_cells, load_episodes
 from hdbench.suites import (
@@ -157,6 +158,9 @@ def render_report(
     claims = claims_mod.claims_table(loaded, sel.final)
     scores.to_csv(out_dir / "table.csv", index=False)
     claims.to_csv(out_dir / "claims.csv", index=False)
+    floors = floors_mod.floors_table(loaded, sel.final)
+    if not floors.empty:
+        floors.to_csv(out_dir / "floors.csv", index=False)
     (out_dir / "table.tex").write_text(tables.to_latex(loaded, scores, cap, f"tab:{loaded.name}"))
 
     figures: list[tuple[str, Path]] = []
@@ -201,6 +205,17 @@ def render_report(
         claims_mod.to_markdown(claims),
         "",
     ]
+    if not floors.empty:
+        lines += [
+            "## Sanity floors",
+            "",
+            "Not paper claims: whether a planner works at all. A `score ≥` floor reads the mean "
+            "(interval shown); an `above` floor passes when the interval of the difference lies "
+            "above 0.",
+            "",
+            floors_mod.to_markdown(floors),
+            "",
+        ]
     if loaded.suite.notes:
         lines += ["## Notes", ""] + [f"- {note}" for note in loaded.suite.notes] + [""]
     if figures:
@@ -243,7 +258,10 @@ def render_report(
         lines += ["Code: " + ", ".join(f"`{c}`" for c in commits), ""]
     cost = training_cost(sel)
     lines += ["Training cost (this machine):", "", _md_table(cost), ""]
-    lines += ["Files: `table.tex`, `table.csv`, `claims.csv`, figures as PNG.", ""]
+    files = "`table.tex`, `table.csv`, `claims.csv`" + (
+        ", `floors.csv`" if not floors.empty else ""
+    )
+    lines += [f"Files: {files}, figures as PNG.", ""]
     readme = out_dir / "README.md"
     readme.write_text("\n".join(lines))
     return readme
