@@ -161,6 +161,8 @@ def render_report(
     floors = floors_mod.floors_table(loaded, sel.final)
     if not floors.empty:
         floors.to_csv(out_dir / "floors.csv", index=False)
+    else:
+        (out_dir / "floors.csv").unlink(missing_ok=True)  # left by an earlier render
     (out_dir / "table.tex").write_text(tables.to_latex(loaded, scores, cap, f"tab:{loaded.name}"))
 
     figures: list[tuple[str, Path]] = []
