@@ -124,6 +124,21 @@ def test_sanity_floors_pass_fail_and_missing(fake_results, tmp_path):
     assert math.isclose(mean_ci([a, a + 4])[0], a.mean() + 2)
 
 
+def test_plan_step_size_is_reported_per_checkpoint(fake_results, tmp_path):
+    from hdbench.report.plan_stats import held_waypoints, median_step
+
+    # A straight line at 0.1 per step, then one jump: the median ignores the outlier.
+    line = np.zeros((1, 12, 4))
+    line[0, :, 0] = np.arange(12) * 0.1
+    line[0, 11, 1] = 5.0
+    assert math.isclose(median_step(line), 0.1)
+    assert not held_waypoints(line) and held_waypoints(np.repeat(line[:, ::4], 4, axis=1))
+    suite, results = fake_results
+    text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
+    assert "**Plan step size along the budget**" in text
+    assert "| baseline | env | 20 | 40 |" in text and "| HD | maze2d-umaze |" in text
+
+
 def test_bootstrap_difference_and_verdicts():
     rng = np.random.default_rng(0)
     a, b = rng.normal(10, 1, 200), rng.normal(0, 1, 200)

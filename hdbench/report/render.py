@@ -15,7 +15,7 @@ import pandas as pd
 
 from hdbench.report import claims as claims_mod
 from hdbench.report import floors as floors_mod
-from hdbench.report import plots, tables
+from hdbench.report import plan_stats, plots, tables
 from hdbench.results import load_cells, load_episodes
 from hdbench.suites import (
     ENVS,
@@ -224,6 +224,18 @@ def render_report(
         lines += ["## Figures", ""]
         for title, path in figures:
             lines += [f"**{title}**", "", f"![{title}]({path.name})", ""]
+    if any(spec.kind == "plans" for spec in loaded.suite.figures):
+        steps = plan_stats.plan_step_table(loaded, sel, results_dir)
+        if not steps.empty:
+            lines += [
+                "**Plan step size along the budget**: median distance (maze units) between "
+                "consecutive states of the saved plans, pooled over seeds. Noise in an "
+                "undertrained model makes plans jagged; this falls as a planner converges. "
+                "Plans that hold waypoints (SD's subgoals, K steps each) are left out.",
+                "",
+                plan_stats.to_markdown(steps),
+                "",
+            ]
     diffs = recipe_differences(loaded)
     lines += [
         "## Differences from the paper's recipe",
