@@ -33,3 +33,6 @@ floors:
   - {rows: [maze2d, multi2d], labels: [Diffuser, SD, HD], above: Straight-to-goal}
 figures:
   - {kind: budget}
+notes:
+  - "Every cell here is table1_maze2d's (same config, env, seed and evaluation, so the same key), copied with `hdbench run table3_variants --reuse-only`: nothing is trained twice. The budget, the plan figures and the findings on convergence are in reports/table1_maze2d."
+  - "The paper's Table 3 reports only the Maze2D and Multi2D averages; the per-maze rows show what each average is made of. An average is missing until all three mazes have a result for that column."
