@@ -11,6 +11,7 @@ difference of the means of per-env means, exactly as in the table.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
@@ -33,6 +34,30 @@ def samples(final: pd.DataFrame, label: str, envs: list[str]) -> list[np.ndarray
     return out
 
 
+def bootstrap_ci(
+    samples: list[np.ndarray], statistic: Callable[..., np.ndarray], seed: int = 0
+) -> tuple[float, float, float]:
+    """(statistic, CI low, CI high) over independent episode samples; `statistic(*samples,
+    axis=-1)` must be vectorised. NaN bounds when a sample has one episode, a zero-width interval
+    when no sample has any spread (the bootstrap is degenerate there)."""
+    value = float(statistic(*samples))
+    if any(len(s) < 2 for s in samples):
+        return value, math.nan, math.nan
+    if all(np.all(s == s[0]) for s in samples):
+        return value, value, value
+    res = stats.bootstrap(
+        tuple(samples),
+        statistic,
+        vectorized=True,
+        paired=False,
+        confidence_level=CONFIDENCE,
+        n_resamples=N_RESAMPLES,
+        method="percentile",
+        random_state=np.random.default_rng(seed),
+    )
+    return value, float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
 def difference_ci(
     better: list[np.ndarray], worse: list[np.ndarray], seed: int = 0
 ) -> tuple[float, float, float]:
@@ -45,22 +70,7 @@ def difference_ci(
         w = np.mean([np.mean(s, axis=axis) for s in samples[k:]], axis=0)
         return b - w
 
-    diff = float(statistic(*better, *worse))
-    if any(len(s) < 2 for s in better + worse):
-        return diff, math.nan, math.nan
-    if all(np.all(s == s[0]) for s in better + worse):
-        return diff, diff, diff  # no spread: the bootstrap is degenerate
-    res = stats.bootstrap(
-        (*better, *worse),
-        statistic,
-        vectorized=True,
-        paired=False,
-        confidence_level=CONFIDENCE,
-        n_resamples=N_RESAMPLES,
-        method="percentile",
-        random_state=np.random.default_rng(seed),
-    )
-    return diff, float(res.confidence_interval.low), float(res.confidence_interval.high)
+    return bootstrap_ci([*better, *worse], statistic, seed)
 
 
 def verdict(low: float, high: float) -> str:

@@ -14,9 +14,8 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
-from hdbench.report.claims import CONFIDENCE, N_RESAMPLES, difference_ci, samples
+from hdbench.report.claims import bootstrap_ci, difference_ci, samples
 from hdbench.suites import LoadedSuite
 
 
@@ -26,22 +25,7 @@ def mean_ci(per_env: list[np.ndarray], seed: int = 0) -> tuple[float, float, flo
     def statistic(*xs: np.ndarray, axis: int = -1) -> np.ndarray:
         return np.mean([np.mean(x, axis=axis) for x in xs], axis=0)
 
-    mean = float(statistic(*per_env))
-    if any(len(x) < 2 for x in per_env):
-        return mean, math.nan, math.nan
-    if all(np.all(x == x[0]) for x in per_env):
-        return mean, mean, mean
-    res = stats.bootstrap(
-        tuple(per_env),
-        statistic,
-        vectorized=True,
-        paired=False,
-        confidence_level=CONFIDENCE,
-        n_resamples=N_RESAMPLES,
-        method="percentile",
-        random_state=np.random.default_rng(seed),
-    )
-    return mean, float(res.confidence_interval.low), float(res.confidence_interval.high)
+    return bootstrap_ci(per_env, statistic, seed)
 
 
 def floors_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
