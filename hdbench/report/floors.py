@@ -15,8 +15,11 @@ import math
 import numpy as np
 import pandas as pd
 
-from hdbench.report.claims import bootstrap_ci, difference_ci, samples
+from hdbench.report.claims import bootstrap_ci, difference_ci, samples, verdict
 from hdbench.suites import LoadedSuite
+
+# An `above` floor is a claim against a column; its verdict reads as a floor's.
+_FLOOR_WORDS = {"reproduced": "pass", "not reproduced": "below", "inconclusive": "inconclusive"}
 
 
 def mean_ci(per_env: list[np.ndarray], seed: int = 0) -> tuple[float, float, float]:
@@ -47,9 +50,7 @@ def floors_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
                     result = "pass" if value >= floor.min else "below"
                 else:
                     value, low, high = difference_ci(ours, ref)
-                    result = (
-                        "pass" if low > 0 else "below" if high < 0 else "inconclusive"
-                    )  # nan bounds compare False: inconclusive
+                    result = _FLOOR_WORDS[verdict(low, high)]
                 out.append(
                     {
                         "row": row_id,
