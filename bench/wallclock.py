@@ -44,7 +44,8 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from hdbench.data.minari_io import Episode  # noqa: E402
-from hdbench.envs.maze2d import get_maze  # noqa: E402
+from hdbench.families.maze.controllers import goal_observation  # noqa: E402
+from hdbench.families.maze.env import get_maze  # noqa: E402
 from hdbench.models.normalize import LimitsNormalizer  # noqa: E402
 from hdbench.planners import build  # noqa: E402
 from hdbench.planners.config import PlannerConfig  # noqa: E402
@@ -120,13 +121,13 @@ def synthetic_episode(maze: str, length: int, seed: int = 0) -> Episode:
 
 
 def start_and_goal(maze: str) -> tuple[np.ndarray, np.ndarray]:
-    """(1, 4) start at rest in the free cell farthest from D4RL's goal cell; (1, 2) goal."""
+    """(1, 4) start at rest in the free cell farthest from D4RL's goal cell; (1, 4) goal at rest."""
     spec = get_maze(maze)
     cells = spec.free_cells
     far = cells[np.abs(cells - np.asarray(spec.goal_cell)).sum(axis=1).argmax()]
     start = np.zeros((1, OBS_DIM), dtype=np.float32)
     start[0, :2] = spec.cell_to_xy(far)
-    return start, spec.cell_to_xy(np.asarray(spec.goal_cell))[None].astype(np.float32)
+    return start, goal_observation(spec.cell_to_xy(np.asarray(spec.goal_cell))[None])
 
 
 def maze_normalizer(maze: str, feature_dim: int) -> LimitsNormalizer:

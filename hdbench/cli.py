@@ -8,10 +8,23 @@ import sys
 from pathlib import Path
 
 
-def _cmd_data_generate(args: argparse.Namespace) -> int:
-    from hdbench.data.generate import generate_dataset
+def _family_for_dataset(name: str):
+    from hdbench import families
+    from hdbench.errors import ConfigError
 
-    dataset_id = generate_dataset(args.name, tier=args.tier, seed=args.seed, steps=args.steps)
+    known = {}
+    for fam_name in families.available():
+        family = families.create(fam_name)
+        for dataset in family.dataset_names():
+            known[dataset] = family
+    if name not in known:
+        raise ConfigError(f"unknown dataset {name!r}; allowed: {', '.join(sorted(known))}")
+    return known[name]
+
+
+def _cmd_data_generate(args: argparse.Namespace) -> int:
+    family = _family_for_dataset(args.name)
+    dataset_id = family.generate(args.name, tier=args.tier, seed=args.seed, steps=args.steps)
     print(f"wrote {dataset_id}")
     return 0
 
@@ -24,15 +37,22 @@ def _cmd_data_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_data_refs(args: argparse.Namespace) -> int:
-    from hdbench.data.generate import NAMES, dataset_id_for
-    from hdbench.data.minari_io import reference_scores
-    from hdbench.eval.scores import reference_table
+    from hdbench import families
 
-    refs = {
-        name.split("-", 1)[1]: reference_scores(dataset_id_for(name, args.tier, args.seed))
-        for name in NAMES
-    }
-    print(reference_table(refs))
+    print(families.create(args.family).describe_references(args.tier, args.seed))
+    return 0
+
+
+def _cmd_results_migrate(args: argparse.Namespace) -> int:
+    from hdbench.migrate import migrate
+    from hdbench.results import ResultStore
+    from hdbench.runner import default_results_dir
+    from hdbench.suites import load_suite
+
+    loaded = load_suite(args.suite)
+    store = ResultStore(args.results_dir or default_results_dir(loaded.name))
+    moved = migrate(loaded, store)
+    print(f"{loaded.name}: {len(moved)} cell(s) moved to their current keys in {store.root}")
     return 0
 
 
@@ -215,8 +235,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     data = sub.add_parser("data", help="generate and inspect Minari datasets")
     data_sub = data.add_subparsers(dest="data_command", required=True)
-    gen = data_sub.add_parser("generate", help="generate a D4RL-style maze dataset offline")
-    gen.add_argument("name", help="maze2d-umaze | maze2d-medium | maze2d-large")
+    gen = data_sub.add_parser("generate", help="generate a D4RL-style dataset offline")
+    gen.add_argument("name", help="a family's dataset name, e.g. maze2d-umaze")
     gen.add_argument("--tier", default="cpu", help="smoke | cpu | paper (sets the step count)")
     gen.add_argument("--seed", type=int, default=0)
     gen.add_argument("--steps", type=int, default=None, help="override the tier's step count")
@@ -225,11 +245,24 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("dataset_id")
     info.set_defaults(func=_cmd_data_info)
     refs = data_sub.add_parser(
-        "refs", help="print the generated mazes' reference scores beside D4RL's"
+        "refs", help="print a family's reference scores (mazes: beside D4RL's)"
     )
+    refs.add_argument("--family", default="maze2d")
     refs.add_argument("--tier", default="cpu")
     refs.add_argument("--seed", type=int, default=0)
     refs.set_defaults(func=_cmd_data_refs)
+
+    results = sub.add_parser("results", help="maintain stored results")
+    results_sub = results.add_subparsers(dest="results_command", required=True)
+    mig = results_sub.add_parser(
+        "migrate",
+        help="move a suite's stored cells to the keys the current schema gives them",
+        description="After a change in how cell keys are made (see hdbench/migrate.py), rename "
+        "the suite's finished cells so a rerun finds them instead of recomputing them.",
+    )
+    mig.add_argument("suite", help="suite name or path")
+    mig.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
+    mig.set_defaults(func=_cmd_results_migrate)
     _add_harness_commands(sub)
     return parser
 

@@ -9,7 +9,8 @@ Layout (everything a report needs; small enough to commit):
     results/<suite>/episodes.csv           all episode rows, one row per episode
 
 The per-cell files are the source of truth (a cell is written atomically when it finishes or
-fails); `cells.csv` and `episodes.csv` are rebuilt from them after every cell.
+fails); `cells.csv` and `episodes.csv` are rebuilt from them after every cell. Nothing outside
+this module builds a path under a results directory.
 """
 
 from __future__ import annotations
@@ -22,13 +23,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-# Columns every episode row has; evaluation may add more (they are kept).
+# Columns every episode row has; the env family adds its own (e.g. mazes' `reached`).
 EPISODE_COLUMNS = [
     "cell_key",
     "suite",
     "label",
     "kind",
     "planner",
+    "family",
     "env",
     "seed",
     "tier",
@@ -36,8 +38,6 @@ EPISODE_COLUMNS = [
     "episode",
     "return",
     "score",
-    "reached",
-    "first_goal_step",
 ]
 CELL_STATUSES = ("running", "finished", "failed")
 
@@ -88,6 +88,60 @@ class ResultStore:
 
     def remove_episodes(self, key: str) -> None:
         self._episodes_path(key).unlink(missing_ok=True)
+
+    def episodes(self, key: str) -> pd.DataFrame | None:
+        """A cell's episode rows, or None when it has none stored."""
+        path = self._episodes_path(key)
+        return pd.read_csv(path) if path.is_file() else None
+
+    def plans(self, key: str) -> dict[int, dict[str, np.ndarray]]:
+        """Saved plans of one cell: updates -> {starts, goals, plans}."""
+        return load_plans(self.root, key)
+
+    def siblings_with(self, key: str) -> list[ResultStore]:
+        """Other suites' stores (beside this one) that hold a record of `key`."""
+        return [
+            ResultStore(p.parent.parent)
+            for p in sorted(self.root.parent.glob(f"*/cells/{key}.json"))
+            if p.parent.parent.resolve() != self.root.resolve()
+        ]
+
+    def copy_cell(self, src: ResultStore, key: str, suite: str) -> bool:
+        """Copy a finished cell (record, episodes, plans) from `src`, relabelled to `suite`;
+        False (nothing copied) unless `src` holds it finished with its episodes."""
+        record = src.record(key)
+        episodes = src.episodes(key)
+        if not record or record.get("status") != "finished" or episodes is None:
+            return False
+        self.write_episodes(key, episodes.assign(suite=suite))
+        for updates, saved in src.plans(key).items():
+            self.save_plans(key, updates, saved["starts"], saved["goals"], saved["plans"])
+        self.write_record({**record, "suite": suite, "reused_from": src.root.name})
+        return True
+
+    def rename_cell(self, old: str, new: str, updates: dict[str, Any]) -> None:
+        """Move a cell's files from key `old` to `new`, updating its record with `updates` and
+        its episode rows' `cell_key` (plus any of `updates` that are episode columns). Used only
+        by `hdbench.migrate` when the key's recipe changes."""
+        record = self.record(old)
+        if record is None:
+            raise ValueError(f"no cell {old} in {self.root}")
+        episodes = self.episodes(old)
+        if episodes is not None:
+            episodes = episodes.assign(cell_key=new)
+            for col, value in updates.items():
+                if col in EPISODE_COLUMNS and col not in episodes.columns:
+                    episodes[col] = value
+            ordered = [c for c in EPISODE_COLUMNS if c in episodes.columns]
+            episodes = episodes[ordered + [c for c in episodes.columns if c not in ordered]]
+            _atomic_write(self._episodes_path(new), episodes.to_csv(index=False))
+        old_plans = self.root / "plans" / old
+        if old_plans.is_dir():
+            old_plans.rename(self.root / "plans" / new)
+        self.write_record({**record, **updates, "key": new})
+        if new != old:
+            self._cell_path(old).unlink()
+            self._episodes_path(old).unlink(missing_ok=True)
 
     def save_plans(
         self, key: str, updates: int, starts: np.ndarray, goals: np.ndarray, plans: np.ndarray

@@ -10,13 +10,18 @@ pruned, not failed.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from hdbench import families as family_registry
 from hdbench.errors import ConfigError
+from hdbench.families.base import EnvFamily
+from hdbench.paths import project_root
 from hdbench.results import ResultStore
-from hdbench.runner import Backend, PlannerFactory, Runner, default_results_dir
-from hdbench.suites import Baseline, LoadedSuite, expand, project_root
+from hdbench.runner import PlannerFactory, Runner, default_results_dir
+from hdbench.stats import mean_se
+from hdbench.suites import Baseline, LoadedSuite, expand
 from hdbench.tracking import Tracker
 
 
@@ -57,7 +62,7 @@ def run_sweep(
     trials: int | None = None,
     storage: str | None = None,
     tracker: Tracker | None = None,
-    backend: Backend | None = None,
+    families: Mapping[str, EnvFamily] | None = None,
     planner_factory: PlannerFactory | None = None,
     results_dir: Path | None = None,
     model_root: Path | None = None,
@@ -71,6 +76,10 @@ def run_sweep(
     if spec is None:
         raise ConfigError(f"{loaded.path}: no `sweep:` section; add baseline, env, space, trials")
     tracker = tracker or Tracker()
+    # One family instance for every trial, so its simulators are built once and closed at the end.
+    family = family_registry.env_spec(spec.env).family
+    shared = dict(families or {})
+    shared.setdefault(family, family_registry.create(family))
     results_dir = results_dir or default_results_dir(f"{loaded.name}-sweep")
     store = ResultStore(results_dir)
     sweep_run = tracker.start_run(
@@ -98,7 +107,7 @@ def run_sweep(
             results_dir=results_dir,
             model_root=model_root,
             tracker=tracker,
-            backend=backend,
+            families=shared,
             planner_factory=planner_factory,
             progress=progress,
         )
@@ -120,13 +129,11 @@ def run_sweep(
             child.set_tags({"hdbench.error": record["error"][:5000]})
             child.end("FAILED")
             raise RuntimeError(f"trial {trial.number} failed: {record['error']}")
-        import pandas as pd
-
-        eps = pd.read_csv(results_dir / "episodes" / f"{cell.key}.csv")
+        eps = store.episodes(cell.key)
         final = eps[eps["updates"] == eps["updates"].max()]
-        value = float(final["score"].mean())
+        value, se = mean_se(final["score"])
         child.log_metric("score_mean", value, int(final["updates"].iloc[0]))
-        child.log_metric("reached_rate", float(final["reached"].astype(float).mean()), 0)
+        child.log_metric("score_se", se, int(final["updates"].iloc[0]))
         child.end("FINISHED")
         sweep_run.log_metric("trial_score", value, trial.number)
         return value
@@ -138,7 +145,11 @@ def run_sweep(
         direction="maximize",
         sampler=optuna.samplers.TPESampler(seed=spec.seed),
     )
-    study.optimize(objective, n_trials=trials or spec.trials, catch=(RuntimeError,))
+    try:
+        study.optimize(objective, n_trials=trials or spec.trials, catch=(RuntimeError,))
+    finally:
+        for fam in shared.values():
+            fam.close()
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     if done:
         sweep_run.log_metric("best_score", study.best_value, len(study.trials))

@@ -16,7 +16,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from hdbench.suites import Cell, project_root
+from hdbench.paths import project_root
+from hdbench.suites import Cell
 
 _TAG = "hdbench."
 # MLflow accepts at most 1000 metrics and 100 params per log_batch call.
@@ -181,15 +182,12 @@ class Tracker:
             return NullRun()
         exp = self.experiment(cell.suite)
         parent = self.parent_run(exp, cell.label, cell.env, f"{cell.label} / {cell.env}")
+        identity = cell.identity()
+        identity["cell_key"] = identity.pop("key")
         all_tags = {
             "mlflow.parentRunId": parent,
             f"{_TAG}role": "cell",
-            f"{_TAG}label": cell.label,
-            f"{_TAG}env": cell.env,
-            f"{_TAG}seed": cell.seed,
-            f"{_TAG}cell_key": cell.key,
-            f"{_TAG}tier": cell.tier,
-            f"{_TAG}suite": cell.suite,
+            **{f"{_TAG}{k}": v for k, v in identity.items()},
             **tags,
         }
         run = self.client.create_run(

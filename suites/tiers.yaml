@@ -1,9 +1,12 @@
-# Tier defaults: the one place where budgets and per-maze hyperparameters live.
+# Tier defaults: the one place where budgets and per-family, per-env-group hyperparameters live.
 # A suite names a tier and states only its overrides. Resolution order, later wins:
-#   PlannerConfig defaults < planner < family.<flat|hierarchical> < mazes.<maze>.<family>
+#   PlannerConfig defaults < planner < <flat|hierarchical> < families.<family>.planner
+#   < families.<family>.<flat|hierarchical> < families.<family>.groups.<group>.<flat|hierarchical>
 #   < suite baseline overrides < the cell's seed.
-# Families: `flat` is Diffuser; `hierarchical` is SD, SD-DA, HD, HD-DA (horizon = the training
-# window span in dense steps, divisible by K; the high level sees horizon // K points).
+# Planner structure: `flat` is Diffuser; `hierarchical` is SD, SD-DA, HD, HD-DA (horizon = the
+# training window span in dense steps, divisible by K; the high level sees horizon // K points).
+# `families.<family>.eval` sets the evaluation protocol (mode: open | closed, replan_every,
+# max_steps); a suite's `eval:` (or a baseline's) overrides it.
 
 paper:
   # The official recipe (jannerm/diffuser maze2d branch; changchencc/Simple-Hierarchical-Planning-
@@ -27,21 +30,23 @@ paper:
     train_steps: 2000000
     checkpoint_every: 250000
     bf16: false
-  family:
-    hierarchical:
-      K: 15
-      low_n_diffusion_steps: 128
-      low_dim_mults: [1, 4, 8]
-  mazes:
-    umaze:
-      flat: {horizon: 128, n_diffusion_steps: 64}
-      hierarchical: {horizon: 120, n_diffusion_steps: 64}
-    medium:
-      flat: {horizon: 256, n_diffusion_steps: 256}
-      hierarchical: {horizon: 255, n_diffusion_steps: 256}
-    large:
-      flat: {horizon: 384, n_diffusion_steps: 256}
-      hierarchical: {horizon: 390, n_diffusion_steps: 256}
+  families:
+    maze2d:
+      eval: {mode: open}
+      hierarchical:
+        K: 15
+        low_n_diffusion_steps: 128
+        low_dim_mults: [1, 4, 8]
+      groups:
+        umaze:
+          flat: {horizon: 128, n_diffusion_steps: 64}
+          hierarchical: {horizon: 120, n_diffusion_steps: 64}
+        medium:
+          flat: {horizon: 256, n_diffusion_steps: 256}
+          hierarchical: {horizon: 255, n_diffusion_steps: 256}
+        large:
+          flat: {horizon: 384, n_diffusion_steps: 256}
+          hierarchical: {horizon: 390, n_diffusion_steps: 256}
 
 cpu:
   # Provisional (issue 6 tunes it): the paper's horizons and K, cut updates and diffusion steps.
@@ -70,21 +75,23 @@ cpu:
     train_steps: 8000
     checkpoint_every: 1000
     bf16: true
-  family:
-    hierarchical:
-      K: 15
-      low_n_diffusion_steps: 32
-      bf16: false
-  mazes:
-    umaze:
-      flat: {horizon: 128}
-      hierarchical: {horizon: 120}
-    medium:
-      flat: {horizon: 256}
-      hierarchical: {horizon: 255}
-    large:
-      flat: {horizon: 384}
-      hierarchical: {horizon: 390}
+  families:
+    maze2d:
+      eval: {mode: open}
+      hierarchical:
+        K: 15
+        low_n_diffusion_steps: 32
+        bf16: false
+      groups:
+        umaze:
+          flat: {horizon: 128}
+          hierarchical: {horizon: 120}
+        medium:
+          flat: {horizon: 256}
+          hierarchical: {horizon: 255}
+        large:
+          flat: {horizon: 384}
+          hierarchical: {horizon: 390}
 
 smoke:
   # Proves the pipeline end to end in minutes; its scores mean nothing.
@@ -103,18 +110,20 @@ smoke:
     checkpoint_every: 100
     ema_start: 50
     ema_every: 10
-  family:
-    hierarchical:
-      K: 15
-      low_n_diffusion_steps: 8
-      low_dim_mults: [1, 2]
-  mazes:
-    umaze:
-      flat: {horizon: 128}
-      hierarchical: {horizon: 120}
-    medium:
-      flat: {horizon: 256}
-      hierarchical: {horizon: 255}
-    large:
-      flat: {horizon: 384}
-      hierarchical: {horizon: 390}
+  families:
+    maze2d:
+      eval: {mode: open}
+      hierarchical:
+        K: 15
+        low_n_diffusion_steps: 8
+        low_dim_mults: [1, 2]
+      groups:
+        umaze:
+          flat: {horizon: 128}
+          hierarchical: {horizon: 120}
+        medium:
+          flat: {horizon: 256}
+          hierarchical: {horizon: 255}
+        large:
+          flat: {horizon: 384}
+          hierarchical: {horizon: 390}

@@ -1,28 +1,28 @@
-"""Rollouts (open, closed, re-planning), reference policies, scores and aggregates."""
+"""Maze rollouts (open loop, closed loop, re-planning), reference policies and scores."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy import stats
 
-from hdbench.envs.maze2d import MAZES, MazeBatch
-from hdbench.eval.rollout import (
+from hdbench.families.base import EvalSpec, normalized_score
+from hdbench.families.maze.controllers import (
     ExpertPolicy,
     RandomPolicy,
     StraightToGoalPolicy,
     follow_plan,
-    rollout,
 )
-from hdbench.eval.scores import (
+from hdbench.families.maze.env import MAZES, MazeBatch
+from hdbench.families.maze.references import (
     REF_SEED,
     ReferenceScores,
-    aggregate,
     compute_reference_scores,
-    normalized_score,
     reference_table,
 )
-from hdbench.planners.base import Policy
+from hdbench.families.maze.rollout import rollout
+from hdbench.planners.interfaces import Policy
+
+CLOSED = EvalSpec(mode="closed")
 
 UMAZE = MAZES["umaze"]
 N = 20
@@ -35,36 +35,37 @@ def refs() -> ReferenceScores:
 
 def test_expert_reaches_goal_and_scores_100_by_construction(refs: ReferenceScores) -> None:
     recs = rollout(
-        ExpertPolicy(UMAZE), UMAZE, N, seed=REF_SEED, mode="closed", ref=refs.for_task("maze2d")
+        ExpertPolicy(UMAZE), UMAZE, N, seed=REF_SEED, protocol=CLOSED, ref=refs.for_task("maze2d")
     )
-    assert np.mean([r.reached_goal for r in recs]) >= 0.95
-    assert np.mean([r.score for r in recs]) == pytest.approx(100.0)
+    assert np.mean([r["reached"] for r in recs]) >= 0.95
+    assert np.mean([r["score"] for r in recs]) == pytest.approx(100.0)
     # Multi2D: a random goal cell per episode, and the expert still gets there.
-    multi = rollout(ExpertPolicy(UMAZE), UMAZE, N, seed=7, multi_goal=True, mode="closed")
-    assert np.mean([r.reached_goal for r in multi]) >= 0.95
-    assert len({(round(r.goal_x), round(r.goal_y)) for r in multi}) > 1
+    multi = rollout(ExpertPolicy(UMAZE), UMAZE, N, seed=7, multi_goal=True, protocol=CLOSED)
+    assert np.mean([r["reached"] for r in multi]) >= 0.95
+    assert len({(round(r["goal_x"]), round(r["goal_y"])) for r in multi}) > 1
 
 
 def test_random_scores_near_zero(refs: ReferenceScores) -> None:
     recs = rollout(
-        RandomPolicy(seed=5), UMAZE, N, seed=123, mode="closed", ref=refs.for_task("maze2d")
+        RandomPolicy(seed=5), UMAZE, N, seed=123, protocol=CLOSED, ref=refs.for_task("maze2d")
     )
-    assert abs(np.mean([r.score for r in recs])) < 15.0
+    assert abs(np.mean([r["score"] for r in recs])) < 15.0
     assert refs.maze2d_max > refs.maze2d_min + 100
 
 
 def test_records_are_reproducible_and_complete() -> None:
-    a = rollout(StraightToGoalPolicy(), UMAZE, 6, seed=11, mode="closed", ref=(0.0, 300.0))
+    a = rollout(StraightToGoalPolicy(), UMAZE, 6, seed=11, protocol=CLOSED, ref=(0.0, 300.0))
     b = rollout(
-        StraightToGoalPolicy(), UMAZE, 6, seed=11, mode="closed", ref=(0.0, 300.0), max_envs=4
+        StraightToGoalPolicy(), UMAZE, 6, seed=11, protocol=CLOSED, ref=(0.0, 300.0), max_envs=4
     )
-    assert [r.to_dict() for r in a] == [r.to_dict() for r in b]  # chunking changes nothing
+    assert a == b  # chunking changes nothing
     for i, r in enumerate(a):
-        assert r.episode == i and r.seed == 11 + i
-        assert (r.first_at_goal >= 0) == r.reached_goal
-        assert 0 <= r.ret <= UMAZE.max_steps - max(r.first_at_goal, 0)
+        assert r["episode"] == i and r["eval_episode_seed"] == 11 + i
+        assert (r["first_goal_step"] >= 0) == r["reached"]
+        assert 0 <= r["return"] <= UMAZE.max_steps - max(r["first_goal_step"], 0)
+        assert r["length"] == UMAZE.max_steps
         np.testing.assert_allclose(
-            [r.goal_x, r.goal_y], UMAZE.cell_to_xy(UMAZE.goal_cell), atol=0.25
+            [r["goal_x"], r["goal_y"]], UMAZE.cell_to_xy(UMAZE.goal_cell), atol=0.25
         )
 
 
@@ -78,7 +79,7 @@ class _PlanFromExpert:
         expert = ExpertPolicy(UMAZE)
         traj = [obs]
         for _ in range(120):
-            obs, _ = batch.step(expert.act(obs, goals))
+            obs, _, _ = batch.step(expert.act(obs, goals))
             traj.append(obs)
         self.traj = np.stack(traj, axis=1)
 
@@ -94,9 +95,9 @@ class _PlanFromExpert:
 def test_open_loop_plans_once_and_follows_the_plan() -> None:
     planner = _PlanFromExpert(seed=40, n=10)
     assert isinstance(planner, Policy)
-    recs = rollout(planner, UMAZE, 10, seed=40, mode="open", max_envs=4)
+    recs = rollout(planner, UMAZE, 10, seed=40, protocol=EvalSpec(mode="open"), max_envs=4)
     assert planner.calls == [10]  # one batched call for all episodes, across env chunks
-    assert np.mean([r.reached_goal for r in recs]) >= 0.9
+    assert np.mean([r["reached"] for r in recs]) >= 0.9
 
 
 class _CountingPlanner:
@@ -106,7 +107,7 @@ class _CountingPlanner:
     def plan(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         self.calls += 1
         plan = np.zeros((len(starts), 5, 4))
-        plan[:, :, :2] = goals[:, None]
+        plan[:, :, :2] = goals[:, None, :2]
         return plan
 
     def act(self, obs: np.ndarray, goals: np.ndarray) -> np.ndarray:
@@ -115,7 +116,7 @@ class _CountingPlanner:
 
 def test_replan_every_n_steps() -> None:
     planner = _CountingPlanner()
-    rollout(planner, UMAZE, 3, seed=0, mode="replan", replan_every=50)
+    rollout(planner, UMAZE, 3, seed=0, protocol=EvalSpec(mode="closed", replan_every=50))
     assert planner.calls == UMAZE.max_steps // 50
 
 
@@ -128,9 +129,9 @@ def test_follow_plan_is_diffusers_controller() -> None:
 
 def test_straight_to_goal_between_random_and_expert(refs: ReferenceScores) -> None:
     ref = refs.for_task("maze2d")
-    straight = rollout(StraightToGoalPolicy(), UMAZE, N, seed=300, mode="closed", ref=ref)
-    expert = rollout(ExpertPolicy(UMAZE), UMAZE, N, seed=300, mode="closed", ref=ref)
-    mean = lambda recs: np.mean([r.score for r in recs])  # noqa: E731
+    straight = rollout(StraightToGoalPolicy(), UMAZE, N, seed=300, protocol=CLOSED, ref=ref)
+    expert = rollout(ExpertPolicy(UMAZE), UMAZE, N, seed=300, protocol=CLOSED, ref=ref)
+    mean = lambda recs: np.mean([r["score"] for r in recs])  # noqa: E731
     assert 0 < mean(straight) < mean(expert)
 
 
@@ -140,32 +141,37 @@ def test_normalized_score() -> None:
     np.testing.assert_allclose(normalized_score(np.array([20.0, 40.0]), 10.0, 30.0), [50, 150])
 
 
-def test_aggregate_uses_scipy_bootstrap() -> None:
-    x = np.random.default_rng(0).normal(50, 10, size=100)
-    agg = aggregate(x, seed=1)
-    assert agg.mean == pytest.approx(x.mean())
-    assert agg.sem == pytest.approx(stats.sem(x))
-    res = stats.bootstrap(
-        (x,), np.mean, method="BCa", n_resamples=9999, random_state=np.random.default_rng(1)
-    )
-    assert agg.ci_low == pytest.approx(res.confidence_interval.low)
-    assert agg.ci_low < agg.mean < agg.ci_high
-    const = aggregate(np.full(5, 3.0))
-    assert (const.mean, const.sem, const.ci_low, const.ci_high) == (3.0, 0.0, 3.0, 3.0)
-
-
 def test_reference_table_labels_d4rl_not_comparable(refs: ReferenceScores) -> None:
     table = reference_table({"umaze": refs})
     assert "not comparable" in table and "161.86" in table and f"{refs.maze2d_max:.2f}" in table
 
 
-def test_summarize_records(refs: ReferenceScores) -> None:
-    from hdbench.eval.scores import summarize
+class _TerminatingBatch(MazeBatch):
+    """A maze whose episode 0 terminates after 10 steps (PointMaze itself never terminates)."""
 
-    recs = rollout(
-        ExpertPolicy(UMAZE), UMAZE, 5, seed=REF_SEED, mode="closed", ref=refs.for_task("maze2d")
+    def reset(self, seeds):
+        self.t = 0
+        return super().reset(seeds)
+
+    def step(self, actions, active=None):
+        obs, rewards, terminated = super().step(actions, active)
+        self.t += 1
+        rewards = np.ones_like(rewards) * (active if active is not None else 1)
+        if self.t >= 10:
+            terminated[0] = True
+        return obs, rewards, terminated
+
+
+def test_a_terminated_episode_stops_and_earns_nothing_more() -> None:
+    batch = _TerminatingBatch(UMAZE, 3)
+    rows = rollout(StraightToGoalPolicy(), UMAZE, 3, seed=0, protocol=CLOSED, batch=batch)
+    assert [r["length"] for r in rows] == [10, UMAZE.max_steps, UMAZE.max_steps]
+    assert [r["return"] for r in rows] == [10.0, UMAZE.max_steps, UMAZE.max_steps]
+
+
+def test_max_steps_shortens_episodes() -> None:
+    rows = rollout(
+        StraightToGoalPolicy(), UMAZE, 2, seed=0, protocol=EvalSpec(mode="closed", max_steps=25)
     )
-    out = summarize(recs)
-    assert out["n"] == 5 and out["reached"] == 1.0
-    assert out["return"].mean == pytest.approx(np.mean([r.ret for r in recs]))
-    assert 0 <= out["first_at_goal"] < UMAZE.max_steps
+    assert [r["length"] for r in rows] == [25, 25]
+    assert all(r["return"] <= 25 for r in rows)

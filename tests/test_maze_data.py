@@ -9,17 +9,24 @@ import warnings
 import numpy as np
 import pytest
 
-from hdbench.data.generate import collect, content_hash, dataset_id_for, generate_dataset
-from hdbench.data.mazes import WaypointExpert, bfs_distances, next_cell_table
 from hdbench.data.minari_io import (
     Episode,
     dataset_info,
     load_episodes,
     local_dataset_path,
-    reference_scores,
     stitch,
 )
-from hdbench.envs.maze2d import MAZES, make_env
+from hdbench.families.base import DatasetSpec
+from hdbench.families.maze.controllers import WaypointExpert, bfs_distances, next_cell_table
+from hdbench.families.maze.datasets import (
+    collect,
+    content_hash,
+    dataset_id_for,
+    generate_dataset,
+    reference_scores,
+)
+from hdbench.families.maze.env import MAZES, make_env
+from hdbench.families.maze.family import MazeFamily
 from hdbench.errors import DatasetNotFoundError, HdbenchError
 
 
@@ -87,7 +94,7 @@ def test_generate_round_trip(tmp_path) -> None:
     assert eps[0].observations.shape == (501, 4) and eps[0].goals.shape == (501, 2)
     assert eps[0].observations.dtype == np.float32
     info = dataset_info(ds)
-    assert "2000" in info and "sha256" in info and "ref maze2d" in info
+    assert "2000" in info and "content_sha256" in info and "reference_scores" in info
     refs = reference_scores(ds)
     assert refs.n_episodes == 4 and refs.maze2d_max > refs.maze2d_min
 
@@ -176,7 +183,9 @@ def test_missing_id_fails_fast_with_one_message(capsys) -> None:
 
     t0 = time.perf_counter()
     with pytest.raises(DatasetNotFoundError) as err:
-        load_episodes("D4RL/pointmaze/umaze-v2")
+        MazeFamily().check_dataset(
+            DatasetSpec(name="maze2d-umaze", tier="cpu", minari_id="D4RL/pointmaze/umaze-v2")
+        )
     assert time.perf_counter() - t0 < 1.0
     msg = str(err.value)
     assert "minari download D4RL/pointmaze/umaze-v2" in msg

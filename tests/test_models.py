@@ -7,11 +7,12 @@ import pytest
 import torch
 
 from hdbench.models.conditioning import Conditioning
-from hdbench.models.diffusion import GaussianDiffusion, Guidance, make_loss_weights
+from hdbench.models.diffusion import GaussianDiffusion, make_loss_weights
 from hdbench.models.ema import EMA
+from hdbench.models.guidance import Guidance, ValueNet, return_guidance, value_loss
 from hdbench.models.normalize import GaussianNormalizer, LimitsNormalizer, Normalizer
 from hdbench.models.trainer import Trainer, TrainSettings, load_snapshot
-from hdbench.models.unet import TemporalUnet, ValueNet
+from hdbench.models.unet import TemporalUnet
 
 TOY_H = 16
 
@@ -110,6 +111,49 @@ def test_guided_samples_score_higher_under_the_guide(trained_toy) -> None:
     zero = torch.zeros(64, dtype=torch.long)
     assert j(guided, zero).mean() > j(plain, zero).mean() + 0.05
     assert torch.equal(guided[:, 0], x[:, 0])
+
+
+def test_return_guidance_rescales_z_scored_j_by_the_return_std() -> None:
+    net = ValueNet(2, dim=8, dim_mults=(1, 2))
+    fields = dict(n_guide_steps=3, t_stopgrad=1, scale_grad_by_std=False)
+    assert return_guidance(net, 4.0, guide_scale=0.0, **fields) is None
+    assert return_guidance(None, 4.0, guide_scale=0.1, **fields) is None
+    guide = return_guidance(net, 4.0, guide_scale=0.1, **fields)
+    assert (guide.scale, guide.n_steps, guide.t_stopgrad) == (0.1, 3, 1)
+    assert guide.scale_grad_by_std is False
+    x, t = torch.randn(3, TOY_H, 2), torch.tensor([0, 1, 2])
+    with torch.no_grad():
+        torch.testing.assert_close(guide.value_fn(x, t), 4.0 * net(x, t))
+
+
+def test_guide_step_is_zero_below_t_stopgrad_and_keeps_conditions() -> None:
+    guide = Guidance(lambda x, t: x.sum(dim=(1, 2)), scale=0.5, n_steps=2, t_stopgrad=2)
+    mean = torch.zeros(2, 4, 1)
+    cond = Conditioning.at_steps(2, 4, 1, [0], [torch.full((2, 1), 7.0)], slice(0, 1))
+    variance = torch.full((2, 1, 1), 0.1)
+    out = guide.apply(cond.apply(mean), torch.tensor([1, 2]), variance, cond)
+    assert torch.equal(out[0, 1:], mean[0, 1:])  # t = 1 < t_stopgrad: unguided
+    # grad J = 1 everywhere: two steps of 0.5 * 0.1 * 1.
+    torch.testing.assert_close(out[1, 1:], torch.full((3, 1), 0.1))
+    assert torch.equal(out[:, 0], torch.full((2, 1), 7.0))
+
+
+def test_value_loss_scores_conditioned_noisy_inputs() -> None:
+    torch.manual_seed(0)
+    diffusion = _toy_diffusion()
+    x = _lines(np.random.default_rng(0), 8)
+    seen = {}
+
+    def j(x_t: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        seen["x_t"], seen["t"] = x_t, t
+        return torch.zeros(x_t.shape[0])
+
+    target = torch.full((8,), 2.0)
+    loss = value_loss(j, diffusion, x, target, _start_goal(x))
+    assert loss.item() == pytest.approx(4.0)  # mean((0 - 2)^2)
+    assert seen["t"].min() >= 0 and seen["t"].max() < diffusion.n_timesteps
+    assert not torch.equal(seen["x_t"][:, 1:-1], x[:, 1:-1])  # noised
+    assert torch.equal(seen["x_t"][:, [0, -1]], x[:, [0, -1]])  # conditions re-applied
 
 
 def test_epsilon_prediction_trains() -> None:

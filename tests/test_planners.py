@@ -34,8 +34,8 @@ def umaze_episodes(tmp_path_factory) -> list:
     old = os.environ.get("MINARI_DATASETS_PATH")
     os.environ["MINARI_DATASETS_PATH"] = str(root)
     try:
-        from hdbench.data.generate import generate_dataset
         from hdbench.data.minari_io import load_episodes
+        from hdbench.families.maze.datasets import generate_dataset
 
         dataset_id = generate_dataset(
             "maze2d-umaze", tier="smoke", steps=3000, progress=False, ref_episodes=2
@@ -49,9 +49,35 @@ def umaze_episodes(tmp_path_factory) -> list:
 
 
 def _starts_goals(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Start and goal observations (n, 4) at rest: [x, y, 0, 0]."""
     rng = np.random.default_rng(0)
-    starts = np.concatenate([rng.uniform(-1, 1, (n, 2)), np.zeros((n, 2))], axis=1)
-    return starts.astype(np.float32), rng.uniform(-1, 1, (n, 2)).astype(np.float32)
+    at_rest = np.zeros((n, 2))
+    starts = np.concatenate([rng.uniform(-1, 1, (n, 2)), at_rest], axis=1)
+    goals = np.concatenate([rng.uniform(-1, 1, (n, 2)), at_rest], axis=1)
+    return starts.astype(np.float32), goals.astype(np.float32)
+
+
+def _record_chains(monkeypatch, component) -> list[np.ndarray]:
+    """Make `component`'s diffusion model record every chain it samples, unnormalised:
+    (n_timesteps + 1, batch, length, feature_dim) each. These are the raw samples, read before
+    `Component.sample` overwrites the pinned entries with the caller's values."""
+    chains: list[np.ndarray] = []
+    sample = component.diffusion.sample
+
+    def recording(cond, batch, **kwargs):
+        chain = sample(cond, batch, **{**kwargs, "return_chain": True})
+        chains.append(component.normalizer.unnormalize(chain.float().cpu().numpy()))
+        return chain[-1]
+
+    monkeypatch.setattr(component.diffusion, "sample", recording)
+    return chains
+
+
+def _assert_held(chain: np.ndarray, point: int, values: np.ndarray) -> None:
+    """chain: (T + 1, batch, length, feature); values: (batch, obs_dim) held at `point` at every
+    step of the chain, to float32 round-trip tolerance (pins are held in normalised space)."""
+    held = chain[:, :, point, : values.shape[-1]]
+    np.testing.assert_allclose(held, np.broadcast_to(values, held.shape), rtol=1e-6, atol=1e-5)
 
 
 def test_registry_lists_planners_and_rejects_unknown() -> None:
@@ -71,23 +97,45 @@ def test_expand_subgoals_advances_every_k_steps() -> None:
 
 
 @pytest.mark.parametrize("name", ["diffuser", "sd", "sd_da", "hd", "hd_da"])
-def test_each_planner_trains_and_plans_on_umaze(name: str, umaze_episodes, tmp_path: Path) -> None:
-    horizon = 32 if name == "diffuser" else 30
-    config = PlannerConfig(planner=name, horizon=horizon, K=5, **TINY)
+def test_each_planner_trains_and_plans_on_umaze(
+    name: str, umaze_episodes, tmp_path: Path, monkeypatch
+) -> None:
+    horizon, K = (32 if name == "diffuser" else 30), 5
+    config = PlannerConfig(planner=name, horizon=horizon, K=K, **TINY)
     planner = planners.build(config, obs_dim=4, act_dim=2)
     report = planner.fit(umaze_episodes, tmp_path, data_key="umaze-test")
     assert all(c["updates"] == 4 for c in report.components.values())
+    chains = {n: _record_chains(monkeypatch, c) for n, c in planner.components.items()}
     starts, goals = _starts_goals(3)
     plans = planner.plan(starts, goals)
     expected = 32 if name == "diffuser" else (30 // 5 - 1) * 5 + 1
     assert plans.shape == (3, expected, 4)
     assert np.isfinite(plans).all()
+    # The returned plan carries the caller's start and goal bit for bit...
     np.testing.assert_array_equal(plans[:, 0], starts)
-    np.testing.assert_array_equal(plans[:, -1, :2], goals)
-    np.testing.assert_array_equal(plans[:, -1, 2:], 0.0)
+    np.testing.assert_array_equal(plans[:, -1], goals)
+    # ...but that is Component.sample's final overwrite. The diffusion chain itself must hold
+    # them: at every reverse step, before the overwrite.
+    (chain,) = chains["dense" if name == "diffuser" else "high"]
+    _assert_held(chain, 0, starts)
+    _assert_held(chain, -1, goals)
+    # The plan's free points are the chain's final sample (the one recorded is the one used).
+    points = plans if name == "diffuser" else plans[:, ::K]
+    np.testing.assert_allclose(points[:, 1:-1], chain[-1, :, 1:-1, :4], rtol=1e-6, atol=1e-6)
+    if "low" in chains:
+        # Row i * n_seg + j of the low-level batch is plan i's segment j.
+        (low,) = chains["low"]
+        n_seg = 30 // 5 - 1
+        _assert_held(low[:, ::n_seg], 0, starts)
+        _assert_held(low[:, n_seg - 1 :: n_seg], K, goals)
+        by_plan = low.reshape(len(low), 3, n_seg, K + 1, -1)[..., :4]
+        # Consecutive segments meet at their shared subgoal at every step of the chain.
+        np.testing.assert_allclose(
+            by_plan[:, :, :-1, K], by_plan[:, :, 1:, 0], rtol=1e-6, atol=1e-5
+        )
 
 
-def test_hd_segments_end_exactly_at_subgoals(umaze_episodes, tmp_path: Path) -> None:
+def test_hd_segments_end_exactly_at_subgoals(umaze_episodes, tmp_path: Path, monkeypatch) -> None:
     config = PlannerConfig(planner="hd", horizon=120, K=15, **TINY)
     planner = planners.build(config, obs_dim=4, act_dim=2)
     planner.fit(umaze_episodes, tmp_path, data_key="umaze-test")
@@ -97,17 +145,26 @@ def test_hd_segments_end_exactly_at_subgoals(umaze_episodes, tmp_path: Path) -> 
     assert full.shape == (2, 7 * 15 + 1, 6)
     # Every K-th state of the dense plan is a subgoal, exactly: SD subgoals are K steps apart.
     np.testing.assert_array_equal(full[:, ::15, :4], subgoals)
+    chains = _record_chains(monkeypatch, planner.components["low"])
     seg = planner.segments(subgoals)
     assert seg.shape == (2, 7, 16, 6)
     np.testing.assert_array_equal(seg[:, :, 0, :4], subgoals[:, :-1])
     np.testing.assert_array_equal(seg[:, :, -1, :4], subgoals[:, 1:])
+    # The raw low-level chain (before Component.sample restores the pins) starts and ends each
+    # segment at its subgoals at every reverse step, not only in the returned plan.
+    (chain,) = chains
+    _assert_held(chain, 0, subgoals[:, :-1].reshape(-1, 4))
+    _assert_held(chain, 15, subgoals[:, 1:].reshape(-1, 4))
+    np.testing.assert_allclose(
+        seg[:, :, 1:-1], chain[-1].reshape(seg.shape)[:, :, 1:-1], rtol=1e-6, atol=1e-6
+    )
     assert planner.act(starts, goals).shape == (2, 2)
 
 
 def test_hd_high_level_is_sd_and_shared_by_key() -> None:
-    sd = planners.build(PlannerConfig(planner="sd", **TINY), 4, 2)
-    hd = planners.build(PlannerConfig(planner="hd", **TINY), 4, 2)
-    hd_da = planners.build(PlannerConfig(planner="hd_da", **TINY), 4, 2)
+    sd = planners.build(PlannerConfig(planner="sd", horizon=120, **TINY), 4, 2)
+    hd = planners.build(PlannerConfig(planner="hd", horizon=120, **TINY), 4, 2)
+    hd_da = planners.build(PlannerConfig(planner="hd_da", horizon=120, **TINY), 4, 2)
     assert sd.component_keys("d")["high"] == hd.component_keys("d")["high"]
     assert hd.component_keys("d")["high"] != hd_da.component_keys("d")["high"]
     assert hd.component_keys("d")["high"] != hd.component_keys("other")["high"]

@@ -31,7 +31,7 @@ def fake_results(tmp_path_factory):
         results_dir=tmp / "results",
         model_root=tmp / "models",
         tracker=Tracker(enabled=False),
-        backend=FakeBackend(),
+        families={"maze2d": FakeBackend()},
         planner_factory=fake_factory,
         progress=False,
     ).run()

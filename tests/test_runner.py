@@ -30,7 +30,7 @@ def make_runner(
         results_dir=tmp_path / results,
         model_root=tmp_path / "models",
         tracker=Tracker(enabled=False),
-        backend=backend or FakeBackend(),
+        families={"maze2d": backend or FakeBackend()},
         planner_factory=fake_factory,
         progress=False,
         echo=kw.pop("echo", lambda msg: None),

@@ -7,7 +7,9 @@ from pathlib import Path
 import pytest
 
 from hdbench.errors import ConfigError
-from hdbench.suites import ENVS, expand, load_suite, project_root
+from hdbench import families
+from hdbench.paths import project_root
+from hdbench.suites import expand, load_suite
 
 FIXTURES = Path(__file__).parent / "fixtures"
 SHIPPED = ["demo", "table1_maze2d", "table3_variants", "fig3_kernel", "table7_k_maze"]
@@ -95,13 +97,27 @@ def test_expansion_order_and_shared_models():
     ]
     refs = [c for c in cells if c.kind == "reference"]
     assert len(refs) == 2 * 2  # expert, random per env, once (no training seed)
-    # Maze2D and Multi2D on one maze: same dataset and same config, so the same trained model.
+    # Maze2D and Multi2D on one maze are different cells (different goals)...
     by = {(c.label, c.env, c.seed): c for c in planners}
     m, u = by[("HD", "maze2d-umaze", 0)], by[("HD", "multi2d-umaze", 0)]
     assert m.key != u.key
     assert m.dataset == u.dataset
-    assert m.config.train_key("d") == u.config.train_key("d")
-    assert m.eval_steps == (20, 40)
+
+
+@pytest.mark.parametrize("label", ["Diffuser", "HD"])
+def test_maze2d_and_multi2d_share_trained_models(label):
+    # ...but the real planners built from their configs train the very same models (component
+    # keys), while another training seed does not.
+    from hdbench import planners
+
+    cells = expand(load_suite(FIXTURES / "fake_suite.yaml"))
+    by = {(c.label, c.env, c.seed): c for c in cells if c.kind == "planner"}
+
+    def keys(env: str, seed: int) -> dict[str, str]:
+        return planners.build(by[(label, env, seed)].config, 4, 2).component_keys("data")
+
+    assert keys("maze2d-umaze", 0) == keys("multi2d-umaze", 0)
+    assert keys("maze2d-umaze", 0) != keys("maze2d-umaze", 1)
 
 
 def test_per_maze_overrides_resolve(tmp_path):
@@ -120,7 +136,7 @@ PAPER_TABLE = {
 
 
 def test_paper_tier_matches_official_hyperparameters(tmp_path):
-    envs = ", ".join(ENVS)
+    envs = ", ".join(e for e, s in families.catalogue().items() if s.family == "maze2d")
     suite = tmp_path / "paper.yaml"
     suite.write_text(
         f"name: paper\ntier: paper\nenvs: [{envs}]\nbaselines:\n"
@@ -129,7 +145,7 @@ def test_paper_tier_matches_official_hyperparameters(tmp_path):
     )
     for cell in expand(load_suite(suite, tiers_path=project_root() / "suites" / "tiers.yaml")):
         cfg = cell.config
-        maze = ENVS[cell.env].maze
+        maze = families.env_spec(cell.env).group
         (dh, dt), (hh, ht) = PAPER_TABLE[maze]
         assert (cfg.dim, tuple(cfg.dim_mults), cfg.kernel_size) == (32, (1, 4, 8), 5)
         assert (cfg.batch_size, cfg.lr, cfg.grad_accumulate) == (32, 2e-4, 2)

@@ -27,7 +27,7 @@ def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
         results_dir=tmp_path / "results",
         model_root=tmp_path / "models",
         tracker=Tracker(uri),
-        backend=FakeBackend(),
+        families={"maze2d": FakeBackend()},
         planner_factory=fake_factory,
         progress=False,
     )
@@ -94,7 +94,7 @@ def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
         load_suite(suite),
         storage=f"sqlite:///{tmp_path / 'optuna.db'}",
         tracker=Tracker(uri),
-        backend=FakeBackend(),
+        families={"maze2d": FakeBackend()},
         planner_factory=fake_factory,
         results_dir=tmp_path / "results",
         model_root=tmp_path / "models",

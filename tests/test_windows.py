@@ -10,7 +10,6 @@ from hdbench.data.windows import (
     FlatData,
     dense,
     discounted_return,
-    segments,
     sparse,
     sparse_dense_actions,
     sparse_span,
@@ -44,6 +43,35 @@ def test_window_starts_exact(flat: FlatData) -> None:
     assert len(window_starts(flat, 11)) == 0
 
 
+@pytest.mark.parametrize(("n_points", "K"), [(2, 1), (4, 1), (3, 3), (2, 9), (2, 10)])
+def test_every_window_start_yields_a_window_inside_one_episode(n_points: int, K: int) -> None:
+    # A 3-step episode between two longer ones: windows longer than it must skip it.
+    flat = FlatData.from_episodes([_episode(0, 10, 0), _episode(10, 3, 1), _episode(13, 7, 2)])
+    span = sparse_span(n_points, K)
+    starts = window_starts(flat, span)
+    # Both gathers accept every start (they raise on a window that crosses an episode end).
+    obs, _ = dense(flat, starts, span)
+    points = sparse(flat, starts, n_points, K)
+    # The episode id (obs[..., 1]) is constant over each window; the steps are consecutive.
+    assert np.all(obs[:, :, 1] == obs[:, :1, 1])
+    np.testing.assert_array_equal(obs[:, :, 0], starts[:, None] + np.arange(span))
+    np.testing.assert_array_equal(points, obs[:, ::K])
+    for ep in range(3):
+        own = starts[obs[:, 0, 1] == ep]
+        end = flat.ep_start[ep] + flat.ep_len[ep]
+        if flat.ep_len[ep] < span:
+            assert len(own) == 0
+            continue
+        # The last window ends on the episode's last step; the next start would cross the end.
+        assert own.max() + span == end
+        past = own.max() + 1
+        assert past not in starts
+        with pytest.raises(ValueError):
+            dense(flat, np.array([past]), span)
+        with pytest.raises(ValueError):
+            sparse(flat, np.array([past]), n_points, K)
+
+
 def test_dense_exact(flat: FlatData) -> None:
     obs, act = dense(flat, np.array([2, 11]), 4)
     np.testing.assert_array_equal(obs[:, :, 0], [[2, 3, 4, 5], [11, 12, 13, 14]])
@@ -61,19 +89,22 @@ def test_sparse_exact(flat: FlatData) -> None:
 
 
 def test_sparse_dense_actions_exact(flat: FlatData) -> None:
-    feats, valid = sparse_dense_actions(flat, np.array([1, 10]), 3, 3, return_mask=True)
+    feats = sparse_dense_actions(flat, np.array([1, 10]), 3, 3)
     assert feats.shape == (2, 3, 4 + 3 * 2)
     np.testing.assert_array_equal(feats[:, :, 0], [[1, 4, 7], [10, 13, 16]])
     acts_x = feats[:, :, 4::2]  # the x component of each of the K actions
     np.testing.assert_array_equal(acts_x[0], [[1, 2, 3], [4, 5, 6], [7, 8, 9]])
-    # The last jump of the second window runs past index 16: zero-padded, masked out.
+    # The last jump of the second window runs past index 16 (the episode's last action): the
+    # actions after it are zeros, not the next episode's or wrapped-around data.
     np.testing.assert_array_equal(acts_x[1], [[10, 11, 12], [13, 14, 15], [16, 0, 0]])
-    np.testing.assert_array_equal(valid[1, 2], [True, False, False])
     np.testing.assert_array_equal(feats[1, 2, 4:], [16, -16, 0, 0, 0, 0])
+    # Inside the episode nothing is padded.
+    assert np.all(feats[0, :, 4:] != 0)
 
 
-def test_segments_exact(flat: FlatData) -> None:
-    obs, act = segments(flat, np.array([6, 13]), 3)
+def test_low_level_windows_may_end_on_an_episode_end(flat: FlatData) -> None:
+    # HD's low level: K + 1 = 4 dense steps, one jump with both ends.
+    obs, act = dense(flat, np.array([6, 13]), 4)
     np.testing.assert_array_equal(obs[:, :, 0], [[6, 7, 8, 9], [13, 14, 15, 16]])
     assert act.shape == (2, 4, 2)
 
@@ -90,12 +121,10 @@ def test_discounted_return(flat: FlatData) -> None:
 def test_paper_hd_horizons(span: int, K: int) -> None:
     flat = FlatData.from_episodes([_episode(0, 1000, 0), _episode(1000, 500, 1)])
     n_points = span // K
-    starts = window_starts(flat, sparse_span(n_points, K))
-    assert np.all(starts + sparse_span(n_points, K) <= flat.ep_end[starts])
-    batch = starts[[0, -1]]
+    batch = window_starts(flat, sparse_span(n_points, K))[[0, -1]]
     assert sparse(flat, batch, n_points, K).shape == (2, n_points, 4)
     assert sparse_dense_actions(flat, batch, n_points, K).shape == (2, n_points, 4 + K * 2)
-    assert segments(flat, batch, K)[0].shape == (2, K + 1, 4)
+    assert dense(flat, batch, K + 1)[0].shape == (2, K + 1, 4)
 
 
 @pytest.mark.parametrize("H", [128, 256, 384])

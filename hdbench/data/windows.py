@@ -11,7 +11,8 @@ Kinds (K = jump, n = number of points):
 - sparse_dense_actions: the sparse states with the K actions of each jump on the feature axis,
   [s_{t+iK}, a_{t+iK}, ..., a_{t+iK+K-1}]; span nK for the actions, zero-padded past the episode
   (SD-DA / HD-DA).
-- segments: K + 1 consecutive steps (HD low level).
+
+HD's low level trains on dense windows of K + 1 steps (one jump, both ends).
 """
 
 from __future__ import annotations
@@ -109,14 +110,12 @@ def sparse(
     return flat.obs[idx]
 
 
-def sparse_dense_actions(
-    flat: FlatData, starts: np.ndarray, n_points: int, K: int, *, return_mask: bool = False
-) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+def sparse_dense_actions(flat: FlatData, starts: np.ndarray, n_points: int, K: int) -> np.ndarray:
     """starts: (B,) -> (B, n_points, obs_dim + K * act_dim): point i is
     [s_{t+iK}, a_{t+iK}, ..., a_{t+iK+K-1}], actions past the episode end zero.
 
     The states need span (n_points - 1) K + 1; the last point's actions may run past the end
-    (zero-padded). `return_mask=True` also returns valid (B, n_points, K) bool for those actions.
+    (zero-padded).
     """
     starts = _check(flat, starts, sparse_span(n_points, K))
     state_idx = starts[:, None] + K * np.arange(n_points)
@@ -125,12 +124,7 @@ def sparse_dense_actions(
     acts = flat.act[np.where(valid, act_idx, 0)] * valid[..., None]
     b = len(starts)
     feats = np.concatenate([flat.obs[state_idx], acts.reshape(b, n_points, -1)], axis=-1)
-    return (feats, valid) if return_mask else feats
-
-
-def segments(flat: FlatData, starts: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
-    """starts: (B,) -> obs (B, K + 1, obs_dim), act (B, K + 1, act_dim): one jump, both ends."""
-    return dense(flat, starts, K + 1)
+    return feats
 
 
 def discounted_return(

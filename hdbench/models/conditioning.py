@@ -43,16 +43,3 @@ class Conditioning:
             mask[:, step, dims] = True
             full[:, step, dims] = value
         return Conditioning(mask=mask, values=full)
-
-    def index(self, rows: torch.Tensor) -> Conditioning:
-        """The conditions of a subset of the batch (rows: (m,) indices)."""
-        mask = self.mask if self.mask.shape[0] == 1 else self.mask[rows]
-        return Conditioning(mask=mask, values=self.values[rows])
-
-
-def no_conditioning(horizon: int, transition_dim: int) -> Conditioning:
-    """Nothing pinned."""
-    return Conditioning(
-        mask=torch.zeros(1, horizon, transition_dim, dtype=torch.bool),
-        values=torch.zeros(1, horizon, transition_dim),
-    )

@@ -2,19 +2,18 @@
 
 Trajectories are x: (batch, horizon, transition_dim), normalised. The network predicts x0 or
 epsilon (`predict_epsilon`). Inpainting conditions are applied to the noisy input in training and
-after every reverse step. Value guidance moves the posterior mean along grad J.
+after every reverse step. Value guidance (`hdbench.models.guidance`) moves the posterior mean
+along grad J; the sampler only hands it the mean, t and the posterior variance.
 """
 
 from __future__ import annotations
-
-from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 import torch
 from torch import nn
 
 from hdbench.models.conditioning import Conditioning
+from hdbench.models.guidance import Guidance
 
 
 def cosine_beta_schedule(n_timesteps: int, s: float = 0.008) -> torch.Tensor:
@@ -41,21 +40,6 @@ def make_loss_weights(
     if action_dims is not None:
         weights[0, action_dims] = action_weight
     return weights
-
-
-@dataclass(frozen=True)
-class Guidance:
-    """Value guidance: mu~ = mu + scale * sigma_t^2 * grad J(mu, t), `n_steps` times.
-
-    `value_fn(x, t) -> (batch,)` is a return model; gradients are zeroed for t < t_stopgrad.
-    Without `scale_grad_by_std` the raw gradient is used.
-    """
-
-    value_fn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
-    scale: float = 0.1
-    n_steps: int = 2
-    t_stopgrad: int = 2
-    scale_grad_by_std: bool = True
 
 
 def _extract(a: torch.Tensor, t: torch.Tensor, ndim: int) -> torch.Tensor:
@@ -146,20 +130,6 @@ class GaussianDiffusion(nn.Module):
             + _extract(self.posterior_mean_coef2, t, x_t.ndim) * x_t
         )
 
-    def _guide(
-        self, mean: torch.Tensor, t: torch.Tensor, cond: Conditioning, guidance: Guidance
-    ) -> torch.Tensor:
-        variance = _extract(self.posterior_variance, t, mean.ndim)
-        active = (t >= guidance.t_stopgrad).float().reshape(-1, 1, 1)
-        for _ in range(guidance.n_steps):
-            with torch.enable_grad():
-                probe = mean.detach().requires_grad_(True)
-                grad = torch.autograd.grad(guidance.value_fn(probe, t).sum(), probe)[0]
-            if guidance.scale_grad_by_std:
-                grad = variance * grad
-            mean = cond.apply(mean + guidance.scale * active * grad)
-        return mean
-
     @torch.no_grad()
     def sample(
         self,
@@ -171,7 +141,8 @@ class GaussianDiffusion(nn.Module):
     ) -> torch.Tensor:
         """Batched DDPM ancestral sampling -> the chain's final x0: (batch, horizon, dim).
 
-        With `return_chain`, returns (n_timesteps + 1, batch, horizon, dim) instead.
+        `guidance` shifts each step's posterior mean (`Guidance.apply`, given sigma_t^2 as
+        (batch, 1, 1)). With `return_chain`, returns (n_timesteps + 1, batch, horizon, dim).
         """
         device = self.betas.device
         shape = (batch, self.horizon, self.transition_dim)
@@ -181,7 +152,8 @@ class GaussianDiffusion(nn.Module):
             t = torch.full((batch,), step, device=device, dtype=torch.long)
             mean = self.p_mean(x, t)
             if guidance is not None and guidance.scale != 0:
-                mean = self._guide(mean, t, cond, guidance)
+                variance = _extract(self.posterior_variance, t, mean.ndim)
+                mean = guidance.apply(mean, t, variance, cond)
             if step > 0:
                 std = _extract(self.posterior_log_variance_clipped, t, x.ndim).mul(0.5).exp()
                 noise = torch.randn(shape, device=device, generator=generator)

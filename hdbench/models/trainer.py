@@ -47,6 +47,11 @@ def _atomic_save(obj: dict, path: Path) -> None:
     os.replace(tmp, path)
 
 
+def extra_path(ckpt_dir: Path) -> Path:
+    """What the caller keeps beside the weights (normalisers, return scales)."""
+    return Path(ckpt_dir) / "extra.pt"
+
+
 def snapshot_path(ckpt_dir: Path, step: int) -> Path:
     return Path(ckpt_dir) / f"ema_{step:08d}.pt"
 
@@ -138,7 +143,7 @@ class Trainer:
         """
         self.ckpt_dir.mkdir(parents=True, exist_ok=True)
         if self.extra:
-            _atomic_save(self.extra, self.ckpt_dir / "extra.pt")
+            _atomic_save(self.extra, extra_path(self.ckpt_dir))
         torch.manual_seed(self.s.seed)
         rng = np.random.default_rng(self.s.seed)
         start = self._resume(rng)

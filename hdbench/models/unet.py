@@ -1,7 +1,9 @@
 """Temporal U-Net backbone (Diffuser's architecture), plus the encoder used by return models.
 
 The backbone knows nothing of noise schedules, conditioning or guidance: it maps a noisy
-trajectory and a diffusion step to a tensor of the same shape.
+trajectory and a diffusion step to a tensor of the same shape. The return model J
+(`hdbench.models.guidance.ValueNet`) reuses `_Encoder` and `ResidualTemporalBlock` from here;
+this module imports nothing from guidance.
 """
 
 from __future__ import annotations
@@ -153,27 +155,3 @@ class TemporalUnet(_Encoder):
             h = up(h)
         out = self.final(h).transpose(1, 2)
         return out[:, :horizon]
-
-
-class ValueNet(_Encoder):
-    """Return model J(x_t, t): the U-Net's down path, pooled, to one scalar per trajectory.
-
-    x: (batch, horizon, transition_dim), t: (batch,) -> (batch,).
-    """
-
-    def __init__(
-        self,
-        transition_dim: int,
-        dim: int = 32,
-        dim_mults: tuple[int, ...] = (1, 2, 4, 8),
-        kernel_size: int = 5,
-    ):
-        super().__init__(transition_dim, dim, dim_mults, kernel_size)
-        mid = self.mid_dim
-        self.mid = ResidualTemporalBlock(mid, mid, dim, kernel_size)
-        self.head = nn.Sequential(nn.Linear(mid + dim, mid // 2), nn.Mish(), nn.Linear(mid // 2, 1))
-
-    def forward(self, x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
-        h, t_emb, _ = self.encode(x, t)
-        h = self.mid(h, t_emb).mean(dim=-1)
-        return self.head(torch.cat((h, t_emb), dim=-1)).squeeze(-1)

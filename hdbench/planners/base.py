@@ -1,56 +1,126 @@
-"""The interface every planner (and every reference controller) offers to training and evaluation.
+"""The base class of every diffusion planner: components from a config, fit, load, timing.
 
-Evaluation only needs `plan` (open loop) or `act` (closed loop), so the expert controller, random
-actions and steer-straight-at-goal rows run through the same rollout code as the planners.
+Checkpoints live under `model_root/<component key>/`; only the planner (and its components and
+trainer) know the file names inside.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, field
+import hashlib
+import json
+import math
+import time
 from pathlib import Path
-from typing import Protocol, runtime_checkable
 
 import numpy as np
+import torch
 
-# log(name, value, step): the runner forwards these to MLflow.
-MetricLogger = Callable[[str, float, int], None]
-
-
-def no_log(name: str, value: float, step: int) -> None:
-    """A MetricLogger that drops everything."""
-
-
-@runtime_checkable
-class Policy(Protocol):
-    """What a rollout needs. Goals are (N, goal_dim) positions (x, y) for mazes."""
-
-    def plan(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
-        """starts: (N, obs_dim), goals: (N, goal_dim) -> state plans (N, L, obs_dim)."""
-        ...
-
-    def act(self, obs: np.ndarray, goals: np.ndarray) -> np.ndarray:
-        """obs: (N, obs_dim), goals: (N, goal_dim) -> actions (N, act_dim)."""
-        ...
+from hdbench.data import windows
+from hdbench.models.guidance import Guidance, return_guidance
+from hdbench.models.trainer import TrainSettings
+from hdbench.planners.components import Component, ComponentSpec
+from hdbench.planners.config import PlannerConfig
+from hdbench.planners.interfaces import MetricLogger, PlanTiming, TrainReport, no_log
 
 
-@dataclass
-class TrainReport:
-    """What `fit` did: per component, updates done, seconds per 100 updates, last loss."""
+def train_settings(config: PlannerConfig) -> TrainSettings:
+    return TrainSettings(
+        steps=config.train_steps,
+        batch_size=config.batch_size,
+        lr=config.lr,
+        grad_accumulate=config.grad_accumulate,
+        ema_decay=config.ema_decay,
+        ema_start=config.ema_start,
+        ema_every=config.ema_every,
+        checkpoint_every=config.checkpoint_every,
+        bf16=config.bf16,
+        seed=config.seed,
+    )
 
-    components: dict[str, dict[str, float]] = field(default_factory=dict)
+
+def component_spec(
+    config: PlannerConfig,
+    kind: str,
+    length: int,
+    K: int,
+    obs_dim: int,
+    act_dim: int,
+    with_actions: bool,
+    low_level: bool = False,
+    condition_goal: bool = True,
+) -> ComponentSpec:
+    """The spec of one component of `config`'s planner; `low_level` picks HD's low-level knobs."""
+    return ComponentSpec(
+        kind=kind,
+        length=length,
+        K=K,
+        obs_dim=obs_dim,
+        act_dim=act_dim,
+        with_actions=with_actions,
+        dim=config.dim,
+        dim_mults=tuple(config.low_dim_mults if low_level else config.dim_mults),
+        kernel_size=config.kernel_size,
+        n_diffusion_steps=config.low_n_diffusion_steps if low_level else config.n_diffusion_steps,
+        predict_epsilon=config.predict_epsilon,
+        clip_denoised=config.clip_denoised,
+        action_weight=config.action_weight,
+        loss_discount=config.loss_discount,
+        normalizer=config.normalizer,
+        train=train_settings(config),
+        value_steps=config.value_train_steps,
+        discount=config.discount,
+        condition_goal=condition_goal,
+        value_in_window=low_level,
+    )
 
 
-@dataclass
-class PlanTiming:
-    """Seconds per `plan` call, measured after a warm-up call."""
+def data_key_of(flat: windows.FlatData) -> str:
+    """A content hash of the training data, for when the caller does not supply a dataset key."""
+    digest = hashlib.sha256()
+    for array in (flat.obs, flat.act):
+        digest.update(np.ascontiguousarray(array).tobytes())
+    return digest.hexdigest()[:16]
 
-    batch_size: int
-    seconds: float
 
+class DiffusionPlanner:
+    """Base of every diffusion planner. Subclasses build `self.components` and implement
+    `plan` and `act`. Checkpoints live under `model_root/<component key>/`."""
 
-class TrainablePlanner(Policy, Protocol):
-    """A diffusion planner: trains from episodes, checkpoints under `model_root`, resumes."""
+    name = "base"
+
+    def __init__(self, config: PlannerConfig, obs_dim: int, act_dim: int, device: str = "cpu"):
+        from hdbench.planners import check
+
+        check(config)
+        self.config = config
+        self.obs_dim = obs_dim
+        self.act_dim = act_dim
+        self.device = device
+        self.components: dict[str, Component] = {
+            name: Component(spec, name, device) for name, spec in self.specs().items()
+        }
+        self.generator = torch.Generator(device=device).manual_seed(config.seed)
+        self.data_key: str | None = None
+
+    # Subclasses: name -> ComponentSpec.
+    def specs(self) -> dict[str, ComponentSpec]:
+        raise NotImplementedError
+
+    def guidance_for(self, component: Component) -> Guidance | None:
+        """Value guidance for sampling `component`: the config's guide settings with the
+        component's return model, or None (guide_scale 0, or no J trained)."""
+        c = self.config
+        return return_guidance(
+            component.value_net,
+            component.value_scale[1],
+            guide_scale=c.guide_scale,
+            n_guide_steps=c.n_guide_steps,
+            t_stopgrad=c.t_stopgrad,
+            scale_grad_by_std=c.scale_grad_by_std,
+        )
+
+    def component_keys(self, data_key: str) -> dict[str, str]:
+        return {name: spec.key(data_key) for name, spec in self.specs().items()}
 
     def fit(
         self,
@@ -59,12 +129,77 @@ class TrainablePlanner(Policy, Protocol):
         log: MetricLogger = no_log,
         data_key: str | None = None,
         snapshot_steps: tuple[int, ...] = (),
-    ) -> TrainReport: ...
+    ) -> TrainReport:
+        """Train every component (each resumes from its own checkpoints) and load the result.
+
+        The components are independent (HD's two levels could train in parallel); here they
+        train one after another. Each reports its own seconds per 100 updates.
+        """
+        flat = windows.FlatData.from_episodes(episodes)
+        self.data_key = data_key or data_key_of(flat)
+        keys = self.component_keys(self.data_key)
+        report = TrainReport()
+        for name, component in self.components.items():
+            ckpt = Path(model_root) / keys[name]
+            result = component.fit(flat, ckpt, log, snapshot_steps)
+            timing_file = ckpt / "timing.json"
+            if math.isfinite(result.get("sec_per_100_updates", float("nan"))):
+                timing_file.write_text(json.dumps(result))
+            elif timing_file.exists():
+                # Trained in an earlier process: keep the timing measured then.
+                result = {
+                    **json.loads(timing_file.read_text()),
+                    "resumed_from": result["resumed_from"],
+                }
+            report.components[name] = result
+        return report
 
     def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:
-        """Load the EMA weights at `step` (default: the configured budget); returns the step."""
-        ...
+        """Load every component's EMA weights at `step` (default: `config.train_steps`)."""
+        self.data_key = data_key
+        keys = self.component_keys(data_key)
+        step = self.config.train_steps if step is None else step
+        for name, component in self.components.items():
+            component.load(Path(model_root) / keys[name], step)
+        return step
 
-    def component_keys(self, data_key: str) -> dict[str, str]:
-        """Component name -> hash of what determines its weights (shared across planners)."""
-        ...
+    def checkpoint_files(self, model_root: Path, data_key: str, step: int) -> dict[str, list[Path]]:
+        """Per component: the files that hold its weights at `step` (the EMA snapshot and what is
+        kept beside it), not the optimiser-carrying resume point. For archiving in MLflow."""
+        keys = self.component_keys(data_key)
+        return {
+            name: component.checkpoint_files(Path(model_root) / keys[name], step)
+            for name, component in self.components.items()
+        }
+
+    def plan_timing(
+        self, starts: np.ndarray, goals: np.ndarray | None, batch_sizes: tuple[int, ...] = (1,)
+    ) -> list[PlanTiming]:
+        """Seconds per `plan` call for each batch size, after one warm-up call."""
+        out = []
+        self.plan(starts[:1], None if goals is None else goals[:1])  # warm-up
+        for n in batch_sizes:
+            tick = time.perf_counter()
+            self.plan(starts[:n], None if goals is None else goals[:n])
+            out.append(PlanTiming(batch_size=n, seconds=time.perf_counter() - tick))
+        return out
+
+    def _pins(
+        self, starts: np.ndarray, goals: np.ndarray | None, last: int
+    ) -> dict[int, np.ndarray]:
+        pins = {0: np.asarray(starts, dtype=np.float32)}
+        if goals is not None and self.config.goal_conditioned:
+            goals = np.asarray(goals, dtype=np.float32)
+            if goals.shape != (len(starts), self.obs_dim):
+                raise ValueError(
+                    f"goals must be goal observations (N={len(starts)}, obs_dim={self.obs_dim}), "
+                    f"got {goals.shape}; the env family builds them"
+                )
+            pins[last] = goals
+        return pins
+
+    def plan(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        raise NotImplementedError
+
+    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        raise NotImplementedError

@@ -18,12 +18,19 @@ import torch
 
 from hdbench.data import windows
 from hdbench.models.conditioning import Conditioning
-from hdbench.models.diffusion import GaussianDiffusion, Guidance, make_loss_weights
+from hdbench.models.diffusion import GaussianDiffusion, make_loss_weights
+from hdbench.models.guidance import Guidance, ValueNet, value_loss
 from hdbench.models.normalize import Normalizer, fit_normalizer
-from hdbench.models.trainer import Trainer, TrainSettings, completed_steps, load_snapshot
-from hdbench.models.unet import TemporalUnet, ValueNet
-from hdbench.models.value import value_loss
-from hdbench.planners.base import MetricLogger
+from hdbench.models.trainer import (
+    Trainer,
+    TrainSettings,
+    completed_steps,
+    extra_path,
+    load_snapshot,
+    snapshot_path,
+)
+from hdbench.models.unet import TemporalUnet
+from hdbench.planners.interfaces import MetricLogger
 
 # Window kinds: what one training example x: (length, feature) holds.
 DENSE = "dense"  # s_t, a_t for H consecutive steps
@@ -281,7 +288,7 @@ class Component:
     def _load_diffusion(self, ckpt_dir: Path, step: int | None) -> int:
         state, step = load_snapshot(ckpt_dir, step)
         self.diffusion.load_state_dict(state)
-        extra = torch.load(ckpt_dir / "extra.pt", weights_only=True)
+        extra = torch.load(extra_path(ckpt_dir), weights_only=True)
         self.normalizer = Normalizer.from_state_dict(extra["normalizer"])
         self.diffusion.eval()
         self.step = step
@@ -293,8 +300,18 @@ class Component:
         state, _ = load_snapshot(value_dir, self.spec.value_steps)
         self.value_net.load_state_dict(state)
         self.value_net.eval()
-        scale = torch.load(value_dir / "extra.pt", weights_only=True)["value_scale"]
+        scale = torch.load(extra_path(value_dir), weights_only=True)["value_scale"]
         self.value_scale = (float(scale[0]), float(scale[1]))
+
+    def checkpoint_files(self, ckpt_dir: Path, step: int) -> list[Path]:
+        """The EMA snapshot at `step`, the extras beside it and J's final snapshot, where they
+        exist. The folder is shared across budgets, so its last snapshot may be a longer run's."""
+        ckpt_dir = Path(ckpt_dir)
+        files = [snapshot_path(ckpt_dir, step), extra_path(ckpt_dir)]
+        if self.spec.value_steps:
+            value_dir = ckpt_dir / "value"
+            files += [snapshot_path(value_dir, self.spec.value_steps), extra_path(value_dir)]
+        return [p for p in files if p.is_file()]
 
     def load(self, ckpt_dir: Path, step: int | None = None) -> int:
         """Load EMA weights at `step` (default: the last), the normaliser and J; -> the step."""
@@ -310,9 +327,12 @@ class Component:
         pins: dict[int, np.ndarray],
         batch: int,
         generator: torch.Generator,
-        guidance: dict | None = None,
+        guidance: Guidance | None = None,
     ) -> np.ndarray:
         """pins: point index -> observations (batch, obs_dim) to hold (unnormalised).
+
+        `guidance`: value guidance built from this component's J (`guidance.return_guidance`),
+        or None for plain sampling.
 
         Returns x: (batch, length, feature_dim), unnormalised; pinned observations exactly equal
         the normalised-then-unnormalised pins (float32 round trip).
@@ -330,17 +350,7 @@ class Component:
         cond = Conditioning.at_steps(
             batch, s.length, s.feature_dim, steps, values, slice(0, s.obs_dim)
         )
-        guide = None
-        if guidance and guidance.get("scale", 0) and self.value_net is not None:
-            net, std = self.value_net, self.value_scale[1]
-
-            def value_fn(x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
-                # J regresses z-scored returns; in return units, so `guide_scale` means what it
-                # means in Diffuser (whose J predicts raw returns).
-                return net(x, t) * std
-
-            guide = Guidance(value_fn, **guidance)
-        x = self.diffusion.sample(cond, batch, guidance=guide, generator=generator)
+        x = self.diffusion.sample(cond, batch, guidance=guidance, generator=generator)
         out = norm.unnormalize(x.float().cpu().numpy())
         for step in steps:
             # Pins are held exactly in normalised space; restore the caller's values bit for bit.

@@ -1,28 +1,16 @@
 """The resolved configuration of one planner: every number that determines its weights or plans.
 
-A suite file's tier defaults plus a baseline's overrides resolve into one `PlannerConfig`.
-`train_key()` hashes only the fields that determine the trained weights, so evaluations that differ
-(Maze2D vs Multi2D goals, SD alone vs HD's high level, episode counts) share one trained model.
+A suite file's tier defaults plus a baseline's overrides resolve into one `PlannerConfig`; what a
+trained model's identity is made of is decided per component (`ComponentSpec.key`), so Maze2D and
+Multi2D, or SD alone and HD's high level, share one trained model. How a planner is evaluated
+(open or closed loop, re-planning interval) is not a planner field: it is the cell's `EvalSpec`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
-
 from pydantic import BaseModel, ConfigDict, Field
 
-# Fields that change how a trained model is used, not what it learns.
-_PLAN_ONLY_FIELDS = frozenset(
-    {
-        "guide_scale",
-        "n_guide_steps",
-        "t_stopgrad",
-        "scale_grad_by_std",
-        "replan_every",
-        "sd_waypoint_mode",
-    }
-)
+from hdbench.errors import ConfigError
 
 
 class PlannerConfig(BaseModel):
@@ -68,17 +56,28 @@ class PlannerConfig(BaseModel):
     scale_grad_by_std: bool = True
     value_train_steps: int = Field(0, ge=0)
     discount: float = Field(0.99, gt=0, le=1)
-    # Closed loop: re-plan every n environment steps.
-    replan_every: int = Field(1, ge=1)
     # Mazes pin the plan's last state to the goal; reward tasks pin only the start and guide.
     goal_conditioned: bool = True
     # SD / the high level also diffuses the action at each jump (needed for SD's closed loop).
     sparse_actions: bool = False
-    # Standalone SD in a maze: how the controller advances along subgoals.
-    sd_waypoint_mode: str = "every_k"
 
-    def train_key(self, data_key: str) -> str:
-        """Hash of what determines the trained weights: data, model, budget, seed."""
-        fields = {k: v for k, v in self.model_dump().items() if k not in _PLAN_ONLY_FIELDS}
-        blob = json.dumps({"data": data_key, **fields}, sort_keys=True, default=list)
-        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
+    """Every constraint between fields, checked once, before anything is built or trained.
+
+    `hierarchical` (SD, SD-DA, HD, HD-DA) means `horizon` is a window of `horizon // K` jumps, so
+    it must be a multiple of K with at least 2 jumps. Raises ConfigError naming the key and what
+    is allowed; the caller prefixes the file and baseline.
+    """
+    if config.kernel_size % 2 == 0:
+        raise ConfigError(
+            f"key kernel_size: {config.kernel_size} is even; the temporal U-Net needs an odd "
+            "kernel (3, 5, 7, ...) so that convolutions keep the horizon"
+        )
+    if hierarchical and (config.horizon % config.K or config.horizon // config.K < 2):
+        fits = [k for k in range(1, config.horizon // 2 + 1) if config.horizon % k == 0]
+        raise ConfigError(
+            f"K={config.K} does not fit horizon={config.horizon} (the horizon must be a multiple "
+            f"of K with at least 2 jumps); K values that fit: {fits}, or override `horizon` (per "
+            "env group, e.g. horizon: {umaze: ...})"
+        )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hdbench.planners.common import DiffusionPlanner, component_spec
+from hdbench.planners.base import DiffusionPlanner, component_spec
 from hdbench.planners.components import DENSE, ComponentSpec
 
 
@@ -31,10 +31,10 @@ class DiffuserPlanner(DiffusionPlanner):
     def _sample(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         dense = self.components["dense"]
         pins = self._pins(starts, goals, self.config.horizon - 1)
-        return dense.sample(pins, len(starts), self.generator, self.guidance)
+        return dense.sample(pins, len(starts), self.generator, self.guidance_for(dense))
 
     def plan(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
-        """starts: (N, obs_dim), goals: (N, 2) or None -> state plans (N, H, obs_dim)."""
+        """starts: (N, obs_dim), goals: (N, obs_dim) or None -> state plans (N, H, obs_dim)."""
         return self._sample(starts, goals)[..., : self.obs_dim]
 
     def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hdbench.planners.common import component_spec
+from hdbench.planners.base import component_spec
 from hdbench.planners.components import DENSE, ComponentSpec
 from hdbench.planners.sparse import SparsePlanner, high_level_spec
 
@@ -45,8 +45,9 @@ class HierarchicalPlanner(SparsePlanner):
         K = self.config.K
         starts = subgoals[:, :-1].reshape(-1, self.obs_dim)
         ends = subgoals[:, 1:].reshape(-1, self.obs_dim)
-        low = self.components["low"].sample(
-            {0: starts, K: ends}, len(starts), self.generator, self.guidance
+        component = self.components["low"]
+        low = component.sample(
+            {0: starts, K: ends}, len(starts), self.generator, self.guidance_for(component)
         )
         return low.reshape(n_plans, n - 1, K + 1, -1)
 

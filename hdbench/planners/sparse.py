@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from hdbench.errors import ConfigError
-from hdbench.planners.common import DiffusionPlanner, component_spec
+from hdbench.planners.base import DiffusionPlanner, component_spec
 from hdbench.planners.components import SPARSE, SPARSE_DA, ComponentSpec
 
 
@@ -24,11 +24,8 @@ def n_points(horizon: int, K: int) -> int:
 
 def high_level_spec(config, obs_dim: int, act_dim: int, dense_actions: bool) -> ComponentSpec:
     """The sparse component shared by SD/HD (states, optionally actions) and SD-DA/HD-DA."""
+    # `planners.check` has made sure the horizon holds at least 2 jumps of K.
     n = n_points(config.horizon, config.K)
-    if n < 2:
-        raise ConfigError(
-            f"horizon {config.horizon} with K={config.K} gives {n} subgoal(s); need horizon >= 2K"
-        )
     kind = SPARSE_DA if dense_actions else SPARSE
     return component_spec(
         config,
@@ -71,7 +68,8 @@ class SparsePlanner(DiffusionPlanner):
     def sample_high(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         """-> x: (N, n_points, feature_dim), observations first."""
         pins = self._pins(starts, goals, self.n_points - 1)
-        return self.components["high"].sample(pins, len(starts), self.generator, self.guidance)
+        high = self.components["high"]
+        return high.sample(pins, len(starts), self.generator, self.guidance_for(high))
 
     def subgoals(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         """(N, n_points, obs_dim): g_0 = start, ..., g_{n-1} = goal (when goal-conditioned)."""

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from hdbench.report.tables import Selection
-from hdbench.results import load_plans
+from hdbench.results import ResultStore
 from hdbench.suites import LoadedSuite
 
 
@@ -38,12 +38,13 @@ def plan_step_table(loaded: LoadedSuite, sel: Selection, results_dir: Path) -> p
         return pd.DataFrame()
     planners = records[records["kind"] == "planner"]
     rows = []
+    store = ResultStore(results_dir)
     for baseline in loaded.suite.baselines:
         for env in loaded.suite.envs:
             sub = planners[(planners["label"] == baseline.label) & (planners["env"] == env)]
             by_updates: dict[int, list[np.ndarray]] = {}
             for key in sub["key"]:
-                for updates, saved in load_plans(results_dir, key).items():
+                for updates, saved in store.plans(key).items():
                     by_updates.setdefault(updates, []).append(saved["plans"])
             for updates, batches in sorted(by_updates.items()):
                 # Plans of one planner share a length, so seeds pool into one batch.

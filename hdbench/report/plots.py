@@ -11,9 +11,11 @@ matplotlib.use("Agg")  # headless: reports render on machines without a display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from hdbench import families  # noqa: E402
 from hdbench.report.tables import Selection, score_table  # noqa: E402
-from hdbench.results import load_plans  # noqa: E402
-from hdbench.suites import ENVS, Figure, LoadedSuite  # noqa: E402
+from hdbench.results import ResultStore  # noqa: E402
+from hdbench.stats import mean_se  # noqa: E402
+from hdbench.suites import Figure, LoadedSuite  # noqa: E402
 
 
 def _grid(n: int) -> tuple[plt.Figure, np.ndarray]:
@@ -43,11 +45,12 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
             g = sub[sub["label"] == label].groupby("updates")["score"]
             if g.ngroups == 0:
                 continue
-            mean, se = g.mean(), g.std(ddof=1) / np.sqrt(g.count())
+            updates = [u for u, _ in g]
+            stats = np.array([mean_se(x) for _, x in g])
             ax.errorbar(
-                mean.index,
-                mean.values,
-                yerr=se.fillna(0).values,
+                updates,
+                stats[:, 0],
+                yerr=np.nan_to_num(stats[:, 1]),
                 marker="o",
                 capsize=3,
                 label=label,
@@ -63,7 +66,7 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
                 color="gray",
                 va="bottom",
             )
-        ax.set_title(ENVS[env].title)
+        ax.set_title(families.env_spec(env).title)
         ax.set_xlabel("training updates")
         ax.set_ylabel("normalised score")
         ax.grid(alpha=0.3)
@@ -126,28 +129,13 @@ def param_figure(loaded: LoadedSuite, spec: Figure, sel: Selection, path: Path) 
     return path
 
 
-def _draw_maze(ax: plt.Axes, maze: str) -> None:
-    from hdbench.envs.maze2d import get_maze
-
-    spec = get_maze(maze)
-    for r, line in enumerate(spec.maze_map):
-        for c, wall in enumerate(line):
-            if wall:
-                x, y = spec.cell_to_xy(np.array([r, c]))
-                ax.add_patch(plt.Rectangle((x - 0.5, y - 0.5), 1, 1, color="0.25"))
-    ax.set_xlim(-spec.cols / 2, spec.cols / 2)
-    ax.set_ylim(-spec.rows / 2, spec.rows / 2)
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-
-
 def plan_figures(
     loaded: LoadedSuite, sel: Selection, results_dir: Path, out_dir: Path
 ) -> list[Path]:
     """Per env: each planner's saved plans at its full budget (lowest training seed), drawn over
-    the maze walls; start o, goal *."""
+    the env family's background (maze walls); start o, goal *."""
     paths = []
+    store = ResultStore(results_dir)
     records = sel.records
     if records.empty:
         return paths
@@ -158,21 +146,24 @@ def plan_figures(
         panels = []
         for label in labels:
             rec = sub[sub["label"] == label].sort_values("seed").iloc[0]
-            plans = load_plans(results_dir, rec["key"])
+            plans = store.plans(rec["key"])
             if plans:
                 updates = max(plans)
                 panels.append((label, updates, plans[updates]))
         if not panels:
             continue
+        spec = families.env_spec(env)
+        family = families.create(spec.family)
         fig, axes = _grid(len(panels))
         for ax, (label, updates, p) in zip(axes, panels, strict=False):
-            _draw_maze(ax, ENVS[env].maze)
+            family.draw(ax, env)
             for i, plan in enumerate(p["plans"]):
                 ax.plot(plan[:, 0], plan[:, 1], lw=1, alpha=0.8, color=f"C{i % 10}")
                 ax.plot(*p["starts"][i, :2], "o", ms=4, color=f"C{i % 10}")
-                ax.plot(*p["goals"][i, :2], "*", ms=9, color=f"C{i % 10}", mec="k", mew=0.5)
+                if p["goals"].shape[-1] >= 2:  # reward tasks have no goal
+                    ax.plot(*p["goals"][i, :2], "*", ms=9, color=f"C{i % 10}", mec="k", mew=0.5)
             ax.set_title(f"{label} ({updates:,} updates)", fontsize=9)
-        fig.suptitle(f"{ENVS[env].title}: plans (start o, goal *)")
+        fig.suptitle(f"{spec.title}: plans (start o, goal *)")
         fig.tight_layout()
         path = out_dir / f"plans_{env}.png"
         fig.savefig(path, dpi=120)

@@ -13,18 +13,13 @@ from pathlib import Path
 
 import pandas as pd
 
+from hdbench import families
+from hdbench.paths import project_root
 from hdbench.report import claims as claims_mod
 from hdbench.report import floors as floors_mod
 from hdbench.report import plan_stats, plots, tables
 from hdbench.results import load_cells, load_episodes
-from hdbench.suites import (
-    ENVS,
-    LoadedSuite,
-    budget_summary,
-    load_suite,
-    project_root,
-    resolve_config,
-)
+from hdbench.suites import Cell, LoadedSuite, load_suite, resolve_config
 
 
 def _rel(path: Path) -> str:
@@ -32,6 +27,18 @@ def _rel(path: Path) -> str:
         return str(Path(path).resolve().relative_to(project_root()))
     except ValueError:
         return str(path)
+
+
+def budget_summary(cells: list[Cell]) -> str:
+    """A one-line budget for captions: updates and T per planner label (from resolved configs)."""
+    parts: dict[str, set[str]] = {}
+    for c in cells:
+        if c.config is None:
+            continue
+        parts.setdefault(c.label, set()).add(
+            f"{c.config.train_steps:,} updates, T={c.config.n_diffusion_steps}"
+        )
+    return "; ".join(f"{label}: {' / '.join(sorted(v))}" for label, v in parts.items())
 
 
 def caption(loaded: LoadedSuite, sel: tables.Selection) -> str:
@@ -53,7 +60,8 @@ def caption(loaded: LoadedSuite, sel: tables.Selection) -> str:
 
 
 def recipe_differences(loaded: LoadedSuite) -> pd.DataFrame:
-    """Per baseline and maze: every config field whose value differs from the paper tier's."""
+    """Per baseline and env group: every config field whose value differs from the paper
+    tier's."""
     if loaded.suite.tier == "paper":
         return pd.DataFrame()
     paper = loaded.model_copy(update={"suite": loaded.suite.model_copy(update={"tier": "paper"})})
@@ -61,10 +69,10 @@ def recipe_differences(loaded: LoadedSuite) -> pd.DataFrame:
     seen = set()
     for baseline in loaded.suite.baselines:
         for env in loaded.suite.envs:
-            maze = ENVS[env].maze
-            if (baseline.label, maze) in seen:
+            group = families.env_spec(env).group
+            if (baseline.label, group) in seen:
                 continue
-            seen.add((baseline.label, maze))
+            seen.add((baseline.label, group))
             ours = resolve_config(loaded, baseline, env, 0).model_dump()
             theirs = resolve_config(paper, baseline, env, 0).model_dump()
             for key in ours:
@@ -72,7 +80,7 @@ def recipe_differences(loaded: LoadedSuite) -> pd.DataFrame:
                     rows.append(
                         {
                             "baseline": baseline.label,
-                            "maze": maze,
+                            "group": group,
                             "field": key,
                             "ours": ours[key],
                             "paper recipe": theirs[key],
@@ -98,16 +106,16 @@ def _md_table(df: pd.DataFrame) -> str:
 
 
 def _compact(df: pd.DataFrame) -> pd.DataFrame:
-    """Rows of identical fields collapse: one line per (baseline, field) listing its mazes."""
+    """Rows of identical fields collapse: one line per (baseline, field) listing its groups."""
     if df.empty:
         return df
     df = df.assign(ours=df["ours"].astype(str), **{"paper recipe": df["paper recipe"].astype(str)})
     out = (
-        df.groupby(["baseline", "field", "ours", "paper recipe"], sort=False)["maze"]
+        df.groupby(["baseline", "field", "ours", "paper recipe"], sort=False)["group"]
         .apply(lambda m: ", ".join(m))
         .reset_index()
     )
-    return out[["baseline", "maze", "field", "ours", "paper recipe"]]
+    return out[["baseline", "group", "field", "ours", "paper recipe"]]
 
 
 def training_cost(sel: tables.Selection) -> pd.DataFrame:
@@ -154,7 +162,13 @@ def render_report(
 
     cap = caption(loaded, sel)
     scores = tables.score_table(loaded, sel.final)
-    reached = tables.score_table(loaded, sel.final, value="reached")
+    # Rate columns the suite's env families add (mazes: goal reached), shown as percentages.
+    rates = [
+        col
+        for name in dict.fromkeys(families.env_spec(e).family for e in loaded.suite.envs)
+        for col in families.create(name).extra_columns
+        if col.rate and col.name in sel.final.columns
+    ]
     claims = claims_mod.claims_table(loaded, sel.final)
     scores.to_csv(out_dir / "table.csv", index=False)
     claims.to_csv(out_dir / "claims.csv", index=False)
@@ -192,11 +206,16 @@ def render_report(
         "",
         tables.to_markdown(loaded, scores),
         "",
-        "Goal reached (% of episodes, at the full budget); read the score first, reach rate alone "
-        "is misleading:",
-        "",
-        tables.to_markdown(loaded, reached, percent=True),
-        "",
+    ]
+    for col in rates:
+        lines += [
+            f"{col.description[0].upper()}{col.description[1:]}, at the full budget; read the "
+            "score first, a rate alone is misleading:",
+            "",
+            tables.to_markdown(loaded, tables.score_table(loaded, sel.final, col.name), True),
+            "",
+        ]
+    lines += [
         "## Claims",
         "",
         f"Difference of mean scores, bootstrap {int(claims_mod.CONFIDENCE * 100)}% interval "

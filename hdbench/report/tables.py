@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from hdbench.stats import mean_se
 from hdbench.suites import Cell, LoadedSuite, expand
 
 
@@ -43,7 +44,11 @@ def select(loaded: LoadedSuite, cells_df: pd.DataFrame, episodes: pd.DataFrame) 
     failed = current[current["status"] == "failed"]
     stale = cells_df[~cells_df["key"].isin(keys)]
     done = set(finished["key"])
-    eps = episodes[episodes["cell_key"].isin(done)].copy()
+    # A canonical order (not the files' key order), so bootstrap resamples, which depend on the
+    # order of each sample, do not change when the recipe of cell keys does.
+    eps = episodes[episodes["cell_key"].isin(done)].sort_values(
+        ["env", "label", "seed", "updates", "episode"], kind="stable"
+    )
     last = eps.groupby("cell_key")["updates"].transform("max")
     return Selection(
         cells=cells,
@@ -56,17 +61,9 @@ def select(loaded: LoadedSuite, cells_df: pd.DataFrame, episodes: pd.DataFrame) 
     )
 
 
-def _mean_se(x: np.ndarray) -> tuple[float, float]:
-    x = np.asarray(x, dtype=float)
-    if len(x) == 0:
-        return math.nan, math.nan
-    se = float(x.std(ddof=1) / math.sqrt(len(x))) if len(x) > 1 else math.nan
-    return float(x.mean()), se
-
-
 def score_table(loaded: LoadedSuite, final: pd.DataFrame, value: str = "score") -> pd.DataFrame:
     """Long table: one row per (row id, column) with mean, se, n_episodes, n_seeds, and the
-    paper's mean / se. `value` is an episode column (`score`, or `reached` for reach rates)."""
+    paper's mean / se. `value` is an episode column (`score`, or a family's rate column)."""
     suite = loaded.suite
     out = []
     for row in suite.table_rows():
@@ -78,7 +75,7 @@ def score_table(loaded: LoadedSuite, final: pd.DataFrame, value: str = "score") 
                 if len(x) == 0:
                     means = []
                     break
-                m, s = _mean_se(x)
+                m, s = mean_se(x)
                 means.append(m)
                 ses.append(s)
                 n_eps += len(x)

@@ -1,0 +1,51 @@
+"""Benchmark families: the registry of `EnvFamily` implementations and the env catalogue.
+
+A family is imported on first use (its module must be cheap to import: simulators are built only
+when it evaluates). Adding one is a module plus a line in `_REGISTRY`.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from hdbench.errors import ConfigError
+from hdbench.families.base import EnvFamily, EnvSpec
+
+# family name -> "module:Class"
+_REGISTRY: dict[str, str] = {
+    "maze2d": "hdbench.families.maze.family:MazeFamily",
+}
+
+
+def available() -> list[str]:
+    """Registered family names."""
+    return sorted(_REGISTRY)
+
+
+def create(name: str) -> EnvFamily:
+    """A fresh instance of the family `name` (each keeps its own simulators and caches)."""
+    if name not in _REGISTRY:
+        raise ConfigError(f"unknown env family {name!r}; known families: {', '.join(available())}")
+    module_name, class_name = _REGISTRY[name].split(":")
+    return getattr(importlib.import_module(module_name), class_name)()
+
+
+def catalogue() -> dict[str, EnvSpec]:
+    """Every env of every registered family, by name."""
+    envs: dict[str, EnvSpec] = {}
+    for name in available():
+        for env, spec in create(name).envs().items():
+            if env in envs:
+                raise ConfigError(
+                    f"env {env!r} is declared by families {envs[env].family!r} and {name!r}"
+                )
+            envs[env] = spec
+    return envs
+
+
+def env_spec(env: str) -> EnvSpec:
+    """The catalogue entry of `env`; an unknown name lists the known ones."""
+    envs = catalogue()
+    if env not in envs:
+        raise ConfigError(f"unknown env {env!r}; allowed: {', '.join(envs)}")
+    return envs[env]

@@ -1,0 +1,138 @@
+"""The seam between the harness and a benchmark family (mazes, locomotion, ...).
+
+The runner, the suite schema and the reports know only what is here: an env is an `EnvSpec` in
+some family's catalogue, its data is described by a `DatasetSpec` and comes back as a
+`DatasetInfo`, and evaluation follows an `EvalSpec`. Everything else (maps, controllers,
+reference policies, reward thresholds, normalisers) belongs to the family module.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal, Protocol
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class EnvSpec(_Frozen):
+    """An env a suite may name. `group` keys per-group tier settings and overrides (for mazes:
+    the maze, shared by Maze2D and Multi2D); `dataset` is the family's dataset name;
+    `options` holds what only the family reads."""
+
+    name: str
+    family: str
+    group: str
+    dataset: str
+    title: str
+    options: dict[str, Any] = Field(default_factory=dict)
+
+
+class EvalSpec(_Frozen):
+    """How a policy is evaluated.
+
+    `open`: one batched `plan` call per episode batch, then the family's controller follows it.
+    `closed`: the policy is asked again every `replan_every` env steps (the family says what it
+    does between calls; mazes follow the latest plan, reward tasks execute its actions).
+    `max_steps` overrides the family's episode length (None: the env's own).
+    """
+
+    mode: Literal["open", "closed"] = "open"
+    replan_every: int = Field(1, ge=1)
+    max_steps: int | None = Field(None, ge=1)
+
+
+class DatasetSpec(_Frozen):
+    """Which data a cell trains on: a dataset the family generates (`name` at `tier`, `seed`,
+    optionally `steps`), or a real Minari id (`minari_id`) loaded as is."""
+
+    name: str
+    tier: str
+    seed: int = 0
+    steps: int | None = None
+    minari_id: str | None = None
+
+
+@dataclass(frozen=True)
+class DatasetInfo:
+    """A dataset ready for training: its id, a content hash, and the env's dimensions."""
+
+    dataset_id: str
+    data_hash: str
+    obs_dim: int
+    act_dim: int
+
+    @property
+    def data_key(self) -> str:
+        """What planners hash into their component keys."""
+        return f"{self.dataset_id}@{self.data_hash}"
+
+
+@dataclass(frozen=True)
+class ExtraColumn:
+    """A per-episode column a family adds to the results (e.g. mazes' `reached`), and how a
+    report shows it: `rate` columns (bool) as % of episodes."""
+
+    name: str
+    description: str
+    rate: bool = False
+
+
+class EnvFamily(Protocol):
+    """What one benchmark family provides. A new family is one module implementing this plus
+    one line in `hdbench.families._REGISTRY`."""
+
+    name: str
+    # reference policy name -> column label (e.g. "expert" -> "Expert").
+    references: dict[str, str]
+    # per-episode columns beyond `return`, `score` (and `episode`, `length`).
+    extra_columns: tuple[ExtraColumn, ...]
+
+    def envs(self) -> dict[str, EnvSpec]:
+        """The env catalogue (cheap: no simulator is built)."""
+        ...
+
+    def default_eval(self) -> EvalSpec:
+        """The evaluation protocol when neither the tier nor the suite sets one."""
+        ...
+
+    def check_dataset(self, spec: DatasetSpec) -> None:
+        """Raise a HdbenchError now (at suite validation) if `spec` cannot be had, e.g. a real
+        Minari id that is not on this machine."""
+        ...
+
+    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
+        """Generate (once, cached) or locate the dataset and describe it."""
+        ...
+
+    def episodes(self, info: DatasetInfo) -> list:
+        """The training episodes (hdbench.data.minari_io.Episode) of a dataset."""
+        ...
+
+    def reference_policy(self, name: str, env: str, seed: int) -> Any:
+        """One of `references` for `env` (a Policy; reference policies act in closed loop)."""
+        ...
+
+    def evaluate(
+        self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
+    ) -> list[dict[str, Any]]:
+        """`episodes` episodes seeded from `seed`, one dict per episode with at least `episode`,
+        `return`, `score` (normalised on the family's scale) and every `extra_columns` name."""
+        ...
+
+    def draw(self, ax: Any, env: str) -> None:
+        """Draw the env's background (e.g. maze walls) under saved plans; may do nothing."""
+        ...
+
+    def close(self) -> None:
+        """Release simulators kept between evaluations."""
+        ...
+
+
+def normalized_score(ret: float | np.ndarray, ref_min: float, ref_max: float) -> np.ndarray:
+    """D4RL's normalisation: 100 * (R - min) / (max - min)."""
+    return 100.0 * (np.asarray(ret, dtype=np.float64) - ref_min) / (ref_max - ref_min)

@@ -1,0 +1,166 @@
+"""Every maze controller in one place: the waypoint expert that made D4RL's maze2d data (batched
+over (N, 4) observations), Diffuser's plan-following controller, and the reference policies
+(expert, uniform random, steer straight at the goal).
+
+Shortest path over the grid (BFS; D4RL used Q-iteration, same paths up to ties), waypoint = the
+centre of the next cell on that path, or the goal itself once in the goal cell; action =
+P_GAIN * (waypoint - pos) + D_GAIN * vel, plus optional N(0, noise^2) noise, clipped to [-1, 1].
+
+Unlike D4RL's controller this one is stateless (the waypoint follows from the current cell), so
+N episodes run batched with a few table look-ups and no per-episode bookkeeping.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+from hdbench.families.maze.env import MazeSpec
+
+P_GAIN = 10.0
+D_GAIN = -1.0
+DATA_NOISE_STD = 0.5
+
+# Neighbour order fixes the tie-break between equally short paths.
+_MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))
+
+
+def bfs_distances(spec: MazeSpec, goal_cell: tuple[int, int]) -> np.ndarray:
+    """Steps from every cell to `goal_cell` over free cells: (rows, cols) int, -1 for walls."""
+    grid = np.asarray(spec.maze_map)
+    dist = np.full(grid.shape, -1, dtype=np.int64)
+    dist[goal_cell] = 0
+    queue = deque([goal_cell])
+    while queue:
+        r, c = queue.popleft()
+        for dr, dc in _MOVES:
+            nr, nc = r + dr, c + dc
+            if grid[nr, nc] == 0 and dist[nr, nc] < 0:
+                dist[nr, nc] = dist[r, c] + 1
+                queue.append((nr, nc))
+    return dist
+
+
+def next_cell_table(spec: MazeSpec) -> np.ndarray:
+    """(rows, cols, rows, cols, 2) int: [goal_r, goal_c, r, c] -> next cell on a shortest path.
+
+    At the goal cell the entry is the goal cell itself. Wall cells (unreachable by the ball's
+    centre) point at their nearest free cell so a look-up never fails.
+    """
+    grid = np.asarray(spec.maze_map)
+    rows, cols = grid.shape
+    free = spec.free_cells
+    table = np.zeros((rows, cols, rows, cols, 2), dtype=np.int64)
+    for gr, gc in free:
+        dist = bfs_distances(spec, (int(gr), int(gc)))
+        for r in range(rows):
+            for c in range(cols):
+                if grid[r, c] != 0:
+                    nearest = free[np.argmin(((free - (r, c)) ** 2).sum(1))]
+                    table[gr, gc, r, c] = nearest
+                    continue
+                table[gr, gc, r, c] = (r, c)
+                for dr, dc in _MOVES:
+                    if dist[r, c] > 0 and dist[r + dr, c + dc] == dist[r, c] - 1:
+                        table[gr, gc, r, c] = (r + dr, c + dc)
+                        break
+    return table
+
+
+class WaypointExpert:
+    """Batched D4RL-style waypoint controller for one maze.
+
+    `noise_std=0` gives the evaluation expert (D4RL's reference-score controller was noise-free);
+    `DATA_NOISE_STD` gives the data-collection behaviour.
+    """
+
+    def __init__(
+        self,
+        spec: MazeSpec,
+        *,
+        p_gain: float = P_GAIN,
+        d_gain: float = D_GAIN,
+        noise_std: float = 0.0,
+    ) -> None:
+        self.spec = spec
+        self.p_gain = p_gain
+        self.d_gain = d_gain
+        self.noise_std = noise_std
+        self._next_xy = spec.cell_to_xy(next_cell_table(spec))
+
+    def waypoints(self, obs: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """obs: (N, 4), goals: (N, 2) -> waypoints (N, 2)."""
+        cell = self.spec.xy_to_cell(obs[:, :2])
+        goal_cell = self.spec.xy_to_cell(goals)
+        wp = self._next_xy[goal_cell[:, 0], goal_cell[:, 1], cell[:, 0], cell[:, 1]]
+        at_goal_cell = (cell == goal_cell).all(axis=1)
+        return np.where(at_goal_cell[:, None], goals, wp)
+
+    def __call__(
+        self, obs: np.ndarray, goals: np.ndarray, rng: np.random.Generator | None = None
+    ) -> np.ndarray:
+        """obs: (N, 4) [x, y, vx, vy], goals: (N, 2) -> actions (N, 2) in [-1, 1].
+
+        `rng` is required when `noise_std > 0`.
+        """
+        obs = np.asarray(obs, dtype=np.float64)
+        wp = self.waypoints(obs, np.asarray(goals, dtype=np.float64))
+        action = self.p_gain * (wp - obs[:, :2]) + self.d_gain * obs[:, 2:4]
+        if self.noise_std > 0:
+            if rng is None:
+                raise ValueError("a noisy expert needs an rng")
+            action = action + rng.normal(0.0, self.noise_std, size=action.shape)
+        return np.clip(action, -1.0, 1.0)
+
+
+def goal_observation(goals: np.ndarray) -> np.ndarray:
+    """goals: (N, 2) positions -> (N, 4) goal observations at rest (what planners pin)."""
+    goals = np.asarray(goals)
+    return np.concatenate([goals, np.zeros_like(goals)], axis=-1).astype(np.float32)
+
+
+def follow_plan(obs: np.ndarray, waypoints: np.ndarray) -> np.ndarray:
+    """Diffuser's maze controller. obs: (N, 4), waypoints: (N, 4) -> actions (N, 2) in [-1, 1]."""
+    action = (waypoints[:, :2] - obs[:, :2]) + (waypoints[:, 2:4] - obs[:, 2:4])
+    return np.clip(action, -1.0, 1.0)
+
+
+class _ClosedLoopOnly:
+    def plan(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        raise NotImplementedError(
+            f"{type(self).__name__} is closed loop: evaluate it in closed loop"
+        )
+
+
+class ExpertPolicy(_ClosedLoopOnly):
+    """The waypoint expert (noise-free by default: D4RL's reference controller had no noise)."""
+
+    def __init__(self, spec: MazeSpec, noise_std: float = 0.0, seed: int = 0) -> None:
+        self._expert = WaypointExpert(spec, noise_std=noise_std)
+        self._rng = np.random.default_rng(seed)
+
+    def act(self, obs: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """obs: (N, 4), goals: (N, 4) goal observations -> (N, 2)."""
+        return self._expert(obs, np.asarray(goals)[:, :2], self._rng)
+
+
+class RandomPolicy(_ClosedLoopOnly):
+    """Uniform random actions in [-1, 1] (D4RL's ref_min)."""
+
+    def __init__(self, act_dim: int = 2, seed: int = 0) -> None:
+        self.act_dim = act_dim
+        self._rng = np.random.default_rng(seed)
+
+    def act(self, obs: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """obs: (N, obs_dim) -> (N, act_dim)."""
+        return self._rng.uniform(-1.0, 1.0, size=(len(obs), self.act_dim))
+
+
+class StraightToGoalPolicy(_ClosedLoopOnly):
+    """No planning: steer straight at the goal, a = (goal - pos) - vel. A planner scoring below
+    this is worse than not planning."""
+
+    def act(self, obs: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """obs: (N, 4), goals: (N, 4) goal observations -> (N, 2)."""
+        return np.clip((np.asarray(goals)[:, :2] - obs[:, :2]) - obs[:, 2:4], -1.0, 1.0)

@@ -1,0 +1,303 @@
+"""Offline D4RL-style maze2d datasets, written as local Minari datasets.
+
+The noisy waypoint expert drives PointMaze as a continuing task whose goal is re-drawn on arrival
+(`continuing_task=True, reset_target=True`). Each of `N_STREAMS` envs runs one long episode that
+is never cut at goal changes, so training windows of any paper horizon fit inside it. Streams run
+in lockstep so the expert is one batched call per step (~2x faster than a single stream).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from hdbench.data.minari_io import (
+    NAMESPACE,
+    env_id,
+    local_dataset_path,
+    read_local_metadata,
+    require_local,
+)
+from hdbench.errors import ConfigError, HdbenchError
+from hdbench.families.maze.controllers import D_GAIN, DATA_NOISE_STD, P_GAIN, WaypointExpert
+from hdbench.families.maze.env import MAZES, MazeSpec, get_maze, make_env
+from hdbench.families.maze.references import (
+    REF_EPISODES,
+    ReferenceScores,
+    compute_reference_scores,
+)
+
+GENERATOR_VERSION = "1"
+N_STREAMS = 4
+NAMES = ("maze2d-umaze", "maze2d-medium", "maze2d-large")
+# Steps per tier. cpu = paper: large (4M steps) generates in ~3 min here.
+TIER_STEPS: dict[str, dict[str, int]] = {
+    "paper": {"maze2d-umaze": 1_000_000, "maze2d-medium": 2_000_000, "maze2d-large": 4_000_000},
+    "cpu": {"maze2d-umaze": 1_000_000, "maze2d-medium": 2_000_000, "maze2d-large": 4_000_000},
+    "smoke": {"maze2d-umaze": 20_000, "maze2d-medium": 20_000, "maze2d-large": 20_000},
+}
+
+
+def _check_name(name: str, tier: str) -> None:
+    if name not in NAMES:
+        raise ConfigError(f"unknown dataset {name!r}; expected one of {', '.join(NAMES)}")
+    if tier not in TIER_STEPS:
+        raise ConfigError(f"unknown tier {tier!r}; expected one of {', '.join(TIER_STEPS)}")
+
+
+def tier_steps(name: str, tier: str) -> int:
+    """Default step count of `name` at `tier`."""
+    _check_name(name, tier)
+    return TIER_STEPS[tier][name]
+
+
+def dataset_id_for(name: str, tier: str = "cpu", seed: int = 0, steps: int | None = None) -> str:
+    """The local Minari id, e.g. `hdbench/maze2d-umaze-cpu-s0-v0`; a non-default step count is
+    part of the id so it never collides with the tier's dataset."""
+    _check_name(name, tier)
+    size = "" if steps is None or steps == TIER_STEPS[tier][name] else f"-n{steps}"
+    return f"{NAMESPACE}/{name}-{tier}{size}-s{seed}-v{GENERATOR_VERSION}"
+
+
+def collect(
+    spec: MazeSpec, steps: int, seed: int, n_streams: int = N_STREAMS, progress: bool = True
+) -> list[dict[str, np.ndarray]]:
+    """Run the noisy expert for `steps` env steps in total, split over `n_streams` long episodes.
+
+    Returns per stream: `observation` (T+1, 4), `desired_goal` (T+1, 2), `achieved_goal`
+    (T+1, 2), `actions` (T, 2) float32, `rewards` (T,), `seed` (the env's reset seed).
+    """
+    ss = np.random.SeedSequence(seed)
+    env_seeds = ss.generate_state(n_streams)
+    rng = np.random.default_rng(ss.spawn(1)[0])
+    lengths = [steps // n_streams + (i < steps % n_streams) for i in range(n_streams)]
+    t_max = max(lengths)
+    envs = [make_env(spec, reset_target=True) for _ in range(n_streams)]
+    expert = WaypointExpert(spec, noise_std=DATA_NOISE_STD)
+
+    obs = np.zeros((n_streams, t_max + 1, 4))
+    goal = np.zeros((n_streams, t_max + 1, 2))
+    act = np.zeros((n_streams, t_max, 2), dtype=np.float32)
+    rew = np.zeros((n_streams, t_max))
+    for i, env in enumerate(envs):
+        o, _ = env.reset(seed=int(env_seeds[i]))
+        obs[i, 0], goal[i, 0] = o["observation"], o["desired_goal"]
+
+    cur = obs[:, 0].copy()
+    chunk = 10_000
+    with tqdm(total=steps, desc=f"maze2d-{spec.name}", unit="step", disable=not progress) as bar:
+        for t in range(t_max):
+            # env.goal, not the observed desired_goal: on an arrival step the env has already
+            # re-drawn the goal, and the expert should head for the new one.
+            targets = np.stack([env.goal for env in envs])
+            a = expert(cur, targets, rng)
+            act[:, t] = a
+            for i, env in enumerate(envs):
+                if t < lengths[i]:
+                    o, r, _, _, _ = env.step(a[i])
+                    obs[i, t + 1], goal[i, t + 1], rew[i, t] = (
+                        o["observation"],
+                        o["desired_goal"],
+                        r,
+                    )
+            cur = obs[:, t + 1]
+            if (t + 1) % chunk == 0 or t + 1 == t_max:
+                bar.n = min(steps, sum(min(t + 1, n) for n in lengths))
+                bar.refresh()
+    for env in envs:
+        env.close()
+    return [
+        {
+            "observation": obs[i, : n + 1],
+            "achieved_goal": obs[i, : n + 1, :2].copy(),
+            "desired_goal": goal[i, : n + 1],
+            "actions": act[i, :n],
+            "rewards": rew[i, :n],
+            "seed": int(env_seeds[i]),
+        }
+        for i, n in enumerate(lengths)
+    ]
+
+
+def content_hash(streams: list[dict[str, np.ndarray]]) -> str:
+    """sha256 over every stream's arrays, in order."""
+    h = hashlib.sha256()
+    for s in streams:
+        for key in ("observation", "desired_goal", "actions", "rewards"):
+            h.update(np.ascontiguousarray(s[key]).tobytes())
+    return h.hexdigest()
+
+
+def _provenance(name: str, tier: str, seed: int, steps: int) -> dict:
+    return {
+        # The module's name when v1 data was made; kept so existing datasets still match.
+        "generator": "hdbench.data.generate",
+        "generator_version": GENERATOR_VERSION,
+        "name": name,
+        "tier": tier,
+        "seed": seed,
+        "steps": steps,
+        "n_streams": N_STREAMS,
+        "p_gain": P_GAIN,
+        "d_gain": D_GAIN,
+        "noise_std": DATA_NOISE_STD,
+    }
+
+
+def generate_dataset(
+    name: str,
+    tier: str = "cpu",
+    seed: int = 0,
+    steps: int | None = None,
+    *,
+    progress: bool = True,
+    ref_episodes: int = REF_EPISODES,
+) -> str:
+    """Generate `name` (maze2d-umaze | maze2d-medium | maze2d-large) and return its Minari id.
+
+    An existing local dataset with matching provenance is returned as is; one that differs or
+    was left incomplete raises HdbenchError (never overwritten). `ref_episodes` (100, D4RL's
+    count) is lowered only by tests.
+    """
+    _check_name(name, tier)
+    n_steps = TIER_STEPS[tier][name] if steps is None else int(steps)
+    if n_steps < N_STREAMS:
+        raise ConfigError(f"steps must be at least {N_STREAMS}, got {n_steps}")
+    dataset_id = dataset_id_for(name, tier, seed, n_steps)
+    want = {**_provenance(name, tier, seed, n_steps), "ref_episodes": ref_episodes}
+    path = local_dataset_path(dataset_id)
+    if path.exists():
+        meta = read_local_metadata(dataset_id)
+        have = (meta or {}).get("hdbench")
+        if not have or not have.get("complete"):
+            raise HdbenchError(
+                f"{dataset_id} at {path} is incomplete (interrupted generation?); delete it and "
+                "run the command again"
+            )
+        diff = {k: (have.get(k), v) for k, v in want.items() if have.get(k) != v}
+        if diff:
+            raise HdbenchError(
+                f"{dataset_id} exists at {path} with other settings {diff}; delete it to regenerate"
+            )
+        return dataset_id
+
+    spec = get_maze(name)
+    t0 = time.perf_counter()
+    streams = collect(spec, n_steps, seed, progress=progress)
+    collect_s = time.perf_counter() - t0
+    digest = content_hash(streams)
+
+    refs = compute_reference_scores(spec, ref_episodes)
+    _write(dataset_id, spec, streams, refs)
+    _finish(
+        path,
+        {
+            **want,
+            "complete": True,
+            "content_sha256": digest,
+            "collect_seconds": round(collect_s, 2),
+            "steps_per_second": round(n_steps / collect_s),
+            "reference_scores": refs.to_dict(),
+        },
+    )
+    return dataset_id
+
+
+def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
+    import warnings
+
+    import gymnasium as gym
+    import minari
+    from minari.data_collector import EpisodeBuffer
+
+    make_env(spec)  # registers the gymnasium-robotics ids
+    base = gym.spec(spec.env_id)
+    collect_spec = dataclasses.replace(
+        base,
+        kwargs={**base.kwargs, "continuing_task": True, "reset_target": True},
+        max_episode_steps=None,
+    )
+    eval_spec = dataclasses.replace(
+        base, kwargs={**base.kwargs, "continuing_task": True, "reset_target": False}
+    )
+    buffers = [
+        EpisodeBuffer(
+            id=i,
+            seed=s["seed"],
+            observations={k: s[k] for k in ("observation", "achieved_goal", "desired_goal")},
+            actions=s["actions"],
+            rewards=s["rewards"],
+            terminations=np.zeros(len(s["rewards"]), dtype=bool),
+            truncations=np.arange(len(s["rewards"])) == len(s["rewards"]) - 1,
+        )
+        for i, s in enumerate(streams)
+    ]
+    with warnings.catch_warnings():
+        # Minari warns about unset author / permalink fields; the provenance block covers them.
+        warnings.simplefilter("ignore", UserWarning)
+        minari.create_dataset_from_buffers(
+            dataset_id,
+            buffers,
+            env=collect_spec,
+            eval_env=eval_spec,
+            algorithm_name="hdbench waypoint expert (D4RL maze2d recipe), noise N(0, 0.5^2)",
+            author="hdbench",
+            description=(
+                f"D4RL-style maze2d-{spec.name}: BFS waypoint expert, continuing task with goal "
+                "re-drawn on arrival; long episodes never cut at goal changes."
+            ),
+            ref_min_score=refs.maze2d_min,
+            ref_max_score=refs.maze2d_max,
+            num_episodes_average_score=refs.n_episodes,
+        )
+
+
+def _finish(path: Path, block: dict) -> None:
+    # Written last: its `complete` flag marks a dataset whose write finished.
+    meta_path = path / "data" / "metadata.json"
+    meta = json.loads(meta_path.read_text())
+    meta["hdbench"] = block
+    tmp = meta_path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(meta))
+    tmp.replace(meta_path)
+
+
+def generate_hint(dataset_id: str) -> str:
+    """The `hdbench data generate` command that makes `dataset_id` (or its closest offline
+    equivalent, for a real Minari pointmaze id)."""
+    m = re.match(rf"{NAMESPACE}/(maze2d-\w+)-(\w+?)(?:-n\d+)?-s(\d+)-v\d+$", dataset_id)
+    if m:
+        return f"hdbench data generate {m.group(1)} --tier {m.group(2)} --seed {m.group(3)}"
+    for maze in MAZES:
+        if maze in dataset_id.lower():
+            return f"hdbench data generate maze2d-{maze}"
+    return f"hdbench data generate <{'|'.join(NAMES)}>"
+
+
+def reference_scores(dataset_id: str) -> ReferenceScores:
+    """The dataset's ReferenceScores. hdbench datasets store them; for others (e.g. Minari's
+    `D4RL/pointmaze/*`) they are computed here with hdbench's recipe (~10-30 s)."""
+    meta = require_local(dataset_id, generate_hint(dataset_id))
+    block = meta.get("hdbench")
+    if block is not None:
+        return ReferenceScores.from_dict(block["reference_scores"])
+    return compute_reference_scores(maze_of(dataset_id, meta))
+
+
+def maze_of(dataset_id: str, meta: dict) -> MazeSpec:
+    """The maze a local dataset was recorded in, from its env id (PointMaze_UMaze-v3, ...)."""
+    env = env_id(meta) or ""
+    for spec in MAZES.values():
+        if env.startswith(spec.env_id.rsplit("-", 1)[0] + "-"):
+            return spec
+    raise HdbenchError(
+        f"dataset {dataset_id!r} was recorded in env {env!r}, which is no maze hdbench knows "
+        f"(expected one of {', '.join(s.env_id for s in MAZES.values())})"
+    )

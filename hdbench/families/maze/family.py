@@ -1,0 +1,203 @@
+"""The Maze2D / Multi2D family: PointMaze envs, D4RL-style datasets, reference controllers and
+the maze evaluation protocol, behind the `EnvFamily` seam.
+
+Multi2D is Maze2D with a random goal per episode: same dataset, same trained models. Planners are
+evaluated open loop by default (Diffuser's maze2d protocol); a suite may ask for closed loop.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from typing import Any
+
+from hdbench.families.base import DatasetInfo, DatasetSpec, EnvSpec, EvalSpec, ExtraColumn
+
+_TITLES = {"umaze": "U-Maze", "medium": "Medium", "large": "Large"}
+# task (the env name's prefix) -> how goals are drawn
+_TASKS = {"maze2d": "fixed", "multi2d": "random"}
+
+
+class MazeFamily:
+    """See the module docstring. Env batches and reference scores are cached between
+    evaluations (building a MuJoCo env costs ~0.1 s); `close` releases them."""
+
+    name = "maze2d"
+    references = {"expert": "Expert", "random": "Random", "straight": "Straight-to-goal"}
+    extra_columns = (
+        ExtraColumn("reached", "goal reached (% of episodes)", rate=True),
+        ExtraColumn("first_goal_step", "first step rewarded at the goal (-1: never)"),
+    )
+    obs_dim = 4
+    act_dim = 2
+
+    def __init__(self) -> None:
+        self._batches: dict[tuple[str, bool], Any] = {}
+        self._refs: dict[str, Any] = {}
+
+    # ---- catalogue ---------------------------------------------------------------------------
+    def envs(self) -> dict[str, EnvSpec]:
+        envs = {}
+        for maze, title in _TITLES.items():
+            for task, goals in _TASKS.items():
+                envs[f"{task}-{maze}"] = EnvSpec(
+                    name=f"{task}-{maze}",
+                    family=self.name,
+                    group=maze,
+                    dataset=f"maze2d-{maze}",
+                    title=f"{task.capitalize().replace('2d', '2D')} {title}",
+                    options={"maze": maze, "task": task, "goals": goals},
+                )
+        return envs
+
+    def default_eval(self) -> EvalSpec:
+        return EvalSpec(mode="open")
+
+    def _env(self, env: str) -> EnvSpec:
+        return self.envs()[env]
+
+    # ---- data ----------------------------------------------------------------------------------
+    def dataset_names(self) -> tuple[str, ...]:
+        from hdbench.families.maze.datasets import NAMES
+
+        return NAMES
+
+    def check_dataset(self, spec: DatasetSpec) -> None:
+        from hdbench.data.minari_io import require_local
+        from hdbench.families.maze.datasets import generate_hint, maze_of, tier_steps
+
+        if spec.minari_id is None:
+            tier_steps(spec.name, spec.tier)  # raises ConfigError for an unknown name or tier
+            return
+        meta = require_local(spec.minari_id, generate_hint(spec.minari_id))
+        maze = maze_of(spec.minari_id, meta)
+        if f"maze2d-{maze.name}" != spec.name:
+            from hdbench.errors import ConfigError
+
+            raise ConfigError(
+                f"dataset {spec.minari_id!r} was recorded in {maze.env_id}, but the env needs "
+                f"{spec.name} data"
+            )
+
+    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
+        from hdbench.data.minari_io import local_dataset_path, read_local_metadata
+
+        if spec.minari_id is not None:
+            self.check_dataset(spec)
+            dataset_id = spec.minari_id
+        else:
+            from hdbench.families.maze.datasets import generate_dataset
+
+            dataset_id = generate_dataset(
+                spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps, progress=progress
+            )
+        meta = read_local_metadata(dataset_id) or {}
+        digest = (meta.get("hdbench") or {}).get("content_sha256")
+        if digest is None:
+            # A real Minari dataset: hash its data file, so a changed copy is a new model key.
+            digest = _file_sha256(local_dataset_path(dataset_id) / "data" / "main_data.hdf5")
+        return DatasetInfo(
+            dataset_id=dataset_id,
+            data_hash=str(digest)[:16],
+            obs_dim=self.obs_dim,
+            act_dim=self.act_dim,
+        )
+
+    def episodes(self, info: DatasetInfo) -> list:
+        from hdbench.data.minari_io import load_episodes
+
+        return load_episodes(info.dataset_id)
+
+    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
+        """`hdbench data generate NAME`: the dataset's Minari id."""
+        from hdbench.families.maze.datasets import generate_dataset
+
+        return generate_dataset(name, tier=tier, seed=seed, steps=steps)
+
+    def describe_references(self, tier: str, seed: int) -> str:
+        """`hdbench data refs`: each maze's reference returns beside D4RL's."""
+        from hdbench.families.maze.datasets import NAMES, dataset_id_for, reference_scores
+        from hdbench.families.maze.references import reference_table
+
+        refs = {
+            name.split("-", 1)[1]: reference_scores(dataset_id_for(name, tier, seed))
+            for name in NAMES
+        }
+        return reference_table(refs)
+
+    # ---- evaluation ----------------------------------------------------------------------------
+    def reference_policy(self, name: str, env: str, seed: int) -> Any:
+        from hdbench.families.maze.controllers import (
+            ExpertPolicy,
+            RandomPolicy,
+            StraightToGoalPolicy,
+        )
+        from hdbench.families.maze.env import get_maze
+
+        if name == "expert":
+            return ExpertPolicy(get_maze(self._env(env).options["maze"]))
+        if name == "random":
+            return RandomPolicy(act_dim=self.act_dim, seed=seed)
+        if name == "straight":
+            return StraightToGoalPolicy()
+        raise ValueError(f"unknown maze reference {name!r}; known: {', '.join(self.references)}")
+
+    def evaluate(
+        self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
+    ) -> list[dict[str, Any]]:
+        from hdbench.families.maze.datasets import reference_scores
+        from hdbench.families.maze.env import MazeBatch, get_maze
+        from hdbench.families.maze.rollout import rollout
+
+        options = self._env(env).options
+        maze = get_maze(options["maze"])
+        multi = options["goals"] == "random"
+        if info.dataset_id not in self._refs:
+            self._refs[info.dataset_id] = reference_scores(info.dataset_id)
+        ref = self._refs[info.dataset_id].for_task(options["task"])
+        if (maze.name, multi) not in self._batches:
+            self._batches[(maze.name, multi)] = MazeBatch(maze, min(episodes, 50), multi_goal=multi)
+        return rollout(
+            policy,
+            maze,
+            episodes,
+            seed=seed,
+            multi_goal=multi,
+            protocol=spec,
+            ref=ref,
+            batch=self._batches[(maze.name, multi)],
+        )
+
+    def draw(self, ax: Any, env: str) -> None:
+        """The maze's walls in env coordinates."""
+        import matplotlib.pyplot as plt
+        import numpy as np
+
+        from hdbench.families.maze.env import get_maze
+
+        spec = get_maze(self._env(env).options["maze"])
+        for r, line in enumerate(spec.maze_map):
+            for c, wall in enumerate(line):
+                if wall:
+                    x, y = spec.cell_to_xy(np.array([r, c]))
+                    ax.add_patch(plt.Rectangle((x - 0.5, y - 0.5), 1, 1, color="0.25"))
+        ax.set_xlim(-spec.cols / 2, spec.cols / 2)
+        ax.set_ylim(-spec.rows / 2, spec.rows / 2)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+
+    def close(self) -> None:
+        for batch in self._batches.values():
+            batch.close()
+        self._batches.clear()
+
+
+def _file_sha256(path: Any) -> str:
+    digest = hashlib.sha256()
+    try:
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                digest.update(block)
+    except OSError:
+        return "unknown"
+    return digest.hexdigest()

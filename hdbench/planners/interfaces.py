@@ -1,0 +1,75 @@
+"""The interface every planner (and every reference controller) offers to training and evaluation.
+
+Evaluation only needs `plan` (open loop) or `act` (closed loop), so the expert controller, random
+actions and steer-straight-at-goal rows run through the same rollout code as the planners.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+# log(name, value, step): the runner forwards these to MLflow.
+MetricLogger = Callable[[str, float, int], None]
+
+
+def no_log(name: str, value: float, step: int) -> None:
+    """A MetricLogger that drops everything."""
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """What a rollout needs. Goals are goal observations (N, obs_dim), built by the env family
+    (a maze goal is its position at rest), or None for reward tasks."""
+
+    def plan(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """starts: (N, obs_dim), goals: (N, obs_dim) or None -> state plans (N, L, obs_dim)."""
+        ...
+
+    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """obs: (N, obs_dim), goals: (N, obs_dim) or None -> actions (N, act_dim)."""
+        ...
+
+
+@dataclass
+class TrainReport:
+    """What `fit` did: per component, updates done, seconds per 100 updates, last loss."""
+
+    components: dict[str, dict[str, float]] = field(default_factory=dict)
+
+
+@dataclass
+class PlanTiming:
+    """Seconds per `plan` call, measured after a warm-up call."""
+
+    batch_size: int
+    seconds: float
+
+
+class TrainablePlanner(Policy, Protocol):
+    """A diffusion planner: trains from episodes, checkpoints under `model_root`, resumes."""
+
+    def fit(
+        self,
+        episodes: list,
+        model_root: Path,
+        log: MetricLogger = no_log,
+        data_key: str | None = None,
+        snapshot_steps: tuple[int, ...] = (),
+    ) -> TrainReport: ...
+
+    def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:
+        """Load the EMA weights at `step` (default: the configured budget); returns the step."""
+        ...
+
+    def component_keys(self, data_key: str) -> dict[str, str]:
+        """Component name -> hash of what determines its weights (shared across planners)."""
+        ...
+
+    def checkpoint_files(self, model_root: Path, data_key: str, step: int) -> dict[str, list[Path]]:
+        """Component name -> the files holding its weights at `step` (archived in MLflow)."""
+        ...

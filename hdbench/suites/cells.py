@@ -1,0 +1,223 @@
+"""Cells: a suite expanded into units of work, each with a key that hashes what determines its
+result.
+
+A cell is one baseline (or reference policy) on one env with one training seed. Its config is
+the tier's defaults for the env's family and group plus the baseline's overrides; its evaluation
+protocol resolves the same way. `Cell.identity()` is the one mapping from a cell to the columns
+that identify it in records, episode rows, MLflow tags and params.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from hdbench import families, planners
+from hdbench.errors import ConfigError
+from hdbench.families.base import DatasetSpec, EnvSpec, EvalSpec
+from hdbench.planners.config import PlannerConfig
+from hdbench.suites.schema import Baseline, LoadedSuite
+
+
+class Cell(BaseModel):
+    """One unit of work: a baseline (or reference policy) on one env with one training seed.
+
+    `eval_steps` are the training updates at which the planner is evaluated (the budget curve);
+    the last one is the full budget and gives the table's number.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    suite: str
+    tier: str
+    label: str
+    kind: Literal["planner", "reference"]
+    planner: str
+    family: str
+    env: str
+    seed: int
+    config: PlannerConfig | None
+    dataset: DatasetSpec
+    evaluation: EvalSpec
+    episodes: int
+    eval_seed: int
+    eval_steps: tuple[int, ...]
+    save_plans: int
+
+    @property
+    def key(self) -> str:
+        """Hash of everything that determines this cell's results (not the suite's name)."""
+        blob = self.model_dump(mode="json", exclude={"suite"})
+        return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:16]
+
+    @property
+    def env_spec(self) -> EnvSpec:
+        return families.env_spec(self.env)
+
+    @property
+    def group(self) -> tuple[str, str]:
+        """(label, env): one MLflow parent run per group, one nested run per seed."""
+        return (self.label, self.env)
+
+    def identity(self) -> dict[str, Any]:
+        """The columns that identify this cell wherever it is recorded."""
+        return {
+            "key": self.key,
+            "suite": self.suite,
+            "label": self.label,
+            "kind": self.kind,
+            "planner": self.planner,
+            "family": self.family,
+            "env": self.env,
+            "seed": self.seed,
+            "tier": self.tier,
+        }
+
+    def settings(self) -> dict[str, Any]:
+        """What was run: evaluation and data settings, and the resolved planner config."""
+        return {
+            "episodes": self.episodes,
+            "eval_seed": self.eval_seed,
+            "eval_steps": list(self.eval_steps),
+            "eval": self.evaluation.model_dump(mode="json"),
+            "dataset_name": self.dataset.name,
+            "dataset_tier": self.dataset.tier,
+            "dataset_minari_id": self.dataset.minari_id,
+            "config": self.config.model_dump(mode="json") if self.config else None,
+        }
+
+
+def _pick(value: Any, env: EnvSpec) -> Any:
+    """A per-env/per-group override mapping -> this env's value (env name wins over group)."""
+    if not isinstance(value, dict):
+        return value
+    if env.name in value:
+        return value[env.name]
+    if env.group in value:
+        return value[env.group]
+    return _MISSING
+
+
+_MISSING = object()
+
+
+def resolve_config(loaded: LoadedSuite, baseline: Baseline, env: str, seed: int) -> PlannerConfig:
+    """Tier defaults + the baseline's overrides for one env and seed -> a validated config."""
+    spec = families.env_spec(env)
+    structure = planners.structure(baseline.planner)
+    values: dict[str, Any] = {}
+    for layer in loaded.tier.planner_layers(spec.family, spec.group, structure):
+        values.update(layer)
+    for key, value in baseline.overrides.items():
+        picked = _pick(value, spec)
+        if picked is not _MISSING:
+            values[key] = picked
+    values.update(planner=baseline.planner, seed=seed)
+    where = f"{loaded.path}: baselines[{baseline.label}] on {env}"
+    try:
+        config = PlannerConfig.model_validate(values)
+    except ValidationError as err:
+        msgs = "; ".join(
+            f"key {'.'.join(map(str, e['loc']))}: {e['msg']} (got {e.get('input')!r})"
+            for e in err.errors()
+        )
+        raise ConfigError(f"{where}: {msgs}") from None
+    try:
+        planners.check(config)
+    except ConfigError as err:
+        raise ConfigError(f"{where}: {err}") from None
+    return config
+
+
+def resolve_eval(loaded: LoadedSuite, baseline: Baseline | None, env: str) -> EvalSpec:
+    """The evaluation protocol of one baseline on one env (None: a reference policy, which acts
+    in closed loop every step and keeps only the episode length)."""
+    spec = families.env_spec(env)
+    values = families.create(spec.family).default_eval().model_dump()
+    fam = loaded.tier.families.get(spec.family)
+    for layer in (
+        fam.eval if fam else None,
+        loaded.suite.eval,
+        baseline.eval if baseline else None,
+    ):
+        if layer is not None:
+            values.update(layer.values())
+    if baseline is None:
+        values.update(mode="closed", replan_every=1)
+    return EvalSpec.model_validate(values)
+
+
+def dataset_spec(loaded: LoadedSuite, env: str) -> DatasetSpec:
+    """The env's training data: the family's generated dataset at the tier's size, or the real
+    Minari id the suite names for the env (or its group, or every env)."""
+    suite, spec = loaded.suite, families.env_spec(env)
+    minari_id = suite.dataset if isinstance(suite.dataset, str) else None
+    if isinstance(suite.dataset, dict):
+        picked = _pick(suite.dataset, spec)
+        minari_id = None if picked is _MISSING else picked
+    return DatasetSpec(
+        name=spec.dataset,
+        tier=loaded.tier.dataset_tier,
+        seed=suite.dataset_seed,
+        steps=suite.dataset_steps,
+        minari_id=minari_id,
+    )
+
+
+def eval_steps(train_steps: int, fractions: list[float]) -> tuple[int, ...]:
+    """Fractions of the budget -> update counts, each on a checkpoint (the planner reloads it)."""
+    steps = sorted({max(1, round(f * train_steps)) for f in fractions} | {train_steps})
+    return tuple(steps)
+
+
+def expand(loaded: LoadedSuite) -> list[Cell]:
+    """Every cell of the suite, in run order: per env, planners (by baseline, seed) first so that
+    shared models are trained once, then reference policies (one cell per env, seed 0)."""
+    suite, tier = loaded.suite, loaded.tier
+    fractions = suite.eval_checkpoints or tier.eval_checkpoints
+    save_plans = suite.save_plans if suite.save_plans is not None else tier.save_plans
+    cells: list[Cell] = []
+    for env in suite.envs:
+        common = dict(
+            suite=suite.name,
+            tier=suite.tier,
+            family=families.env_spec(env).family,
+            env=env,
+            dataset=dataset_spec(loaded, env),
+            episodes=suite.episodes or tier.episodes,
+            eval_seed=suite.eval_seed,
+        )
+        for baseline in suite.baselines:
+            for seed in suite.seeds:
+                config = resolve_config(loaded, baseline, env, seed)
+                cells.append(
+                    Cell(
+                        label=baseline.label,
+                        kind="planner",
+                        planner=baseline.planner,
+                        seed=seed,
+                        config=config,
+                        evaluation=resolve_eval(loaded, baseline, env),
+                        eval_steps=eval_steps(config.train_steps, fractions),
+                        save_plans=save_plans,
+                        **common,
+                    )
+                )
+        for ref in suite.references:
+            cells.append(
+                Cell(
+                    label=suite.reference_label(ref),
+                    kind="reference",
+                    planner=ref,
+                    seed=0,
+                    config=None,
+                    evaluation=resolve_eval(loaded, None, env),
+                    eval_steps=(0,),
+                    save_plans=0,
+                    **common,
+                )
+            )
+    return cells

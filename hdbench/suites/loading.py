@@ -1,0 +1,59 @@
+"""Finding, reading and checking a suite file. `load_suite` resolves every cell (configs, K
+against horizon, datasets), so whatever can be caught fails here, before anything runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from hdbench import families
+from hdbench.errors import ConfigError, HdbenchError
+from hdbench.paths import project_root
+from hdbench.suites.cells import expand
+from hdbench.suites.files import format_validation, read_yaml
+from hdbench.suites.schema import LoadedSuite, Suite
+from hdbench.suites.tiers import load_tiers
+
+
+def resolve_suite_path(name_or_path: str | Path, suites_dir: Path | None = None) -> Path:
+    """`demo`, `demo.yaml`, `suites/demo.yaml` or any path -> the suite file's path."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") and path.exists():
+        return path
+    base = suites_dir or project_root() / "suites"
+    for candidate in (base / f"{path.name}.yaml", base / path.name):
+        if candidate.is_file():
+            return candidate
+    known = sorted(p.stem for p in base.glob("*.yaml") if p.stem != "tiers")
+    raise ConfigError(f"no suite {str(name_or_path)!r}; known suites in {base}: {', '.join(known)}")
+
+
+def _find_tiers(suite_path: Path) -> Path:
+    # Suites beside their own tiers.yaml (tests, forks) use it; otherwise the project's.
+    local = suite_path.parent / "tiers.yaml"
+    return local if local.is_file() else project_root() / "suites" / "tiers.yaml"
+
+
+def load_suite(name_or_path: str | Path, tiers_path: Path | None = None) -> LoadedSuite:
+    """Read, validate and check a suite file: the schema, every cell's config (a K that does not
+    fit the horizon fails here) and every real Minari id it names (absent ones fail here)."""
+    path = resolve_suite_path(name_or_path)
+    raw = read_yaml(path)
+    try:
+        suite = Suite.model_validate(raw)
+    except ValidationError as err:
+        raise ConfigError(format_validation(err, path, Suite)) from None
+    tiers = load_tiers(tiers_path or _find_tiers(path))
+    loaded = LoadedSuite(suite=suite, path=path, tiers=tiers)
+    cells = expand(loaded)  # raises ConfigError naming the baseline and key
+    checked = set()
+    for cell in cells:
+        if (cell.family, cell.dataset) in checked:
+            continue
+        checked.add((cell.family, cell.dataset))
+        try:
+            families.create(cell.family).check_dataset(cell.dataset)
+        except HdbenchError as err:
+            raise ConfigError(f"{path}: dataset for {cell.env}: {err}") from None
+    return loaded

@@ -1,0 +1,313 @@
+"""The suite file's schema: what a suite may say, checked before anything runs.
+
+A suite names a tier, envs (from the families' catalogue), training seeds, baselines (a label, a
+planner and overrides of `PlannerConfig` fields), reference rows, the table layout, the paper's
+values, claims, floors and figures. Every error names the key and what is allowed; the loader
+adds the file.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from hdbench import families
+from hdbench.planners import available as available_planners
+from hdbench.planners.config import PlannerConfig
+from hdbench.suites.tiers import EvalOverride, TierFile, TierSpec
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PaperValue(_Strict):
+    """A value the paper reports: mean and, where given, standard error."""
+
+    mean: float
+    se: float | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _parse(cls, value: Any) -> Any:
+        # Accept 113.9, [113.9, 3.1], "113.9 ± 3.1", "113.9 +- 3.1" or {mean:, se:}.
+        if isinstance(value, bool):
+            raise ValueError("a paper value is a number, [mean, se] or 'mean ± se'")
+        if isinstance(value, int | float):
+            return {"mean": float(value)}
+        if isinstance(value, list | tuple) and len(value) in (1, 2):
+            return {"mean": value[0], "se": value[1] if len(value) == 2 else None}
+        if isinstance(value, str):
+            m = re.fullmatch(r"\s*(-?[\d.]+)\s*(?:(?:±|\+-|\+/-)\s*([\d.]+))?\s*", value)
+            if not m:
+                raise ValueError(f"cannot read {value!r}; write '113.9 ± 3.1' or 113.9")
+            return {"mean": float(m[1]), "se": float(m[2]) if m[2] else None}
+        return value
+
+
+def _check_keyed(key: str, value: dict) -> None:
+    """A per-env / per-group mapping must be keyed by known env or group names."""
+    envs = families.catalogue()
+    groups = sorted({e.group for e in envs.values()})
+    bad = [k for k in value if k not in envs and k not in groups]
+    if bad:
+        raise ValueError(
+            f"{key!r} is keyed by {bad}; allowed keys: env names ({', '.join(envs)}) or env "
+            f"groups ({', '.join(groups)})"
+        )
+
+
+class Baseline(_Strict):
+    """One column of the table: a planner and its overrides of the tier defaults.
+
+    An override value may be a mapping from env or env group to a value, for hyperparameters
+    that differ per group (e.g. `horizon: {umaze: 126, medium: 252, large: 385}`). `eval`
+    overrides the suite's evaluation protocol for this baseline.
+    """
+
+    label: str = Field(min_length=1)
+    planner: str
+    overrides: dict[str, Any] = Field(default_factory=dict)
+    eval: EvalOverride | None = None
+
+    @field_validator("planner")
+    @classmethod
+    def _known_planner(cls, name: str) -> str:
+        if name not in available_planners():
+            raise ValueError(
+                f"unknown planner {name!r}; allowed: {', '.join(available_planners())}"
+            )
+        return name
+
+    @field_validator("overrides")
+    @classmethod
+    def _known_fields(cls, overrides: dict[str, Any]) -> dict[str, Any]:
+        allowed = sorted(set(PlannerConfig.model_fields) - {"planner", "seed"})
+        for key, value in overrides.items():
+            if key not in allowed:
+                raise ValueError(f"unknown override {key!r}; allowed: {', '.join(allowed)}")
+            if isinstance(value, dict):
+                _check_keyed(f"override {key}", value)
+        return overrides
+
+
+class Row(_Strict):
+    """One table row: an env, or several envs averaged (Table 3's Maze2D / Multi2D rows)."""
+
+    id: str
+    label: str | None = None
+    envs: list[str] = Field(min_length=1)
+
+
+class Figure(_Strict):
+    """A figure to render: `budget` (score vs updates), `plans` (saved plans drawn over the env)
+    or `param` (score vs a config field such as `kernel_size` or `K`, one line per planner)."""
+
+    kind: Literal["budget", "plans", "param"]
+    field: str | None = None
+    # param figures: the baselines along the x axis; other planner columns become flat lines.
+    labels: list[str] | None = None
+
+    @model_validator(mode="after")
+    def _field_for_param(self) -> Figure:
+        if self.kind == "param" and self.field not in PlannerConfig.model_fields:
+            raise ValueError(
+                f"a param figure needs `field`, one of: {', '.join(PlannerConfig.model_fields)}"
+            )
+        return self
+
+
+class Claim(_Strict):
+    """The paper claims `better` scores higher than `worse` (column labels)."""
+
+    better: str
+    worse: str
+
+
+class Floor(_Strict):
+    """A sanity floor, not a paper claim: each of `labels` on each of `rows` must score at least
+    `min` (normalised), or above the column `above` (e.g. the no-planning Straight-to-goal row)."""
+
+    rows: list[str] = Field(min_length=1)
+    labels: list[str] = Field(min_length=1)
+    min: float | None = None
+    above: str | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> Floor:
+        if (self.min is None) == (self.above is None):
+            raise ValueError("a floor sets exactly one of `min` (a score) or `above` (a column)")
+        return self
+
+
+class SweepSpec(_Strict):
+    """An Optuna search over categorical choices of config fields for one baseline and env."""
+
+    baseline: str
+    env: str
+    space: dict[str, list[int | float | str]]
+    trials: int = Field(8, ge=1)
+    seed: int = 0
+
+    @field_validator("space")
+    @classmethod
+    def _fields(cls, space: dict[str, list]) -> dict[str, list]:
+        for key, choices in space.items():
+            if key not in PlannerConfig.model_fields:
+                raise ValueError(
+                    f"unknown sweep field {key!r}; allowed: {', '.join(PlannerConfig.model_fields)}"
+                )
+            if not choices:
+                raise ValueError(f"sweep field {key!r} needs at least one choice")
+        return space
+
+
+class Suite(_Strict):
+    """A suite file, validated."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    description: str = ""
+    tier: Literal["smoke", "cpu", "paper"]
+    envs: list[str] = Field(min_length=1)
+    seeds: list[int] = Field(default=[0], min_length=1)
+    baselines: list[Baseline] = Field(default_factory=list)
+    references: list[str] = Field(default_factory=list)
+    episodes: int | None = Field(None, ge=1)
+    eval_checkpoints: list[float] | None = None
+    eval_seed: int = 0
+    # How planners are evaluated (open / closed loop, re-planning interval, episode length);
+    # unset fields come from the tier's family settings, then the family's default.
+    eval: EvalOverride | None = None
+    # A real Minari id for every env (`D4RL/pointmaze/umaze-v2`), or a mapping from env or env
+    # group to an id; envs not named train on the family's generated dataset.
+    dataset: str | dict[str, str] | None = None
+    dataset_seed: int = 0
+    dataset_steps: int | None = Field(None, ge=1)
+    save_plans: int | None = Field(None, ge=0)
+    rows: list[Row] | None = None
+    paper: dict[str, dict[str, PaperValue]] = Field(default_factory=dict)
+    paper_source: str = ""
+    claims: list[Claim] = Field(default_factory=list)
+    floors: list[Floor] = Field(default_factory=list)
+    figures: list[Figure] = Field(default_factory=lambda: [Figure(kind="budget")])
+    sweep: SweepSpec | None = None
+    # Findings written by people (what a defect hunt found, what differs from the paper and
+    # why); rendered verbatim under "Notes". Numbers belong in results, not here.
+    notes: list[str] = Field(default_factory=list)
+
+    @field_validator("envs")
+    @classmethod
+    def _known_envs(cls, envs: list[str]) -> list[str]:
+        known = families.catalogue()
+        for env in envs:
+            if env not in known:
+                raise ValueError(f"unknown env {env!r}; allowed: {', '.join(known)}")
+        return envs
+
+    @field_validator("dataset")
+    @classmethod
+    def _dataset_keys(cls, dataset: str | dict[str, str] | None) -> str | dict[str, str] | None:
+        if isinstance(dataset, dict):
+            _check_keyed("dataset", dataset)
+        return dataset
+
+    @field_validator("eval_checkpoints")
+    @classmethod
+    def _fractions(cls, fractions: list[float] | None) -> list[float] | None:
+        if fractions is not None and not all(0 < f <= 1 for f in fractions):
+            raise ValueError("eval_checkpoints are fractions of train_steps in (0, 1]")
+        return fractions
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Suite:
+        for ref in self.references:
+            for env in self.envs:
+                family = families.create(families.env_spec(env).family)
+                if ref not in family.references:
+                    raise ValueError(
+                        f"references: {ref!r} is not a reference policy of env {env!r} (family "
+                        f"{family.name}); allowed: {', '.join(family.references)}"
+                    )
+        labels = self.columns()
+        dupes = {x for x in labels if labels.count(x) > 1}
+        if dupes:
+            raise ValueError(f"duplicate baseline labels {sorted(dupes)}")
+        row_ids = [r.id for r in self.table_rows()]
+        for row in self.rows or []:
+            for env in row.envs:
+                if env not in self.envs:
+                    raise ValueError(f"row {row.id!r} names env {env!r}; allowed: {self.envs}")
+        for row_id, values in self.paper.items():
+            if row_id not in row_ids:
+                raise ValueError(f"paper row {row_id!r} is not a table row; allowed: {row_ids}")
+            for label in values:
+                if label not in labels:
+                    raise ValueError(f"paper[{row_id!r}] names column {label!r}; allowed: {labels}")
+        for fig in self.figures:
+            for label in fig.labels or []:
+                if label not in labels:
+                    raise ValueError(
+                        f"figure {fig.kind!r} names column {label!r}; allowed: {labels}"
+                    )
+        if self.sweep is not None:
+            if self.sweep.baseline not in [b.label for b in self.baselines]:
+                raise ValueError(
+                    f"sweep.baseline {self.sweep.baseline!r}; allowed: "
+                    f"{[b.label for b in self.baselines]}"
+                )
+            if self.sweep.env not in self.envs:
+                raise ValueError(f"sweep.env {self.sweep.env!r}; allowed: {self.envs}")
+        for claim in self.claims:
+            for label in (claim.better, claim.worse):
+                if label not in labels:
+                    raise ValueError(f"claim names column {label!r}; allowed: {labels}")
+        for floor in self.floors:
+            for row_id in floor.rows:
+                if row_id not in row_ids:
+                    raise ValueError(f"floor names row {row_id!r}; allowed: {row_ids}")
+            for label in floor.labels + ([floor.above] if floor.above else []):
+                if label not in labels:
+                    raise ValueError(f"floor names column {label!r}; allowed: {labels}")
+        return self
+
+    def reference_label(self, name: str) -> str:
+        """A reference policy's column label (from its family; the first env's family when the
+        suite mixes families that label it differently)."""
+        for env in self.envs:
+            family = families.create(families.env_spec(env).family)
+            if name in family.references:
+                return family.references[name]
+        return name
+
+    def table_rows(self) -> list[Row]:
+        """The declared rows, or one row per env."""
+        if self.rows:
+            return list(self.rows)
+        return [Row(id=env, label=families.env_spec(env).title, envs=[env]) for env in self.envs]
+
+    def columns(self) -> list[str]:
+        """Column labels in table order: baselines, then reference rows."""
+        return [b.label for b in self.baselines] + [
+            self.reference_label(r) for r in self.references
+        ]
+
+
+class LoadedSuite(BaseModel):
+    """A validated suite together with its file and the tier table it resolves against."""
+
+    model_config = ConfigDict(frozen=True, arbitrary_types_allowed=True)
+
+    suite: Suite
+    path: Path
+    tiers: TierFile
+
+    @property
+    def tier(self) -> TierSpec:
+        return getattr(self.tiers, self.suite.tier)
+
+    @property
+    def name(self) -> str:
+        return self.suite.name

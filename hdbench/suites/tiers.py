@@ -1,0 +1,128 @@
+"""Tier defaults (`suites/tiers.yaml`): budgets and per-family, per-env-group hyperparameters.
+
+Resolution order, later wins: PlannerConfig defaults < `planner` < `flat` | `hierarchical` (by
+the planner's structure) < `families.<family>.planner` < `families.<family>.<structure>` <
+`families.<family>.groups.<group>.<structure>` < the suite baseline's overrides < the cell's seed.
+The evaluation protocol resolves the same way: the family's default < `families.<family>.eval`
+< the suite's `eval` < the baseline's `eval`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from hdbench import families
+from hdbench.errors import ConfigError
+from hdbench.planners.config import PlannerConfig
+from hdbench.suites.files import format_validation, read_yaml
+
+TIER_NAMES = ("smoke", "cpu", "paper")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class EvalOverride(_Strict):
+    """Fields of `hdbench.families.base.EvalSpec` to override; unset ones are inherited."""
+
+    mode: Literal["open", "closed"] | None = None
+    replan_every: int | None = Field(None, ge=1)
+    max_steps: int | None = Field(None, ge=1)
+
+    def values(self) -> dict[str, Any]:
+        return self.model_dump(exclude_none=True)
+
+
+class GroupTier(_Strict):
+    """Planner settings for one env group (e.g. one maze), by planner structure."""
+
+    flat: dict[str, Any] = Field(default_factory=dict)
+    hierarchical: dict[str, Any] = Field(default_factory=dict)
+
+
+class FamilyTier(_Strict):
+    """One family's settings at a tier."""
+
+    eval: EvalOverride | None = None
+    planner: dict[str, Any] = Field(default_factory=dict)
+    flat: dict[str, Any] = Field(default_factory=dict)
+    hierarchical: dict[str, Any] = Field(default_factory=dict)
+    groups: dict[str, GroupTier] = Field(default_factory=dict)
+
+
+class TierSpec(_Strict):
+    """One tier in `tiers.yaml`."""
+
+    description: str = ""
+    dataset_tier: Literal["smoke", "cpu", "paper"]
+    episodes: int = Field(ge=1)
+    eval_checkpoints: list[float] = Field(min_length=1)
+    save_plans: int = Field(0, ge=0)
+    planner: dict[str, Any] = Field(default_factory=dict)
+    flat: dict[str, Any] = Field(default_factory=dict)
+    hierarchical: dict[str, Any] = Field(default_factory=dict)
+    families: dict[str, FamilyTier] = Field(default_factory=dict)
+
+    def planner_layers(self, family: str, group: str, structure: str) -> list[dict[str, Any]]:
+        """The planner settings that apply to one (family, group, structure), in order."""
+        fam = self.families.get(family, FamilyTier())
+        grp = fam.groups.get(group, GroupTier())
+        return [
+            self.planner,
+            getattr(self, structure),
+            fam.planner,
+            getattr(fam, structure),
+            getattr(grp, structure),
+        ]
+
+
+class TierFile(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    smoke: TierSpec
+    cpu: TierSpec
+    paper: TierSpec
+
+
+def load_tiers(path: Path) -> TierFile:
+    """Read and validate `tiers.yaml`: planner keys must be PlannerConfig fields, families and
+    groups must exist."""
+    try:
+        tiers = TierFile.model_validate(read_yaml(path))
+    except ValidationError as err:
+        raise ConfigError(format_validation(err, path, TierFile)) from None
+    catalogue = families.catalogue()
+    for name in TIER_NAMES:
+        spec: TierSpec = getattr(tiers, name)
+        layers = [("planner", spec.planner), ("flat", spec.flat)]
+        layers.append(("hierarchical", spec.hierarchical))
+        for fam_name, fam in spec.families.items():
+            if fam_name not in families.available():
+                raise ConfigError(
+                    f"{path}: {name}.families.{fam_name}: unknown family; allowed: "
+                    f"{', '.join(families.available())}"
+                )
+            groups = sorted({e.group for e in catalogue.values() if e.family == fam_name})
+            where = f"families.{fam_name}"
+            layers += [(f"{where}.{k}", getattr(fam, k)) for k in ("planner", "flat")]
+            layers.append((f"{where}.hierarchical", fam.hierarchical))
+            for group, grp in fam.groups.items():
+                if group not in groups:
+                    raise ConfigError(
+                        f"{path}: {name}.{where}.groups.{group}: unknown group; allowed: "
+                        f"{', '.join(groups)}"
+                    )
+                layers += [(f"{where}.groups.{group}.flat", grp.flat)]
+                layers += [(f"{where}.groups.{group}.hierarchical", grp.hierarchical)]
+        for where, values in layers:
+            unknown = sorted(set(values) - set(PlannerConfig.model_fields))
+            if unknown:
+                raise ConfigError(
+                    f"{path}: {name}.{where}: unknown keys {unknown}; allowed: "
+                    f"{', '.join(PlannerConfig.model_fields)}"
+                )
+    return tiers
