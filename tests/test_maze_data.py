@@ -16,6 +16,7 @@ from hdbench.data.minari_io import (
     local_dataset_path,
     stitch,
 )
+from hdbench.errors import DatasetNotFoundError, HdbenchError
 from hdbench.families.base import DatasetSpec
 from hdbench.families.maze.controllers import WaypointExpert, bfs_distances, next_cell_table
 from hdbench.families.maze.datasets import (
@@ -27,7 +28,6 @@ from hdbench.families.maze.datasets import (
 )
 from hdbench.families.maze.env import MAZES, make_env
 from hdbench.families.maze.family import MazeFamily
-from hdbench.errors import DatasetNotFoundError, HdbenchError
 
 
 @pytest.fixture(autouse=True)

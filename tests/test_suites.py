@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from hdbench.errors import ConfigError
 from hdbench import families
+from hdbench.errors import ConfigError
 from hdbench.paths import project_root
 from hdbench.suites import expand, load_suite
 

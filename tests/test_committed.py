@@ -1,0 +1,104 @@
+"""Committed results stay valid: every stored cell is a current cell (a rerun recomputes none),
+the committed reports re-render unchanged from `results/`, and the key migration moves a cell
+stored under an old key without losing anything."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hdbench.migrate import legacy_key_v1, migrate
+from hdbench.paths import project_root
+from hdbench.report.render import render_report
+from hdbench.results import ResultStore, load_cell_records
+from hdbench.runner import Runner
+from hdbench.suites import expand, load_suite
+from hdbench.tracking import Tracker
+from tests.fixtures.fakes import FakeBackend, fake_factory
+
+ROOT = project_root()
+COMMITTED = sorted(
+    p.name for p in (ROOT / "results").iterdir() if (ROOT / "suites" / f"{p.name}.yaml").is_file()
+)
+
+
+@pytest.mark.parametrize("suite", COMMITTED)
+def test_every_committed_cell_is_a_current_cell(suite):
+    keys = {c.key for c in expand(load_suite(suite))}
+    stored = {r["key"] for r in load_cell_records(ROOT / "results" / suite)}
+    assert stored and stored <= keys
+
+
+@pytest.mark.parametrize("suite", [s for s in COMMITTED if (ROOT / "reports" / s).is_dir()])
+def test_committed_reports_re_render_unchanged(suite, tmp_path):
+    readme = render_report(suite, out_dir=tmp_path)
+    committed = ROOT / "reports" / suite
+    for name in ("table.csv", "claims.csv", "floors.csv", "table.tex"):
+        if (committed / name).is_file():
+            assert (tmp_path / name).read_text() == (committed / name).read_text(), name
+    assert readme.read_text() == (committed / "README.md").read_text()
+
+
+def test_migration_moves_a_v1_cell_and_a_rerun_recomputes_nothing(tmp_path):
+    fixtures = ROOT / "tests" / "fixtures"
+    loaded = load_suite(fixtures / "fake_suite.yaml")
+    cell = next(c for c in expand(loaded) if c.kind == "planner")
+    old = legacy_key_v1(cell)
+    assert old is not None and old != cell.key
+    # A cell as v1 stored it: under its old key, no `family` column.
+    store = ResultStore(tmp_path / "results")
+    store.write_record({"key": old, "status": "finished", "label": cell.label, "error": ""})
+    eps = pd.DataFrame(
+        {
+            "cell_key": old,
+            "suite": "fake",
+            "label": cell.label,
+            "kind": "planner",
+            "planner": cell.planner,
+            "env": cell.env,
+            "seed": cell.seed,
+            "tier": "smoke",
+            "updates": [20, 40],
+            "episode": 0,
+            "return": 1.0,
+            "score": 2.0,
+        }
+    )
+    (store.root / "episodes").mkdir(parents=True)
+    eps.to_csv(store.root / "episodes" / f"{old}.csv", index=False)
+    store.save_plans(old, 40, np.zeros((1, 4)), np.zeros((1, 4)), np.zeros((1, 3, 4)))
+
+    assert migrate(loaded, store) == [(old, cell.key)]
+    record = store.record(cell.key)
+    assert record["previous_key"] == old and record["family"] == "maze2d"
+    assert record["eval"] == {"mode": "open", "replan_every": 1, "max_steps": None}
+    moved = store.episodes(cell.key)
+    assert set(moved["cell_key"]) == {cell.key} and set(moved["family"]) == {"maze2d"}
+    assert list(store.plans(cell.key)) == [40]
+    assert store.record(old) is None and store.episodes(old) is None
+    assert migrate(loaded, store) == []  # idempotent
+
+    backend = FakeBackend()
+    runner = Runner(
+        loaded,
+        results_dir=store.root,
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        families={"maze2d": backend},
+        planner_factory=fake_factory,
+        progress=False,
+        only=[cell.label],
+        seeds=[cell.seed],
+    )
+    summary = runner.run()
+    assert cell.key in summary.skipped and cell.key not in summary.finished
+
+
+def test_a_closed_loop_cell_has_no_v1_key(tmp_path):
+    suite = tmp_path / "c.yaml"
+    suite.write_text(
+        "name: c\ntier: smoke\nenvs: [maze2d-umaze]\neval: {mode: closed}\n"
+        "baselines:\n  - {label: HD, planner: hd}\n"
+    )
+    assert legacy_key_v1(expand(load_suite(suite))[0]) is None
