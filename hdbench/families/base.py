@@ -113,6 +113,18 @@ class EnvFamily(Protocol):
         """The training episodes (hdbench.data.minari_io.Episode) of a dataset."""
         ...
 
+    def dataset_names(self) -> tuple[str, ...]:
+        """Names `hdbench data generate NAME` accepts for this family."""
+        ...
+
+    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
+        """`hdbench data generate NAME`: make the dataset (once) and return its id."""
+        ...
+
+    def describe_references(self, tier: str, seed: int) -> str:
+        """`hdbench data refs`: the family's reference scores as text."""
+        ...
+
     def reference_policy(self, name: str, env: str, seed: int) -> Any:
         """One of `references` for `env` (a Policy; reference policies act in closed loop)."""
         ...

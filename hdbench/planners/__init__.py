@@ -25,7 +25,6 @@ _REGISTRY: dict[str, tuple[str, Structure]] = {
     "hd": ("hdbench.planners.hierarchical:HierarchicalPlanner", "hierarchical"),
     "hd_da": ("hdbench.planners.hierarchical:HierarchicalDenseActionPlanner", "hierarchical"),
 }
-STRUCTURES: tuple[Structure, ...] = ("flat", "hierarchical")
 
 
 def available() -> list[str]:

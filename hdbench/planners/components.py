@@ -36,7 +36,6 @@ from hdbench.planners.interfaces import MetricLogger
 DENSE = "dense"  # s_t, a_t for H consecutive steps
 SPARSE = "sparse"  # every K-th state s_0, s_K, ... (optionally with a_0, a_K, ...)
 SPARSE_DA = "sparse_da"  # every K-th state with the K dense actions of each jump
-KINDS = (DENSE, SPARSE, SPARSE_DA)
 
 
 @dataclass(frozen=True)

@@ -53,15 +53,6 @@ class Cell(BaseModel):
         blob = self.model_dump(mode="json", exclude={"suite"})
         return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:16]
 
-    @property
-    def env_spec(self) -> EnvSpec:
-        return families.env_spec(self.env)
-
-    @property
-    def group(self) -> tuple[str, str]:
-        """(label, env): one MLflow parent run per group, one nested run per seed."""
-        return (self.label, self.env)
-
     def identity(self) -> dict[str, Any]:
         """The columns that identify this cell wherever it is recorded."""
         return {
