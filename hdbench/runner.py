@@ -7,8 +7,8 @@ reference policies and the evaluation protocol.
 `finished` is skipped (its key hashes the resolved config, env, seed and evaluation settings, so a
 changed suite never reuses a stale result); `force=True` redoes it, saying so. Training resumes by
 itself: every planner checkpoints under `model_root/<component key>/`, and the same `model_root`
-is shared by all cells and suites, so Multi2D reuses the Maze2D models and SD reuses HD's high
-level. A cell that raises (NaN loss, a bug, a missing dataset) is recorded as failed with its
+is shared by all cells and suites, so envs that share a dataset share its models and SD reuses
+HD's high level. A cell that raises (NaN loss, a bug, a missing dataset) is recorded as failed with its
 error and the suite goes on; a killed run leaves the cell `running`, which the next run redoes.
 
 Dependencies are injected (no global state): `families` maps a family name to its `EnvFamily`

@@ -247,7 +247,7 @@ def render_report(
         steps = plan_stats.plan_step_table(loaded, sel, results_dir)
         if not steps.empty:
             lines += [
-                "**Plan step size along the budget**: median distance (maze units) between "
+                "**Plan step size along the budget**: median distance (env units) between "
                 "consecutive states of the saved plans, pooled over seeds. Noise in an "
                 "undertrained model makes plans jagged; this falls as a planner converges. "
                 "Plans that hold waypoints (SD's subgoals, K steps each) are left out.",

@@ -64,7 +64,7 @@ class Baseline(_Strict):
     """One column of the table: a planner and its overrides of the tier defaults.
 
     An override value may be a mapping from env or env group to a value, for hyperparameters
-    that differ per group (e.g. `horizon: {umaze: 126, medium: 252, large: 385}`). `eval`
+    that differ per group (e.g. `horizon: {<group>: 126, <other group>: 252}`). `eval`
     overrides the suite's evaluation protocol for this baseline.
     """
 
@@ -95,7 +95,7 @@ class Baseline(_Strict):
 
 
 class Row(_Strict):
-    """One table row: an env, or several envs averaged (Table 3's Maze2D / Multi2D rows)."""
+    """One table row: an env, or several envs averaged (Table 3's per-benchmark averages)."""
 
     id: str
     label: str | None = None
@@ -129,7 +129,7 @@ class Claim(_Strict):
 
 class Floor(_Strict):
     """A sanity floor, not a paper claim: each of `labels` on each of `rows` must score at least
-    `min` (normalised), or above the column `above` (e.g. the no-planning Straight-to-goal row)."""
+    `min` (normalised), or above the column `above` (e.g. a no-planning reference row)."""
 
     rows: list[str] = Field(min_length=1)
     labels: list[str] = Field(min_length=1)
@@ -181,7 +181,7 @@ class Suite(_Strict):
     # How planners are evaluated (open / closed loop, re-planning interval, episode length);
     # unset fields come from the tier's family settings, then the family's default.
     eval: EvalOverride | None = None
-    # A real Minari id for every env (`D4RL/pointmaze/umaze-v2`), or a mapping from env or env
+    # A real Minari id for every env (e.g. a `D4RL/...` id), or a mapping from env or env
     # group to an id; envs not named train on the family's generated dataset.
     dataset: str | dict[str, str] | None = None
     dataset_seed: int = 0

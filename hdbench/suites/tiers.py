@@ -38,7 +38,8 @@ class EvalOverride(_Strict):
 
 
 class GroupTier(_Strict):
-    """Planner settings for one env group (e.g. one maze), by planner structure."""
+    """Planner settings for one env group (an env family's unit of shared data), by planner
+    structure."""
 
     flat: dict[str, Any] = Field(default_factory=dict)
     hierarchical: dict[str, Any] = Field(default_factory=dict)
