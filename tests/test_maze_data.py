@@ -195,5 +195,11 @@ def test_missing_id_fails_fast_with_one_message(capsys) -> None:
     assert time.perf_counter() - t0 < 1.0
     captured = capsys.readouterr()
     assert captured.err.count("\n") == 1 and "minari download" in captured.err
-    with pytest.raises(DatasetNotFoundError, match="--tier cpu --seed 2"):
+    with pytest.raises(DatasetNotFoundError, match="--tier cpu --seed 2") as err:
         reference_scores(dataset_id_for("maze2d-medium", "cpu", 2))
+    # hdbench's own ids exist nowhere to download: the message names only generation.
+    assert "minari download" not in str(err.value)
+    assert main(["data", "refs", "--tier", "smoke"]) == 2
+    captured = capsys.readouterr().err
+    assert "hdbench data generate maze2d-umaze --tier smoke --seed 0" in captured
+    assert "minari download" not in captured

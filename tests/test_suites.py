@@ -42,6 +42,12 @@ def test_shipped_suites_load_and_expand(name):
         ("override_type", ["baselines[D]", "dim", "integer", "eight"]),
         ("floor_kind", ["floors", "exactly one of `min`", "`above`"]),
         ("floor_column", ["floor names column", "'Straight-to-goal'", "allowed", "'D'"]),
+        ("empty_baselines", ["baselines", "no baselines", "planners: diffuser"]),
+        ("even_kernel", ["baselines[D]", "kernel_size: 4", "allowed: odd sizes from 3 to 63"]),
+        ("huge_kernel", ["baselines[D]", "kernel_size: 65", "allowed: odd sizes"]),
+        ("bad_label", ["baselines.0.label", '"Diffuser\'s"', "allowed are"]),
+        ("bad_dim", ["baselines[D]", "key dim: 12", "multiples of 8"]),
+        ("bad_eval", ["eval.mode", "'open' or 'closed'", "sideways"]),
     ],
 )
 def test_bad_suite_files_name_file_key_and_allowed(fixture, expected):

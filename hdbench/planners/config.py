@@ -12,6 +12,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from hdbench.errors import ConfigError
 
+# The temporal U-Net's limits (hdbench.models.unet): GroupNorm groups and the largest kernel.
+GROUPS = 8
+MAX_KERNEL = 63
+
 
 class PlannerConfig(BaseModel):
     """One planner's hyperparameters. Horizons count environment steps.
@@ -69,10 +73,24 @@ def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
     it must be a multiple of K with at least 2 jumps. Raises ConfigError naming the key and what
     is allowed; the caller prefixes the file and baseline.
     """
-    if config.kernel_size % 2 == 0:
+    if config.kernel_size % 2 == 0 or not 3 <= config.kernel_size <= MAX_KERNEL:
         raise ConfigError(
-            f"key kernel_size: {config.kernel_size} is even; the temporal U-Net needs an odd "
-            "kernel (3, 5, 7, ...) so that convolutions keep the horizon"
+            f"key kernel_size: {config.kernel_size}; allowed: odd sizes from 3 to {MAX_KERNEL} "
+            "(an odd kernel keeps the horizon through the temporal U-Net's convolutions)"
+        )
+    for key in ("dim_mults", "low_dim_mults"):
+        mults = getattr(config, key)
+        if not mults or any(m < 1 for m in mults):
+            raise ConfigError(f"key {key}: {list(mults)}; allowed: one or more integers >= 1")
+    if config.dim % GROUPS:
+        raise ConfigError(
+            f"key dim: {config.dim}; allowed: multiples of {GROUPS} (every block's GroupNorm has "
+            f"{GROUPS} groups)"
+        )
+    if config.ema_every > config.train_steps:
+        raise ConfigError(
+            f"key ema_every: {config.ema_every} exceeds train_steps {config.train_steps}; the EMA "
+            "would never update"
         )
     if hierarchical and (config.horizon % config.K or config.horizon // config.K < 2):
         fits = [k for k in range(1, config.horizon // 2 + 1) if config.horizon % k == 0]

@@ -20,6 +20,11 @@ from hdbench.planners.config import PlannerConfig
 from hdbench.suites.tiers import EvalOverride, TierFile, TierSpec
 
 
+# Column labels go into Markdown and LaTeX tables, file names and MLflow filters: letters,
+# digits, spaces and _ . , + = ( ) [ ] - only (no quotes, pipes, backslashes or backticks).
+LABEL_PATTERN = r"^[A-Za-z0-9 _.,+=()\[\]-]+$"
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -68,10 +73,20 @@ class Baseline(_Strict):
     overrides the suite's evaluation protocol for this baseline.
     """
 
-    label: str = Field(min_length=1)
+    label: str
     planner: str
     overrides: dict[str, Any] = Field(default_factory=dict)
     eval: EvalOverride | None = None
+
+    @field_validator("label")
+    @classmethod
+    def _clean_label(cls, label: str) -> str:
+        if not re.fullmatch(LABEL_PATTERN, label) or len(label) > 80:
+            raise ValueError(
+                f"label {label!r}: allowed are 1-80 letters, digits, spaces and _ . , + = ( ) "
+                "[ ] - (labels go into tables, file names and MLflow queries)"
+            )
+        return label
 
     @field_validator("planner")
     @classmethod
@@ -173,7 +188,7 @@ class Suite(_Strict):
     tier: Literal["smoke", "cpu", "paper"]
     envs: list[str] = Field(min_length=1)
     seeds: list[int] = Field(default=[0], min_length=1)
-    baselines: list[Baseline] = Field(default_factory=list)
+    baselines: list[Baseline]
     references: list[str] = Field(default_factory=list)
     episodes: int | None = Field(None, ge=1)
     eval_checkpoints: list[float] | None = None
@@ -197,6 +212,16 @@ class Suite(_Strict):
     # Findings written by people (what a defect hunt found, what differs from the paper and
     # why); rendered verbatim under "Notes". Numbers belong in results, not here.
     notes: list[str] = Field(default_factory=list)
+
+    @field_validator("baselines")
+    @classmethod
+    def _some_baselines(cls, baselines: list[Baseline]) -> list[Baseline]:
+        if not baselines:
+            raise ValueError(
+                "no baselines: list at least one, e.g. `- {label: HD, planner: hd}`; planners: "
+                f"{', '.join(available_planners())}"
+            )
+        return baselines
 
     @field_validator("envs")
     @classmethod
