@@ -19,7 +19,6 @@ from hdbench.planners import available as available_planners
 from hdbench.planners.config import PlannerConfig
 from hdbench.suites.tiers import EvalOverride, TierFile, TierSpec
 
-
 # Column labels go into Markdown and LaTeX tables, file names and MLflow filters: letters,
 # digits, spaces and _ . , + = ( ) [ ] - only (no quotes, pipes, backslashes or backticks).
 LABEL_PATTERN = r"^[A-Za-z0-9 _.,+=()\[\]-]+$"
