@@ -3,7 +3,7 @@ PY      := .venv/bin/python
 STAMP   := .venv/.installed
 export MLFLOW_TRACKING_URI ?= sqlite:///$(CURDIR)/mlflow.db
 
-.PHONY: test demo lint format ui sweep bench clean-venv
+.PHONY: test demo lint format ui sweep dashboard bench clean-venv
 
 # One `reproduce-<suite>` target per suite file (tiers.yaml holds defaults, not a suite).
 SUITES    := $(filter-out tiers,$(basename $(notdir $(wildcard suites/*.yaml))))
@@ -45,8 +45,14 @@ SUITE  ?= table7_k_maze
 sweep: $(STAMP)
 	$(PY) -m hdbench.cli sweep suites/$(SUITE).yaml $(if $(TRIALS),--trials $(TRIALS))
 
+# Optuna's dashboard over the sweeps' study store (installed into .venv on first use).
+dashboard: $(STAMP)
+	test -x .venv/bin/optuna-dashboard || $(PY) -m pip install -q optuna-dashboard
+	.venv/bin/optuna-dashboard sqlite:///$(CURDIR)/optuna.db --host 127.0.0.1 --port 8080
+
 ui: $(STAMP)
-	$(PY) -m mlflow server --backend-store-uri $(MLFLOW_TRACKING_URI) --host 127.0.0.1 --port 5000
+	# One worker: the default 4 take ~40 s to start on 2 cores and the UI needs one.
+	$(PY) -m mlflow server --backend-store-uri $(MLFLOW_TRACKING_URI) --host 127.0.0.1 --port 5000 --workers 1
 
 clean-venv:
 	rm -rf .venv

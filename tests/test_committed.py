@@ -18,8 +18,16 @@ from hdbench.tracking import Tracker
 from tests.fixtures.fakes import FakeBackend, fake_factory
 
 ROOT = project_root()
+# Results a run writes but git ignores (the demo's) are not committed results.
+IGNORED = {
+    line.strip().strip("/").removeprefix("results/")
+    for line in (ROOT / ".gitignore").read_text().splitlines()
+    if line.strip().startswith("/results/")
+}
 COMMITTED = sorted(
-    p.name for p in (ROOT / "results").iterdir() if (ROOT / "suites" / f"{p.name}.yaml").is_file()
+    p.name
+    for p in (ROOT / "results").iterdir()
+    if (ROOT / "suites" / f"{p.name}.yaml").is_file() and p.name not in IGNORED
 )
 
 

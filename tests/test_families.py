@@ -25,7 +25,7 @@ baselines:
   - label: Diffuser
     planner: diffuser
     overrides: {horizon: 8, dim: 8, dim_mults: [1, 2], n_diffusion_steps: 4, train_steps: 6,
-                checkpoint_every: 3, batch_size: 4, ema_start: 0}
+                checkpoint_every: 3, batch_size: 4, ema_start: 0, ema_every: 1}
 references: [still]
 figures: [{kind: budget}, {kind: plans}]
 """

@@ -166,3 +166,119 @@ def test_table_says_when_a_planner_pools_fewer_seeds(fake_results):
     assert "(1 of 2 seeds)" in hd_row
     full = tables.to_markdown(loaded, tables.score_table(loaded, final))
     assert "of 2 seeds" not in full
+
+
+def _summary(text: str) -> str:
+    """The README's Summary section."""
+    return text.split("## Summary", 1)[1].split("\n## ", 1)[0]
+
+
+def test_summary_block_comes_first_and_counts_from_results(fake_results, tmp_path):
+    from hdbench.report.claims import VERDICTS
+
+    suite, results = fake_results
+    text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
+    # Before every long table, right after the title lines.
+    assert text.index("## Summary") < text.index("## Table") < text.index("## Claims")
+    summary = _summary(text)
+    assert "tier `smoke`" in summary and "`maze2d-umaze`, `multi2d-umaze`" in summary
+    assert "planners Diffuser, HD" in summary and "training seeds 0, 1" in summary
+    assert "6 evaluation episodes per cell" in summary and "12 of 12 cells finished" in summary
+    # The verdict counts are the claims table's, every verdict named, zeros included.
+    claims = pd.read_csv(tmp_path / "r" / "claims.csv")
+    counts = claims.verdict.value_counts()
+    expected = ", ".join(f"{int(counts.get(v, 0))} {v}" for v in VERDICTS)
+    assert f"**Claims** ({len(claims)}): {expected}." in summary
+    assert "**Sanity floors**" not in summary  # the fake suite declares none
+    # No note starts with "Caveat:": the summary points at the notes.
+    assert "**Caveat**: none marked in the suite" in summary and "notes below" in summary
+
+
+def test_summary_takes_the_first_caveat_note_and_counts_floors(fake_results, tmp_path):
+    from hdbench.report.floors import VERDICTS
+
+    suite, results = fake_results
+    noted = tmp_path / "fake.yaml"
+    noted.write_text(
+        suite.read_text()
+        .replace(
+            '  - "A finding written by a person, rendered verbatim."\n',
+            '  - "A finding written by a person, rendered verbatim."\n'
+            '  - "Caveat: the first caveat, from the suite file."\n'
+            '  - "Caveat: a second one, not in the summary."\n',
+        )
+        .replace("figures:", "floors:\n  - {rows: [maze2d-umaze], labels: [HD], min: 60}\nfigures:")
+    )
+    text = render_report(noted, results_dir=results, out_dir=tmp_path / "r").read_text()
+    summary = _summary(text)
+    assert "- **Caveat**: the first caveat, from the suite file." in summary
+    assert "a second one" not in summary and "- Caveat: a second one" in text  # Notes: all
+    floors = pd.read_csv(tmp_path / "r" / "floors.csv")
+    counts = floors.verdict.value_counts()
+    expected = ", ".join(f"{int(counts.get(v, 0))} {v}" for v in VERDICTS)
+    assert f"**Sanity floors** ({len(floors)}): {expected}." in summary
+
+
+def test_cost_totals_sum_each_cell_once(fake_results, tmp_path):
+    from hdbench.report import tables
+    from hdbench.report.render import cost_totals, training_cost
+    from hdbench.results import load_cells, load_episodes
+
+    suite, results = fake_results
+    loaded = load_suite(suite)
+    sel = tables.select(loaded, load_cells(results), load_episodes(results))
+    totals = cost_totals(sel).set_index("planner")
+    planners = sel.records[sel.records.kind == "planner"]
+    assert list(totals.index) == ["Diffuser", "HD", "Total"]
+    for label in ("Diffuser", "HD"):
+        cells = planners[planners.label == label]
+        assert totals.loc[label, "cells"] == len(cells)
+        assert math.isclose(totals.loc[label, "train s"], cells.train_seconds.sum())
+        assert math.isclose(totals.loc[label, "eval s"], cells.eval_seconds.sum())
+    total = totals.loc["Total"]
+    assert math.isclose(total["train s"], planners.train_seconds.sum())
+    assert math.isclose(
+        total["core-hours"], (planners.train_seconds.sum() + planners.eval_seconds.sum()) / 3600
+    )
+    # The per-cell table repeats a cell's seconds on each component row: once per cell there.
+    cost = training_cost(sel).drop_duplicates(["baseline", "env", "seed"])
+    per_label = cost.groupby("baseline")["cell train s"].sum()
+    for label in ("Diffuser", "HD"):
+        assert math.isclose(totals.loc[label, "train s"], per_label[label])
+    text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
+    cells_section = text.split("## Cells", 1)[1]
+    assert cells_section.index("| planner | cells | train s |") < cells_section.index(
+        "| baseline | env | seed | component |"
+    )
+    assert "count each training once" in cells_section
+
+
+def test_budget_curve_has_a_log2_axis_labelled_with_update_counts(fake_results):
+    import matplotlib.pyplot as plt
+
+    from hdbench.report import plots, tables
+    from hdbench.results import load_cells, load_episodes
+
+    suite, results = fake_results
+    loaded = load_suite(suite)
+    sel = tables.select(loaded, load_cells(results), load_episodes(results))
+    fig = plots.budget_figure(loaded, sel)
+    try:
+        for ax in fig.axes:
+            if not ax.get_visible():
+                continue
+            assert ax.get_xscale() == "log"
+            assert ax.xaxis.get_transform().base == 2
+            assert list(ax.get_xticks()) == [20, 40]
+            assert [t.get_text() for t in ax.get_xticklabels()] == ["20", "40"]
+            assert "log scale" in ax.get_xlabel()
+    finally:
+        plt.close(fig)
+    # The helper itself: counts as labels (thousands separated); a 0 keeps the axis linear.
+    fig, (a, b) = plt.subplots(1, 2)
+    plots.budget_axis(a, [1000, 8000, 2000, 4000])
+    plots.budget_axis(b, [0, 10])
+    assert a.get_xscale() == "log" and b.get_xscale() == "linear"
+    a.set_xlim(500, 16000)
+    assert [t.get_text() for t in a.get_xticklabels()] == ["1,000", "2,000", "4,000", "8,000"]
+    plt.close(fig)

@@ -21,6 +21,7 @@ from hdbench.suites import LoadedSuite
 
 CONFIDENCE = 0.95
 N_RESAMPLES = 9999
+VERDICTS = ["reproduced", "not reproduced", "inconclusive", "missing"]
 
 
 def samples(final: pd.DataFrame, label: str, envs: list[str]) -> list[np.ndarray] | None:
@@ -137,8 +138,13 @@ def to_markdown(claims: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def verdict_counts(table: pd.DataFrame, order: list[str]) -> dict[str, int]:
+    """How many rows of a claims or floors table carry each verdict in `order`, zeros kept."""
+    counts = table["verdict"].value_counts() if not table.empty else {}
+    return {v: int(counts[v]) if v in counts else 0 for v in order}
+
+
 def summary(claims: pd.DataFrame) -> str:
-    """`3 reproduced, 1 inconclusive, ...` over all claims."""
-    counts = claims["verdict"].value_counts() if not claims.empty else {}
-    order = ["reproduced", "not reproduced", "inconclusive", "missing"]
-    return ", ".join(f"{int(counts[v])} {v}" for v in order if v in counts) or "no claims"
+    """`3 reproduced, 1 inconclusive, ...` over all claims (verdicts that occur)."""
+    counts = verdict_counts(claims, VERDICTS)
+    return ", ".join(f"{n} {v}" for v, n in counts.items() if n) or "no claims"

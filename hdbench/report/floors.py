@@ -20,6 +20,7 @@ from hdbench.suites import LoadedSuite
 
 # An `above` floor is a claim against a column; its verdict reads as a floor's.
 _FLOOR_WORDS = {"reproduced": "pass", "not reproduced": "below", "inconclusive": "inconclusive"}
+VERDICTS = ["pass", "below", "inconclusive", "missing"]
 
 
 def mean_ci(per_env: list[np.ndarray], seed: int = 0) -> tuple[float, float, float]:

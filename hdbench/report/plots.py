@@ -1,4 +1,5 @@
-"""Figures (PNG): budget curves, score against a config field (kernel size, K), plans over mazes."""
+"""Figures (PNG): budget curves (log-2 updates axis), score against a config field (kernel size,
+K), plans over mazes."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import matplotlib
 matplotlib.use("Agg")  # headless: reports render on machines without a display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator  # noqa: E402
 
 from hdbench import families  # noqa: E402
 from hdbench.report.tables import Selection, score_table  # noqa: E402
@@ -27,9 +29,25 @@ def _grid(n: int) -> tuple[plt.Figure, np.ndarray]:
     return fig, axes.flat
 
 
-def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | None:
-    """Score (mean ± s.e. over episodes pooled over seeds) against training updates, one panel per
-    env, one line per planner; reference policies as horizontal lines."""
+def budget_axis(ax: plt.Axes, updates: list[int]) -> None:
+    """A log-2 x axis for update counts that double (1k, 2k, 4k, 8k): a linear one crowds the
+    early points. Ticks sit at the evaluated counts, labelled with them; no minor ticks. Counts
+    that a log axis cannot show (0) keep the axis linear."""
+    ticks = sorted({int(u) for u in updates})
+    if not ticks or ticks[0] <= 0:
+        return
+    ax.set_xscale("log", base=2)
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
+    ax.xaxis.set_major_formatter(FixedFormatter([f"{u:,}" for u in ticks]))
+    ax.xaxis.set_minor_locator(NullLocator())
+    if len(ticks) == 1:  # one point: a span around it, not a zero-width axis
+        ax.set_xlim(ticks[0] / 2**0.5, ticks[0] * 2**0.5)
+
+
+def budget_figure(loaded: LoadedSuite, sel: Selection) -> plt.Figure | None:
+    """Score (mean ± s.e. over episodes pooled over seeds) against training updates (log-2 axis),
+    one panel per env, one line per planner; reference policies as horizontal lines. The caller
+    saves and closes the figure."""
     eps = sel.episodes
     planners = eps[eps["kind"] == "planner"]
     if planners.empty:
@@ -41,6 +59,7 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
     fig, axes = _grid(len(envs))
     for ax, env in zip(axes, envs, strict=False):
         sub = planners[planners["env"] == env]
+        budget_axis(ax, list(sub["updates"].unique()))
         for label in labels:
             g = sub[sub["label"] == label].groupby("updates")["score"]
             if g.ngroups == 0:
@@ -67,7 +86,9 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
                 va="bottom",
             )
         ax.set_title(families.env_spec(env).title)
-        ax.set_xlabel("training updates")
+        ax.set_xlabel(
+            "training updates (log scale)" if ax.get_xscale() == "log" else "training updates"
+        )
         ax.set_ylabel("normalised score")
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
@@ -76,6 +97,15 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
         f"{loaded.name}: score along the training budget ({loaded.suite.tier} tier)", fontsize=10
     )
     fig.tight_layout()
+    return fig
+
+
+def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | None:
+    """The budget figure (`budget_figure`) as a PNG at `path`; None when no planner has
+    results."""
+    fig = budget_figure(loaded, sel)
+    if fig is None:
+        return None
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

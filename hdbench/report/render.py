@@ -1,9 +1,10 @@
 """`hdbench report SUITE`: render `reports/<suite>/` from `results/<suite>/`.
 
-Writes README.md (tables, claims, figures, differences from the paper's recipe, cell status and
-training cost), table.tex, table.csv and claims.csv, and PNG figures. Every number
-comes from the results files or the suite file; nothing is typed by hand. Report code reads
-results only; it never imports the runner.
+Writes README.md (a summary first: what ran, verdict counts, compute, the suite's caveat; then
+tables, claims, figures, differences from the paper's recipe, cell status and training cost),
+table.tex, table.csv, claims.csv and floors.csv, and PNG figures. Every number comes from the
+results files or the suite file; nothing is typed by hand. Report code reads results only; it
+never imports the runner.
 """
 
 from __future__ import annotations
@@ -149,6 +150,161 @@ def training_cost(sel: tables.Selection) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def cost_totals(sel: tables.Selection) -> pd.DataFrame:
+    """Per planner label (suite order), then `Total`: finished cells, summed training and
+    evaluation seconds over those cells (each cell once, whatever its components), and
+    core-hours = (train + eval) seconds / 3600 (one thread per process)."""
+    rec = sel.records
+    if rec.empty or "train_seconds" not in rec:
+        return pd.DataFrame()
+    rec = rec[rec["kind"] == "planner"]
+    rows = []
+    for label in _planner_labels(sel):
+        sub = rec[rec["label"] == label]
+        if sub.empty:
+            continue
+        rows.append(_cost_row(label, sub))
+    if not rows:
+        return pd.DataFrame()
+    rows.append(_cost_row("Total", rec))
+    return pd.DataFrame(rows)
+
+
+def _planner_labels(sel: tables.Selection) -> list[str]:
+    """Planner labels in the suite's order."""
+    return list(dict.fromkeys(c.label for c in sel.cells if c.kind == "planner"))
+
+
+def _copied_from(sel: tables.Selection) -> tuple[int, list[str]]:
+    """How many finished planner cells were copied from another suite's results, and which."""
+    rec = sel.records
+    if rec.empty or "reused_from" not in rec:
+        return 0, []
+    src = rec.loc[rec["kind"] == "planner", "reused_from"].dropna()
+    return len(src), sorted(set(src))
+
+
+def _cost_row(label: str, rec: pd.DataFrame) -> dict:
+    def seconds(col: str) -> float:
+        return (
+            float(pd.to_numeric(rec[col], errors="coerce").fillna(0).sum()) if col in rec else 0.0
+        )
+
+    train, ev = seconds("train_seconds"), seconds("eval_seconds")
+    return {
+        "planner": label,
+        "cells": len(rec),
+        "train s": train,
+        "eval s": ev,
+        "core-hours": (train + ev) / 3600,
+    }
+
+
+def _cost_text(sel: tables.Selection, cost: pd.DataFrame) -> str:
+    """What the totals count: reuse within the suite, partial resumes, copies from another
+    suite; every count comes from the records."""
+    rec = sel.records[sel.records["kind"] == "planner"]
+    text = (
+        "Per planner, its cells' training and evaluation seconds summed (each cell once; the "
+        "per-cell table below repeats a cell's seconds on each of its component rows), and "
+        "core-hours = (train + eval) seconds / 3600 (the runs use one thread per process). A model "
+        "reused by another cell (Multi2D reusing Maze2D's; `resumed from` = updates) costs "
+        "nothing there but loading it, so the totals count each training once."
+    )
+    partial = 0
+    if not cost.empty:
+        partial = int(((cost["resumed from"] > 0) & (cost["resumed from"] < cost["updates"])).sum())
+    if partial:
+        text += (
+            f" {partial} component run(s) resumed from an earlier run's checkpoint "
+            "(0 < `resumed from` < updates); their cells record only the last run's seconds, so "
+            "the totals are a lower bound."
+        )
+    copied, sources = _copied_from(sel)
+    if copied:
+        text += (
+            f" {copied} of these {len(rec)} planner cells were copied from the results of "
+            + ", ".join(f"`{s}`" for s in sources)
+            + " (`reused_from`): their seconds were spent there, not again for this suite."
+        )
+    return text
+
+
+def caveat(loaded: LoadedSuite) -> str:
+    """The suite's own caveat: its first note that starts with `Caveat:`, without that word."""
+    for note in loaded.suite.notes:
+        if note.startswith("Caveat:"):
+            return note.removeprefix("Caveat:").strip()
+    if loaded.suite.notes:
+        return (
+            "none marked in the suite (no note starts with `Caveat:`); the notes below hold "
+            "the findings."
+        )
+    return "none marked in the suite, which has no notes."
+
+
+def summary_block(
+    loaded: LoadedSuite,
+    sel: tables.Selection,
+    claims: pd.DataFrame,
+    floors: pd.DataFrame,
+    totals: pd.DataFrame,
+) -> list[str]:
+    """Lines of the `Summary` section: what ran, verdict counts, compute, the caveat. Every number
+    comes from the results; the caveat comes from the suite file's notes."""
+    suite = loaded.suite
+    planners = _planner_labels(sel)
+    refs = list(dict.fromkeys(c.label for c in sel.cells if c.kind == "reference"))
+    per_cell = sorted(set(sel.final.groupby("cell_key").size())) if not sel.final.empty else []
+    if per_cell:
+        episodes = f"{'/'.join(map(str, per_cell))} evaluation episodes per cell"
+    else:
+        episodes = "no episodes evaluated yet"
+    done = len(sel.cells) - len(sel.missing)
+    ran = (
+        f"{suite.description or suite.name}; tier `{suite.tier}` ({loaded.tier.description}); "
+        f"envs {', '.join(f'`{e}`' for e in suite.envs)}; planners {', '.join(planners) or 'none'}"
+        + (f"; references {', '.join(refs)}" if refs else "")
+        + f"; training seeds {', '.join(map(str, suite.seeds))}; {episodes}; "
+        f"**{done} of {len(sel.cells)} cells finished**"
+    )
+    if not sel.failed.empty:
+        ran += f" ({len(sel.failed)} failed)"
+    lines = ["## Summary", "", f"- **What ran**: {ran}."]
+    if claims.empty:
+        lines.append("- **Claims**: none declared.")
+    else:
+        counts = claims_mod.verdict_counts(claims, claims_mod.VERDICTS)
+        lines.append(
+            f"- **Claims** ({len(claims)}): "
+            + ", ".join(f"{n} {v}" for v, n in counts.items())
+            + "."
+        )
+    if not floors.empty:
+        counts = claims_mod.verdict_counts(floors, floors_mod.VERDICTS)
+        lines.append(
+            f"- **Sanity floors** ({len(floors)}): "
+            + ", ".join(f"{n} {v}" for v, n in counts.items())
+            + "."
+        )
+    if not totals.empty:
+        total = totals.iloc[-1]
+        copied, sources = _copied_from(sel)
+        where = (
+            f", {copied} of them copied from {', '.join(f'`{s}`' for s in sources)}, which spent "
+            "these seconds"
+            if copied
+            else ""
+        )
+        lines.append(
+            f"- **Compute**: {total['core-hours']:.3g} core-hours ({total['train s']:,.0f} s "
+            f"training, {total['eval s']:,.0f} s evaluation) over the {int(total['cells'])} "
+            f"finished planner cells{where}; per planner under Cells."
+        )
+    lines += [f"- **Caveat**: {caveat(loaded)}", ""]
+    return lines
+
+
 def render_report(
     suite: str | Path, results_dir: Path | None = None, out_dir: Path | None = None
 ) -> Path:
@@ -194,12 +350,15 @@ def render_report(
                 figures.append((f"Plans: {p.stem.removeprefix('plans_')}", p))
 
     done = len(sel.cells) - len(sel.missing)
+    cost = training_cost(sel)
+    totals = cost_totals(sel)
     lines = [
         f"# {loaded.name}",
         "",
         f"_Rendered by `hdbench report` from `{_rel(results_dir)}`: {done} of {len(sel.cells)} "
         f"cells finished; no number here is typed by hand._",
         "",
+        *summary_block(loaded, sel, claims, floors, totals),
         "## Table",
         "",
         cap,
@@ -289,8 +448,21 @@ def render_report(
     commits = sorted(set(sel.records.get("git_commit", pd.Series(dtype=str)).dropna()))
     if commits:
         lines += ["Code: " + ", ".join(f"`{c}`" for c in commits), ""]
-    cost = training_cost(sel)
-    lines += ["Training cost (this machine):", "", _md_table(cost), ""]
+    if not totals.empty:
+        lines += [
+            "Training cost (this machine): totals per planner, then per cell and component.",
+            "",
+            _cost_text(sel, cost),
+            "",
+            _md_table(totals),
+            "",
+            "Per cell and component:",
+            "",
+            _md_table(cost),
+            "",
+        ]
+    else:
+        lines += ["Training cost (this machine):", "", _md_table(cost), ""]
     files = "`table.tex`, `table.csv`, `claims.csv`" + (
         ", `floors.csv`" if not floors.empty else ""
     )
