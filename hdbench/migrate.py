@@ -9,7 +9,8 @@ legacy key and is never matched.
 
 v1 -> v2 (the env-family seam): `PlannerConfig.replan_every` and `sd_waypoint_mode` left the
 planner config (the first became `EvalSpec.replan_every`, the second was never read), cells
-gained `family` and `evaluation`, and a dataset may name a real Minari id.
+gained `family` and `evaluation`, a dataset may name a real Minari id, and the key leaves out
+fields at their default value (so adding a field with a default needs no migration again).
 """
 
 from __future__ import annotations

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -173,3 +174,42 @@ def test_paper_values_parse():
     v = loaded.suite.paper["maze2d-large"]["HD"]
     assert (v.mean, v.se) == (155.8, 2.5)
     assert loaded.suite.paper["multi2d-large"]["Diffuser"].se == 5.8
+
+
+def _defaults(cls) -> dict:
+    return {
+        k: list(f.default) if isinstance(f.default, tuple) else f.default
+        for k, f in cls.model_fields.items()
+        if not f.is_required()
+    }
+
+
+def test_defaults_that_cell_keys_leave_out_are_pinned():
+    # Cell keys leave out fields at their default, so a new field with a default keeps every
+    # stored result valid. Changing an existing default would silently change what old keys
+    # mean: if this fails, write a migration in hdbench/migrate.py, then update the fixture.
+    from hdbench.families.base import DatasetSpec, EvalSpec
+    from hdbench.planners.config import PlannerConfig
+
+    pinned = json.loads((FIXTURES / "key_defaults.json").read_text())
+    for cls in (PlannerConfig, EvalSpec, DatasetSpec):
+        current = _defaults(cls)
+        changed = {
+            k: (pinned[cls.__name__][k], v)
+            for k, v in current.items()
+            if k in pinned[cls.__name__] and pinned[cls.__name__][k] != v
+        }
+        assert not changed, f"{cls.__name__}: defaults changed {changed}"
+
+
+def test_writing_out_a_default_keeps_keys(tmp_path):
+    # A suite that spells out default values (here the maze protocol) names the same cells as
+    # one that leaves them out; a value that differs is a different cell.
+    base = (FIXTURES / "fake_suite.yaml").read_text()
+    keys = [c.key for c in expand(load_suite(FIXTURES / "fake_suite.yaml"))]
+    explicit = tmp_path / "explicit.yaml"
+    explicit.write_text(base + "eval: {mode: open, replan_every: 1}\n")
+    assert [c.key for c in expand(load_suite(explicit))] == keys
+    longer = tmp_path / "longer.yaml"
+    longer.write_text(base + "eval: {max_steps: 200}\n")
+    assert not set(keys) & {c.key for c in expand(load_suite(longer)) if c.kind == "planner"}

@@ -49,8 +49,14 @@ class Cell(BaseModel):
 
     @property
     def key(self) -> str:
-        """Hash of everything that determines this cell's results (not the suite's name)."""
-        blob = self.model_dump(mode="json", exclude={"suite"})
+        """Hash of everything that determines this cell's results (not the suite's name).
+
+        Fields at their default value are left out, so a new field with a default (a new planner
+        option, say) leaves every existing key, and so every stored result, valid. Changing a
+        default would silently change what old keys mean: tests/test_suites.py pins the defaults,
+        and such a change needs a migration (hdbench/migrate.py).
+        """
+        blob = self.model_dump(mode="json", exclude={"suite"}, exclude_defaults=True)
         return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:16]
 
     def identity(self) -> dict[str, Any]:
