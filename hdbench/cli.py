@@ -79,6 +79,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     runner = Runner(
         loaded,
         force=args.force,
+        reeval=args.reeval,
         only=args.only,
         seeds=args.seeds,
         reuse_only=args.reuse_only,
@@ -130,6 +131,8 @@ def _cmd_ui(args: argparse.Namespace) -> int:
         args.host,
         "--port",
         str(args.port),
+        "--workers",
+        "1",
     ]
     os.execv(sys.executable, cmd)
     return 0
@@ -138,8 +141,17 @@ def _cmd_ui(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from hdbench.suites import load_suite
     from hdbench.sweep import run_sweep
+    from hdbench.tracking import Tracker
 
-    study = run_sweep(load_suite(args.suite), trials=args.trials)
+    loaded = load_suite(args.suite)
+    _set_threads(args.threads)
+    study = run_sweep(
+        loaded,
+        trials=args.trials,
+        tracker=Tracker(enabled=not args.no_mlflow),
+        force=args.force,
+        reeval=args.reeval,
+    )
     done = [t for t in study.trials if t.value is not None]
     if done:
         print(f"best of {len(done)} trials: {study.best_value:.1f} with {study.best_params}")
@@ -157,14 +169,50 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     loaded = load_suite("demo")
     _set_threads(args.threads)
-    tracker = Tracker()
-    summary = Runner(loaded, force=args.force, tracker=tracker).run()
+    tracker = Tracker(enabled=not args.no_mlflow)
+    summary = Runner(loaded, force=args.force, reeval=args.reeval, tracker=tracker).run()
     readme = render_report(loaded.path)
-    _log_report(readme, loaded.name)
+    if tracker.enabled:
+        _log_report(readme, loaded.name)
     print(f"demo: {summary} in {time.perf_counter() - t0:.0f} s")
+    print(_demo_summary(readme.parent))
     print(f"report: {readme}")
-    print(f"MLflow store: {tracker.uri} (browse with `make ui`)")
+    if tracker.enabled:
+        print(f"MLflow store: {tracker.uri}; browse it with `make ui` (http://127.0.0.1:5000)")
+    print(_demo_summary(readme.parent.parent / "table1_maze2d", committed=True))
     return 1 if summary.failed else 0
+
+
+def _demo_summary(report_dir: Path, committed: bool = False) -> str:
+    """The rendered table and claims of a report, as plain lines (from its CSVs)."""
+    import pandas as pd
+
+    table_csv, claims_csv = report_dir / "table.csv", report_dir / "claims.csv"
+    if not table_csv.is_file():
+        return f"(no rendered table in {report_dir})"
+    table = pd.read_csv(table_csv)
+    head = (
+        f"committed {report_dir.name} (reports/{report_dir.name}/README.md)"
+        if committed
+        else ("this run")
+    )
+    lines = [f"{head}: normalised score, mean ± s.e. (paper's value in brackets)"]
+    for row, sub in table.groupby("row_label", sort=False):
+        cells = [
+            f"{r.column} {r.mean:.1f} ± {r.se:.1f}"
+            + ("" if pd.isna(r.paper_mean) else f" [{r.paper_mean:.1f}]")
+            for r in sub.itertuples()
+            if pd.notna(r.mean) and r.column in ("Diffuser", "SD", "HD", "Straight-to-goal")
+        ]
+        lines.append(f"  {row}: " + "; ".join(cells))
+    if claims_csv.is_file():
+        for r in pd.read_csv(claims_csv).itertuples():
+            if r.claim == "HD > Diffuser":
+                lines.append(
+                    f"  {r.row_label}: {r.claim} by {r.difference:+.1f} "
+                    f"[{r.ci_low:+.1f}, {r.ci_high:+.1f}] -> {r.verdict}"
+                )
+    return "\n".join(lines)
 
 
 def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
@@ -176,7 +224,6 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         "goes on.",
     )
     run.add_argument("suite", help="suite name (suites/<name>.yaml) or path")
-    run.add_argument("--force", action="store_true", help="redo finished cells")
     run.add_argument("--only", nargs="+", metavar="LABEL", help="only these baseline labels")
     run.add_argument(
         "--seeds",
@@ -185,7 +232,6 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         metavar="SEED",
         help="only these training seeds (split a suite across processes or machines)",
     )
-    run.add_argument("--no-mlflow", action="store_true", help="do not log to MLflow")
     run.add_argument(
         "--reuse-only",
         action="store_true",
@@ -194,7 +240,10 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     run.set_defaults(func=_cmd_run)
 
     report = sub.add_parser(
-        "report", help="render reports/<suite>/ (Markdown, LaTeX, claims, PNG) from results/"
+        "report",
+        help="render reports/<suite>/ (Markdown, LaTeX, claims, PNG) from results/",
+        description="Render the suite's report from its results alone (nothing is run): tables "
+        "beside the paper's values, claims with bootstrap intervals, floors, figures, cost.",
     )
     report.add_argument("suite", help="suite name or path")
     report.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
@@ -202,21 +251,46 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     report.add_argument("--no-mlflow", action="store_true", help="do not log the report to MLflow")
     report.set_defaults(func=_cmd_report)
 
-    ui = sub.add_parser("ui", help="MLflow UI over the tracking store (mlflow server)")
+    ui = sub.add_parser(
+        "ui",
+        help="MLflow UI over the tracking store (mlflow server)",
+        description="Serve the MLflow UI over $MLFLOW_TRACKING_URI or the project's mlflow.db.",
+    )
     ui.add_argument("--host", default="127.0.0.1")
     ui.add_argument("--port", type=int, default=5000)
     ui.set_defaults(func=_cmd_ui)
 
-    sweep = sub.add_parser("sweep", help="Optuna search over a suite's `sweep:` space")
+    sweep = sub.add_parser(
+        "sweep",
+        help="Optuna search over a suite's `sweep:` space",
+        description="Each trial is one cached, resumable cell under results/<suite>-sweep/; the "
+        "study is kept in optuna.db (browse it with `optuna-dashboard sqlite:///optuna.db`).",
+    )
     sweep.add_argument("suite", help="suite name or path (needs a `sweep:` section)")
     sweep.add_argument("--trials", type=int, default=None, help="default: the suite's")
     sweep.set_defaults(func=_cmd_sweep)
 
-    demo = sub.add_parser("demo", help="run and report suites/demo.yaml (Diffuser vs HD, smoke)")
-    demo.add_argument("--force", action="store_true", help="redo finished cells")
+    demo = sub.add_parser(
+        "demo",
+        help="run and report suites/demo.yaml (HD vs Diffuser on U-Maze)",
+        description="Run suites/demo.yaml end to end (data, training, evaluation, report, "
+        "MLflow) and print the report's path, the MLflow store and the committed Table 1.",
+    )
     demo.set_defaults(func=_cmd_demo)
 
-    for p in (run, demo):
+    # Every command that trains takes the same flags.
+    for p in (run, sweep, demo):
+        p.add_argument(
+            "--force",
+            action="store_true",
+            help="redo finished cells: retrain their models from scratch and re-evaluate",
+        )
+        p.add_argument(
+            "--reeval",
+            action="store_true",
+            help="re-evaluate finished cells from their stored checkpoints (no training)",
+        )
+        p.add_argument("--no-mlflow", action="store_true", help="do not log to MLflow")
         p.add_argument(
             "--threads",
             type=int,
@@ -231,9 +305,14 @@ def build_parser() -> argparse.ArgumentParser:
         prog="hdbench",
         description="Benchmark harness for Hierarchical Diffuser (ICLR 2024).",
     )
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    data = sub.add_parser("data", help="generate and inspect Minari datasets")
+    data = sub.add_parser(
+        "data",
+        help="generate and inspect Minari datasets",
+        description="Offline D4RL-style datasets (written as local Minari datasets) and the "
+        "reference scores that normalise evaluation returns.",
+    )
     data_sub = data.add_subparsers(dest="data_command", required=True)
     gen = data_sub.add_parser("generate", help="generate a D4RL-style dataset offline")
     gen.add_argument("name", help="a family's dataset name, e.g. maze2d-umaze")
@@ -252,7 +331,11 @@ def build_parser() -> argparse.ArgumentParser:
     refs.add_argument("--seed", type=int, default=0)
     refs.set_defaults(func=_cmd_data_refs)
 
-    results = sub.add_parser("results", help="maintain stored results")
+    results = sub.add_parser(
+        "results",
+        help="maintain stored results",
+        description="Maintenance of results/<suite>/ (the committed, tidy results).",
+    )
     results_sub = results.add_subparsers(dest="results_command", required=True)
     mig = results_sub.add_parser(
         "migrate",
@@ -270,6 +353,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
     from hdbench.errors import HdbenchError
 
     try:

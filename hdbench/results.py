@@ -7,10 +7,12 @@ Layout (everything a report needs; small enough to commit):
     results/<suite>/plans/<key>/<updates>.npz  a small batch of saved plans (starts, goals, plans)
     results/<suite>/cells.csv              all cell records, one row each (config as cfg_* columns)
     results/<suite>/episodes.csv           all episode rows, one row per episode
+    results/<suite>/.locks/<key>.lock      a cell's file lock: held by the process computing it
 
-The per-cell files are the source of truth (a cell is written atomically when it finishes or
-fails); `cells.csv` and `episodes.csv` are rebuilt from them after every cell. Nothing outside
-this module builds a path under a results directory.
+The per-cell files are the source of truth; every file is written atomically (a temporary name,
+then a rename), so a killed process leaves each one whole or absent. `cells.csv` and
+`episodes.csv` are rebuilt from the per-cell files after every cell. Nothing outside this module
+builds a path under a results directory.
 """
 
 from __future__ import annotations
@@ -46,8 +48,11 @@ def _atomic_write(path: Path, text: str) -> None:
     # Write then rename, so a killed process never leaves a half-written record behind.
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + f".tmp{os.getpid()}")
-    tmp.write_text(text)
-    tmp.replace(path)
+    try:
+        tmp.write_text(text)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 class ResultStore:
@@ -61,6 +66,12 @@ class ResultStore:
 
     def _episodes_path(self, key: str) -> Path:
         return self.root / "episodes" / f"{key}.csv"
+
+    def lock_path(self, key: str) -> Path:
+        """The file a process locks while it computes cell `key` (its parent folder exists)."""
+        path = self.root / ".locks" / f"{key}.lock"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return path
 
     def record(self, key: str) -> dict[str, Any] | None:
         """The stored record of a cell, or None if it never ran."""
@@ -149,7 +160,13 @@ class ResultStore:
         """starts (N, obs_dim), goals (N, goal_dim), plans (N, L, obs_dim) -> one .npz file."""
         path = self.root / "plans" / key / f"{updates}.npz"
         path.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(path, starts=starts, goals=goals, plans=plans)
+        tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")
+        try:
+            with open(tmp, "wb") as f:
+                np.savez_compressed(f, starts=starts, goals=goals, plans=plans)
+            tmp.replace(path)
+        finally:
+            tmp.unlink(missing_ok=True)
         return path
 
     def consolidate(self) -> None:
@@ -157,16 +174,33 @@ class ResultStore:
         cells = load_cell_records(self.root)
         if cells:
             _atomic_write(self.root / "cells.csv", flatten_records(cells).to_csv(index=False))
-        frames = [pd.read_csv(p) for p in sorted((self.root / "episodes").glob("*.csv"))]
+        frames = _read_csvs(self.root / "episodes")
         if frames:
             _atomic_write(
                 self.root / "episodes.csv", pd.concat(frames, ignore_index=True).to_csv(index=False)
             )
 
 
+def _read_csvs(folder: Path) -> list[pd.DataFrame]:
+    # A file another process removes between the listing and the read is skipped.
+    frames = []
+    for path in sorted(Path(folder).glob("*.csv")):
+        try:
+            frames.append(pd.read_csv(path))
+        except FileNotFoundError:
+            continue
+    return frames
+
+
 def load_cell_records(root: Path) -> list[dict[str, Any]]:
     """All per-cell records of a results directory."""
-    return [json.loads(p.read_text()) for p in sorted((Path(root) / "cells").glob("*.json"))]
+    records = []
+    for path in sorted((Path(root) / "cells").glob("*.json")):
+        try:
+            records.append(json.loads(path.read_text()))
+        except FileNotFoundError:
+            continue  # removed by another process since the listing
+    return records
 
 
 def flatten_records(records: list[dict[str, Any]]) -> pd.DataFrame:
@@ -201,7 +235,7 @@ def load_cells(root: Path) -> pd.DataFrame:
 def load_episodes(root: Path) -> pd.DataFrame:
     """episodes.csv of a results directory (or the per-cell files), empty if nothing ran."""
     root = Path(root)
-    frames = [pd.read_csv(p) for p in sorted((root / "episodes").glob("*.csv"))]
+    frames = _read_csvs(root / "episodes")
     if frames:
         return pd.concat(frames, ignore_index=True)
     if (root / "episodes.csv").is_file():

@@ -5,11 +5,25 @@ reference policies and the evaluation protocol.
 
 `Runner(loaded_suite).run()` goes through every cell of the suite. A cell whose record says
 `finished` is skipped (its key hashes the resolved config, env, seed and evaluation settings, so a
-changed suite never reuses a stale result); `force=True` redoes it, saying so. Training resumes by
-itself: every planner checkpoints under `model_root/<component key>/`, and the same `model_root`
-is shared by all cells and suites, so envs that share a dataset share its models and SD reuses
-HD's high level. A cell that raises (NaN loss, a bug, a missing dataset) is recorded as failed with its
-error and the suite goes on; a killed run leaves the cell `running`, which the next run redoes.
+changed suite never reuses a stale result); `force=True` redoes it from scratch (its models
+retrained from update 0, then evaluated) and `reeval=True` evaluates it again from its stored
+checkpoints, each saying so. Training resumes by itself: every planner checkpoints under
+`model_root/<component key>/`, and the same `model_root` is shared by all cells and suites, so
+envs that share a dataset share its models and SD reuses HD's high level. A cell that raises (NaN
+loss, a bug, a missing dataset) is recorded as failed with its error and the suite goes on.
+
+Kills. A killed run leaves its cell `running` on disk, which the next run redoes (training
+resumes from the last checkpoint; every file on the way is written atomically), and its MLflow
+runs RUNNING, which the next run of the suite closes (`Tracker.reap`: KILLED, or FINISHED when
+the cell's result had been stored).
+
+Concurrent runs. Runners in several processes may share a suite: a cell is computed under a file
+lock (`ResultStore.lock_path`), and its component model folders are trained and read under locks
+of their own (`model_root/.locks/<key>.lock`, taken in sorted order, so two cells that share a
+model never train it at once). A cell locked by another process is put off until the others are
+done, then waited for; after taking a lock the runner reads the cell's record again and skips a
+cell another process finished meanwhile, saying so. Dataset generation and MLflow's experiment
+creation are race-safe on their side.
 
 Dependencies are injected (no global state): `families` maps a family name to its `EnvFamily`
 (default: the registry's), `planner_factory` builds planners (tests pass fakes for both).
@@ -18,15 +32,19 @@ Dependencies are injected (no global state): `families` maps a family name to it
 from __future__ import annotations
 
 import math
+import shutil
 import time
 import traceback
-from collections.abc import Callable, Mapping
+from collections import Counter
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from filelock import FileLock, Timeout
 from tqdm.auto import tqdm
 
 from hdbench import families as family_registry
@@ -35,7 +53,7 @@ from hdbench.families.base import DatasetInfo, DatasetSpec, EnvFamily
 from hdbench.paths import project_root
 from hdbench.planners.config import PlannerConfig
 from hdbench.planners.interfaces import Policy
-from hdbench.results import EPISODE_COLUMNS, ResultStore
+from hdbench.results import EPISODE_COLUMNS, ResultStore, load_cell_records
 from hdbench.stats import mean_se
 from hdbench.suites import Cell, LoadedSuite, expand
 from hdbench.tracking import CellRun, Tracker, git_commit
@@ -69,19 +87,27 @@ class CellFailed(RuntimeError):
 
 @dataclass
 class RunSummary:
-    """What a run did, by cell key."""
+    """What a run did, by cell key (`removed_models`: model folders, by path)."""
 
-    finished: list[str] = field(default_factory=list)
-    skipped: list[str] = field(default_factory=list)
+    finished: list[str] = field(default_factory=list)  # computed: trained (or resumed), evaluated
+    reevaluated: list[str] = field(default_factory=list)  # reeval: evaluated from checkpoints
+    skipped: list[str] = field(default_factory=list)  # already finished
+    concurrent: list[str] = field(default_factory=list)  # finished by another process meanwhile
     failed: list[str] = field(default_factory=list)
     reused: list[str] = field(default_factory=list)
     not_run: list[str] = field(default_factory=list)  # reuse_only: nothing to copy
+    removed_models: list[str] = field(default_factory=list)  # force: retrained from update 0
 
     def __str__(self) -> str:
-        text = (
-            f"{len(self.finished)} finished, {len(self.skipped)} skipped (already finished), "
-            f"{len(self.reused)} copied from other suites, {len(self.failed)} failed"
-        )
+        text = f"{len(self.finished)} finished"
+        if self.reevaluated:
+            text += f", {len(self.reevaluated)} re-evaluated from checkpoints"
+        text += f", {len(self.skipped)} skipped (already finished)"
+        if self.concurrent:
+            text += f", {len(self.concurrent)} finished by another process meanwhile"
+        text += f", {len(self.reused)} copied from other suites, {len(self.failed)} failed"
+        if self.removed_models:
+            text += f", {len(self.removed_models)} model folders retrained from scratch (--force)"
         return text + (f", {len(self.not_run)} not run (--reuse-only)" if self.not_run else "")
 
 
@@ -94,8 +120,29 @@ def default_model_root(root: Path | None = None) -> Path:
     return (root or project_root()) / "runs" / "models"
 
 
+def _try_lock(lock: FileLock) -> bool:
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        return False
+    return True
+
+
 class Runner:
-    """Runs a loaded suite's cells; see the module docstring."""
+    """Runs a loaded suite's cells; see the module docstring.
+
+    Keyword arguments that choose what is computed:
+      force       redo every selected cell from scratch: the component model folders it trains
+                  are removed (under their locks, once per run, each named via `echo`), trained
+                  again from update 0, and the cell evaluated; finished results are replaced.
+                  Other cells that share those folders keep their results; their next forced or
+                  resumed run finds the retrained weights.
+      reeval      evaluate each finished cell again from its existing checkpoints, training
+                  nothing (a cell whose checkpoints are missing is reported failed and its
+                  stored result kept); cells not finished run as usual. Excludes `force`.
+      only        baseline labels to run; seeds: training seeds to run (a split of the suite
+                  between processes); reuse_only: only copy finished cells from sibling suites.
+    """
 
     def __init__(
         self,
@@ -107,6 +154,7 @@ class Runner:
         families: Mapping[str, EnvFamily] | None = None,
         planner_factory: PlannerFactory | None = None,
         force: bool = False,
+        reeval: bool = False,
         only: list[str] | None = None,
         seeds: list[int] | None = None,
         reuse_only: bool = False,
@@ -114,6 +162,10 @@ class Runner:
         log_checkpoints: bool = True,
         echo: Callable[[str], None] = print,
     ) -> None:
+        if force and reeval:
+            raise ConfigError(
+                "force (retrain and evaluate) and reeval (evaluate only) exclude each other"
+            )
         self.loaded = loaded
         self.store = ResultStore(results_dir or default_results_dir(loaded.name))
         self.model_root = Path(model_root or default_model_root())
@@ -121,6 +173,7 @@ class Runner:
         self._families: dict[str, EnvFamily] = dict(families or {})
         self.planner_factory = planner_factory or _build_planner
         self.force = force
+        self.reeval = reeval
         self.only = only
         # Splitting a suite by seed lets two processes (or machines) share it without ever
         # training the same model directory at once.
@@ -132,6 +185,9 @@ class Runner:
         self.log_checkpoints = log_checkpoints
         self.echo = echo
         self._datasets: dict[tuple[str, DatasetSpec], DatasetInfo] = {}
+        # Model folders this runner retrained under `force` (never removed twice in one run).
+        self._retrained: set[str] = set()
+        self._summary: RunSummary | None = None
         self._commit = git_commit()
 
     def family(self, name: str) -> EnvFamily:
@@ -160,42 +216,149 @@ class Runner:
         return cells
 
     def run(self) -> RunSummary:
-        """Run (or skip) every cell; failures are recorded and do not stop the suite."""
+        """Run (or skip) every cell; failures are recorded and do not stop the suite. Cells
+        another process is computing are put off to the end, then waited for."""
         summary = RunSummary()
+        self._summary = summary
         cells = self.cells()
-        bar = tqdm(cells, desc=f"{self.loaded.name} cells", unit="cell", disable=not self.progress)
+        self._retrained.clear()
+        bar = tqdm(
+            total=len(cells),
+            desc=f"{self.loaded.name} cells",
+            unit="cell",
+            disable=not self.progress,
+        )
         try:
-            for cell in bar:
+            self._close_dead_runs()
+            put_off: list[tuple[Cell, dict[str, Any] | None]] = []
+            for cell in cells:
                 bar.set_postfix_str(f"{cell.label} {cell.env} seed {cell.seed}")
-                self._run_one(cell, summary)
+                seen = self.store.record(cell.key)
+                if self._run_one(cell, summary, seen, wait=False):
+                    bar.update()
+                else:
+                    put_off.append((cell, seen))
+            for cell, seen in put_off:
+                bar.set_postfix_str(f"{cell.label} {cell.env} seed {cell.seed}")
+                self._run_one(cell, summary, seen, wait=True)
+                bar.update()
         finally:
+            bar.close()
             self.store.consolidate()
             for family in self._families.values():
                 family.close()
         return summary
 
-    def _run_one(self, cell: Cell, summary: RunSummary) -> None:
-        status = self.store.status(cell.key)
-        if status == "finished" and not self.force:
-            summary.skipped.append(cell.key)
+    def _close_dead_runs(self) -> None:
+        """Close this suite's MLflow runs left RUNNING by killed processes (see Tracker.reap)."""
+        if not self.tracker.enabled:
             return
-        if status == "finished":
+        finished = {
+            str(rec.get("mlflow_run_id"))
+            for rec in load_cell_records(self.store.root)
+            if rec.get("status") == "finished" and rec.get("mlflow_run_id")
+        }
+        try:
+            closed = self.tracker.reap(self.loaded.name, finished)
+        except Exception as err:  # noqa: BLE001 - bookkeeping; the cells report MLflow errors
+            self.echo(f"MLflow: could not close runs of killed processes: {err}")
+            return
+        if closed:
+            counts = Counter(closed.values())
+            said = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
+            self.echo(f"MLflow: closed {len(closed)} runs left RUNNING by killed processes: {said}")
+
+    def _name(self, cell: Cell) -> str:
+        return f"cell {cell.label} {cell.env} seed {cell.seed}"
+
+    def _settled(self, record: dict[str, Any] | None, seen: dict[str, Any] | None) -> str | None:
+        """'skipped' (finished when first looked at), 'concurrent' (finished by another process
+        since), or None: the cell is to be computed."""
+        if record is None or record.get("status") != "finished":
+            return None
+        if record != seen:
+            return "concurrent"
+        return None if (self.force or self.reeval) else "skipped"
+
+    def _run_one(
+        self, cell: Cell, summary: RunSummary, seen: dict[str, Any] | None, wait: bool
+    ) -> bool:
+        """Compute, skip or copy one cell; False (nothing done) when another process holds the
+        cell and `wait` is off."""
+        settled = self._settled(self.store.record(cell.key), seen)
+        if settled is not None:
+            getattr(summary, settled).append(cell.key)
+            return True
+        lock = FileLock(str(self.store.lock_path(cell.key)))
+        if not _try_lock(lock):
+            if not wait:
+                self.echo(
+                    f"{self._name(cell)}: another process is computing it; coming back to it "
+                    "after the other cells"
+                )
+                return False
+            self.echo(f"{self._name(cell)}: waiting for the other process computing it")
+            lock.acquire()
+        try:
+            record = self.store.record(cell.key)
+            settled = self._settled(record, seen)
+            if settled == "concurrent":
+                self.echo(f"{self._name(cell)}: finished by another process meanwhile; not redone")
+            if settled is not None:
+                getattr(summary, settled).append(cell.key)
+                return True
+            self._compute(cell, record, summary)
+        finally:
+            lock.release()
+        return True
+
+    def _compute(self, cell: Cell, previous: dict[str, Any] | None, summary: RunSummary) -> None:
+        was_finished = previous is not None and previous.get("status") == "finished"
+        if was_finished and self.force:
             self.echo(
-                f"--force: re-running finished cell {cell.label} {cell.env} seed "
-                f"{cell.seed} ({cell.key}); its old results are replaced"
+                f"--force: re-running finished {self._name(cell)} ({cell.key}) from scratch; "
+                "its old results are replaced"
             )
-        if not self.force and self._reuse(cell):
+        if not self.force and not was_finished and self._reuse(cell):
             summary.reused.append(cell.key)
             return
         if self.reuse_only:
             summary.not_run.append(cell.key)
             return
-        record = self.run_cell(cell)
+        reeval = self.reeval and was_finished
+        if reeval:
+            missing = self._missing_checkpoints(cell)
+            if missing:
+                self.echo(
+                    f"--reeval: {self._name(cell)} cannot be evaluated again ({missing}); its "
+                    "stored result is kept (run without --reeval to train it)"
+                )
+                summary.failed.append(cell.key)
+                return
+            self.echo(f"--reeval: evaluating finished {self._name(cell)} again from checkpoints")
+        record = self.run_cell(cell, train=not reeval, previous=previous if reeval else None)
         # Keep the tidy CSVs current, so a long run killed later still leaves them whole.
         self.store.consolidate()
-        (summary.finished if record["status"] == "finished" else summary.failed).append(cell.key)
-        if record["status"] == "failed":
-            self.echo(f"cell {cell.label} {cell.env} seed {cell.seed} failed: {record['error']}")
+        if record["status"] != "finished":
+            summary.failed.append(cell.key)
+            self.echo(f"{self._name(cell)} failed: {record['error']}")
+        else:
+            (summary.reevaluated if reeval else summary.finished).append(cell.key)
+
+    def _missing_checkpoints(self, cell: Cell) -> str:
+        """Why a finished cell cannot be evaluated from its checkpoints ('' when it can)."""
+        if cell.kind == "reference":
+            return ""
+        assert cell.config is not None
+        try:
+            info = self._dataset(cell)
+            planner = self.planner_factory(cell.config, info.obs_dim, info.act_dim)
+            with self._model_locks(planner.component_keys(info.data_key).values()):
+                for step in cell.eval_steps:
+                    planner.load(self.model_root, info.data_key, step)
+        except Exception as err:  # noqa: BLE001 - reported, the stored result is kept
+            return f"{type(err).__name__}: {err}"
+        return ""
 
     def _reuse(self, cell: Cell) -> bool:
         """Copy a finished cell with the same key from a sibling suite's results (e.g. Table 3
@@ -206,6 +369,35 @@ class Runner:
                 return True
         return False
 
+    @contextmanager
+    def _model_locks(self, keys: Iterable[str]) -> Iterator[None]:
+        """Hold the file locks of these component model folders (sorted: no deadlock)."""
+        folder = self.model_root / ".locks"
+        folder.mkdir(parents=True, exist_ok=True)
+        with ExitStack() as stack:
+            for key in sorted(set(keys)):
+                lock = FileLock(str(folder / f"{key.replace('/', '_')}.lock"))
+                if not _try_lock(lock):
+                    self.echo(
+                        f"model {key}: another process is training or reading it; waiting for it"
+                    )
+                    lock.acquire()
+                stack.callback(lock.release)
+            yield
+
+    def _restart_models(self, keys: Mapping[str, str]) -> None:
+        """--force: remove the cell's component folders (their locks held), once per run."""
+        for name, key in sorted(keys.items()):
+            folder = self.model_root / key
+            if key in self._retrained:
+                continue
+            self._retrained.add(key)
+            if folder.exists():
+                shutil.rmtree(folder)
+                self.echo(f"--force: removed {folder} ({name}); it trains again from update 0")
+                if self._summary is not None:
+                    self._summary.removed_models.append(str(folder))
+
     # ------------------------------------------------------------------------------------
     def _dataset(self, cell: Cell) -> DatasetInfo:
         spec_key = (cell.family, cell.dataset)
@@ -214,9 +406,13 @@ class Runner:
             self._datasets[spec_key] = family.dataset(cell.dataset, progress=self.progress)
         return self._datasets[spec_key]
 
-    def run_cell(self, cell: Cell) -> dict[str, Any]:
-        """Train (or resume) and evaluate one cell; returns its stored record."""
-        record = {
+    def run_cell(
+        self, cell: Cell, *, train: bool = True, previous: dict[str, Any] | None = None
+    ) -> dict[str, Any]:
+        """Train (or resume) and evaluate one cell; returns its stored record. `train=False`
+        evaluates from existing checkpoints, keeping `previous`'s training fields. The caller
+        holds the cell's lock (`run` does; a lone caller such as the sweep needs none)."""
+        record: dict[str, Any] = {
             **cell.identity(),
             **cell.settings(),
             "git_commit": self._commit,
@@ -224,11 +420,18 @@ class Runner:
             "error": "",
             "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
         }
+        if not train:
+            kept = ("train_keys", "train_seconds", "train_report")
+            record.update({k: previous[k] for k in kept if previous and k in previous})
+            record["reevaluated"] = time.strftime("%Y-%m-%dT%H:%M:%S")
         self.store.remove_episodes(cell.key)
         self.store.write_record(record)
         run: CellRun | None = None
         try:
-            run = self.tracker.start_cell(cell, {"hdbench.git_commit": self._commit})
+            tags = {"hdbench.git_commit": self._commit}
+            if not train:
+                tags["hdbench.reeval"] = "true"
+            run = self.tracker.start_cell(cell, tags)
             record["mlflow_run_id"] = run.run_id
             info = self._dataset(cell)
             record.update(dataset_id=info.dataset_id, dataset_hash=info.data_hash)
@@ -236,10 +439,12 @@ class Runner:
                 {"hdbench.dataset_id": info.dataset_id, "hdbench.dataset_hash": info.data_hash}
             )
             run.log_params(_params(cell))
-            frames = self._train_and_evaluate(cell, info, run, record)
+            frames = self._train_and_evaluate(cell, info, run, record, train)
             path = self.store.write_episodes(cell.key, pd.concat(frames, ignore_index=True))
             run.log_artifact(path, "results")
             record.update(status="finished", finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
+            # The record first: killed between the two, the result stands and the next run
+            # closes this MLflow run as FINISHED (the record names it).
             self.store.write_record(record)
             run.end("FINISHED")
         except KeyboardInterrupt:
@@ -261,7 +466,7 @@ class Runner:
         return record
 
     def _train_and_evaluate(
-        self, cell: Cell, info: DatasetInfo, run: CellRun, record: dict[str, Any]
+        self, cell: Cell, info: DatasetInfo, run: CellRun, record: dict[str, Any], train: bool
     ) -> list[pd.DataFrame]:
         family = self.family(cell.family)
         if cell.kind == "reference":
@@ -273,7 +478,39 @@ class Runner:
         keys = planner.component_keys(info.data_key)
         record["train_keys"] = keys
         run.set_tags({f"hdbench.train_key.{name}": key for name, key in keys.items()})
-        episodes = family.episodes(info)
+        # Held through evaluation too: no other process trains, resumes or removes these
+        # folders while this cell reads its snapshots.
+        with self._model_locks(keys.values()):
+            if train:
+                self._train(cell, info, planner, keys, run, record)
+            frames = []
+            t0 = time.perf_counter()
+            for step in cell.eval_steps:
+                planner.load(self.model_root, info.data_key, step)
+                frames.append(self._evaluate(cell, info, planner, step, run))
+            record["eval_seconds"] = round(time.perf_counter() - t0, 3)
+            if self.log_checkpoints:
+                files = planner.checkpoint_files(
+                    self.model_root, info.data_key, cell.config.train_steps
+                )
+                for name, paths in files.items():
+                    for path in paths:
+                        run.log_artifact(path, f"checkpoints/{name}")
+        return frames
+
+    def _train(
+        self,
+        cell: Cell,
+        info: DatasetInfo,
+        planner: Any,
+        keys: Mapping[str, str],
+        run: CellRun,
+        record: dict[str, Any],
+    ) -> None:
+        assert cell.config is not None
+        if self.force:
+            self._restart_models(keys)
+        episodes = self.family(cell.family).episodes(info)
         t0 = time.perf_counter()
         # Snapshots at every evaluation step, so the budget curve reloads exactly those weights.
         report = planner.fit(
@@ -292,20 +529,6 @@ class Runner:
             for name, value in numbers.items():
                 if isinstance(value, int | float):
                     run.log_metric(f"{comp}/{name}", float(value), cell.config.train_steps)
-        frames = []
-        t0 = time.perf_counter()
-        for step in cell.eval_steps:
-            planner.load(self.model_root, info.data_key, step)
-            frames.append(self._evaluate(cell, info, planner, step, run))
-        record["eval_seconds"] = round(time.perf_counter() - t0, 3)
-        if self.log_checkpoints:
-            files = planner.checkpoint_files(
-                self.model_root, info.data_key, cell.config.train_steps
-            )
-            for name, paths in files.items():
-                for path in paths:
-                    run.log_artifact(path, f"checkpoints/{name}")
-        return frames
 
     def _evaluate(
         self, cell: Cell, info: DatasetInfo, policy: Policy, updates: int, run: CellRun

@@ -67,9 +67,12 @@ def run_sweep(
     results_dir: Path | None = None,
     model_root: Path | None = None,
     progress: bool = True,
+    force: bool = False,
+    reeval: bool = False,
 ):
     """Run (or continue) the suite's sweep; returns the optuna Study. Objective: mean normalised
-    score at the full budget over the cell's evaluation episodes (maximised)."""
+    score at the full budget over the cell's evaluation episodes (maximised). `force` retrains
+    and re-evaluates each trial's cell, `reeval` re-evaluates it (the runner's meanings)."""
     import optuna
 
     spec = loaded.suite.sweep
@@ -110,11 +113,11 @@ def run_sweep(
             families=shared,
             planner_factory=planner_factory,
             progress=progress,
+            force=force,
+            reeval=reeval,
         )
+        runner.run()  # the trial suite is this one cell: skipped if finished, else run
         record = store.record(cell.key)
-        if record is None or record["status"] != "finished":
-            record = runner.run_cell(cell)
-            store.consolidate()
         child = tracker.start_child(
             sweep_run,
             run_name=f"trial {trial.number}",

@@ -5,16 +5,33 @@ trackers (tests, sweeps) can coexist in one process. The default store is
 `sqlite:///<project root>/mlflow.db`, overridable by `MLFLOW_TRACKING_URI`; artifacts go beside a
 sqlite store in `mlruns/` (the `./mlruns` *file* store is refused by MLflow 3 unless
 MLFLOW_ALLOW_FILE_STORE=true, so we never use it as the tracking store).
+
+Kills and concurrent runs. Every run hdbench creates carries the host, pid and process start time
+of its process (`hdbench.host`, `hdbench.pid`, `hdbench.pid_start`); `Tracker.reap` (called by the
+runner when a suite starts) closes the RUNNING runs of an experiment whose process is gone, so a
+`kill -9` never leaves a run RUNNING for ever. Creating the store's tables, an experiment or a
+group's parent run happens under a file lock beside the sqlite file (`mlruns/.locks/<db>/`; in
+the temp folder for a tracking server), so processes started together on a new suite do not race; an
+experiment created meanwhile elsewhere ("already exists") is read back. Parent runs are found by
+a tag holding a hash of (label, env) (`hdbench.group`), never by quoting a label in a filter.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
+import socket
 import subprocess
+import tempfile
 import time
+from collections.abc import Collection
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
+
+from filelock import FileLock
 
 from hdbench.paths import project_root
 from hdbench.suites import Cell
@@ -40,6 +57,49 @@ def artifact_root_for(uri: str) -> str | None:
     # sqlite:////abs/db is absolute, sqlite:///rel.db is relative to the working directory.
     db = Path(uri.removeprefix("sqlite:///")).resolve()
     return (db.parent / "mlruns").as_uri()
+
+
+def _process_start(pid: int) -> str:
+    """A process's start time (clock ticks after boot, from /proc; '' where unknown): with the
+    pid it tells the process that made a run from a later one that got the same pid."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return ""
+    # The command name (field 2) may hold spaces and parentheses: count from the last ')'.
+    fields = stat.rsplit(")", 1)[-1].split()
+    return fields[19] if len(fields) > 19 else ""
+
+
+def process_tags() -> dict[str, str]:
+    """Tags naming this process, so a later run can tell whether it is still alive."""
+    pid = os.getpid()
+    tags = {f"{_TAG}host": socket.gethostname(), f"{_TAG}pid": str(pid)}
+    start = _process_start(pid)
+    if start:
+        tags[f"{_TAG}pid_start"] = start
+    return tags
+
+
+def process_alive(host: str | None, pid: int, start: str | None = None) -> bool | None:
+    """Whether the process named by `process_tags` still runs: None for another host (unknown)."""
+    if host != socket.gethostname():
+        return None
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass  # alive, under another user
+    if start:
+        now = _process_start(pid)
+        if now and now != start:
+            return False  # the pid was reused by a later process
+    return True
+
+
+def _digest(*parts: str) -> str:
+    return hashlib.sha256(json.dumps(parts).encode()).hexdigest()[:32]
 
 
 def git_commit(root: Path | None = None) -> str:
@@ -142,42 +202,137 @@ class Tracker:
         self.uri = uri or default_tracking_uri()
         self.enabled = enabled
         self._client = None
+        self._experiments: dict[str, str] = {}
+
+    def _lock_dir(self) -> Path:
+        if self.uri.startswith("sqlite:///"):
+            db = Path(self.uri.removeprefix("sqlite:///").split("?", 1)[0]).resolve()
+            # Beside the artifacts (`mlruns/`, already ignored by git), one folder per database.
+            return db.parent / "mlruns" / ".locks" / db.name
+        return Path(tempfile.gettempdir()) / "hdbench-mlflow-locks" / _digest(self.uri)
+
+    @contextmanager
+    def _locked(self, *what: str):
+        """A file lock shared by every process using this store (on this machine)."""
+        folder = self._lock_dir()
+        folder.mkdir(parents=True, exist_ok=True)
+        with FileLock(str(folder / f"{_digest(*what)}.lock")):
+            yield
 
     @property
     def client(self) -> Any:
         if self._client is None:
             from mlflow.tracking import MlflowClient
 
-            self._client = MlflowClient(tracking_uri=self.uri)
+            # The first client of a new sqlite file creates its tables: one process at a time.
+            with self._locked("store"):
+                client = MlflowClient(tracking_uri=self.uri)
+                client.search_experiments(max_results=1)
+            self._client = client
         return self._client
 
     def experiment(self, name: str) -> str:
-        """The experiment id for a suite, created on first use."""
-        exp = self.client.get_experiment_by_name(name)
-        if exp is not None:
-            return exp.experiment_id
-        location = artifact_root_for(self.uri)
-        return self.client.create_experiment(
-            name, artifact_location=f"{location}/{name}" if location else None
-        )
+        """The experiment id for a suite, created on first use (race-safe)."""
+        if name in self._experiments:
+            return self._experiments[name]
+        from mlflow.exceptions import MlflowException
 
-    def _find_run(self, experiment_id: str, tags: dict[str, str]) -> str | None:
-        query = " and ".join(f"tags.`{k}` = '{v}'" for k, v in tags.items())
-        runs = self.client.search_runs([experiment_id], filter_string=query, max_results=1)
-        return runs[0].info.run_id if runs else None
+        with self._locked("experiment", name):
+            exp = self.client.get_experiment_by_name(name)
+            if exp is None:
+                location = artifact_root_for(self.uri)
+                try:
+                    exp_id = self.client.create_experiment(
+                        name, artifact_location=f"{location}/{name}" if location else None
+                    )
+                except MlflowException:
+                    # Created meanwhile by a process this lock does not reach (another machine).
+                    exp = self.client.get_experiment_by_name(name)
+                    if exp is None:
+                        raise
+                    exp_id = exp.experiment_id
+            else:
+                exp_id = exp.experiment_id
+        self._experiments[name] = exp_id
+        return exp_id
+
+    def _search(self, experiment_id: str, query: str) -> list:
+        runs, token = [], None
+        while True:
+            page = self.client.search_runs(
+                [experiment_id], filter_string=query, max_results=1000, page_token=token
+            )
+            runs.extend(page)
+            token = page.token
+            if not token:
+                return runs
 
     def parent_run(self, experiment_id: str, label: str, env: str, run_name: str) -> str:
         """The parent run of a (baseline, env) group: found again by tags, else created."""
-        tags = {f"{_TAG}label": label, f"{_TAG}env": env, f"{_TAG}role": "group"}
-        run_id = self._find_run(experiment_id, tags)
-        if run_id is None:
-            run = self.client.create_run(experiment_id, tags=tags, run_name=run_name)
-            run_id = run.info.run_id
-        return run_id
+        group = _digest(label, env)
+        query = f"tags.`{_TAG}group` = '{group}' and tags.`{_TAG}role` = 'group'"
+        with self._locked("group", experiment_id, group):
+            runs = self._search(experiment_id, query)
+            if runs:
+                return min(runs, key=lambda r: r.info.start_time).info.run_id
+            legacy = self._legacy_parent(experiment_id, label, env)
+            if legacy is not None:
+                self.client.set_tag(legacy, f"{_TAG}group", group)
+                return legacy
+            tags = {
+                f"{_TAG}label": label,
+                f"{_TAG}env": env,
+                f"{_TAG}role": "group",
+                f"{_TAG}group": group,
+                **process_tags(),
+            }
+            return self.client.create_run(experiment_id, tags=tags, run_name=run_name).info.run_id
+
+    def _legacy_parent(self, experiment_id: str, label: str, env: str) -> str | None:
+        """A parent made before parents carried `hdbench.group`, found by label and env. Only
+        values a filter can quote are searched; no such parent can hold another (an apostrophe
+        in a label made the old filter fail)."""
+        if any(c in v for v in (label, env) for c in "'\\\""):
+            return None
+        query = (
+            f"tags.`{_TAG}label` = '{label}' and tags.`{_TAG}env` = '{env}' "
+            f"and tags.`{_TAG}role` = 'group'"
+        )
+        runs = self.client.search_runs([experiment_id], filter_string=query, max_results=1)
+        return runs[0].info.run_id if runs else None
+
+    def reap(self, experiment: str, finished_run_ids: Collection[str] = ()) -> dict[str, str]:
+        """Close the RUNNING runs of `experiment` whose process is gone (by their process tags):
+        FINISHED when the run id is in `finished_run_ids` (its cell's result was stored, the
+        process died before closing the run), else KILLED. Runs of live processes, of other
+        hosts, or without process tags (made before hdbench wrote them) are left alone.
+        Returns run id -> the status given."""
+        if not self.enabled:
+            return {}
+        found = self.client.get_experiment_by_name(experiment)
+        if found is None:
+            return {}  # nothing to close; not created just for this
+        exp = found.experiment_id
+        dead = []
+        for run in self._search(exp, "attributes.status = 'RUNNING'"):
+            tags = run.data.tags
+            pid = tags.get(f"{_TAG}pid", "")
+            if not pid.isdigit():
+                continue
+            host = tags.get(f"{_TAG}host")
+            if process_alive(host, int(pid), tags.get(f"{_TAG}pid_start")) is False:
+                dead.append((run.info.run_id, f"process {pid} on {host} is gone"))
+        closed = {}
+        for run_id, why in dead:
+            status = "FINISHED" if run_id in finished_run_ids else "KILLED"
+            self.client.set_tag(run_id, f"{_TAG}closed_by", f"{why}; closed by a later run")
+            self.client.set_terminated(run_id, status=status)
+            closed[run_id] = status
+        return closed
 
     def start_cell(self, cell: Cell, tags: dict[str, Any]) -> CellRun:
         """A nested run for one cell under its (label, env) parent; tags as given plus the
-        cell's identity."""
+        cell's identity and this process's."""
         if not self.enabled:
             return NullRun()
         exp = self.experiment(cell.suite)
@@ -188,6 +343,7 @@ class Tracker:
             "mlflow.parentRunId": parent,
             f"{_TAG}role": "cell",
             **{f"{_TAG}{k}": v for k, v in identity.items()},
+            **process_tags(),
             **tags,
         }
         run = self.client.create_run(
@@ -205,7 +361,7 @@ class Tracker:
             return NullRun()
         exp = self.experiment(experiment)
         run = self.client.create_run(
-            exp, tags={k: str(v) for k, v in tags.items()}, run_name=run_name
+            exp, tags={k: str(v) for k, v in {**process_tags(), **tags}.items()}, run_name=run_name
         )
         return CellRun(self.client, run.info.run_id)
 
@@ -216,7 +372,10 @@ class Tracker:
         exp = self.client.get_run(parent.run_id).info.experiment_id
         run = self.client.create_run(
             exp,
-            tags={"mlflow.parentRunId": parent.run_id, **{k: str(v) for k, v in tags.items()}},
+            tags={
+                "mlflow.parentRunId": parent.run_id,
+                **{k: str(v) for k, v in {**process_tags(), **tags}.items()},
+            },
             run_name=run_name,
         )
         return CellRun(self.client, run.info.run_id)

@@ -1,19 +1,26 @@
-# The demo: Diffuser and HD on Maze2D U-Maze at the smoke tier, end to end in minutes.
-# Smoke-tier scores only show that the pipeline works; see table1_maze2d.yaml for a reproduction.
+# The demo: HD vs Diffuser on Maze2D U-Maze after 1k updates, at the cpu tier's recipe, end to end
+# in minutes (data, training, evaluation, report, MLflow). A model's key leaves out its budget, so
+# these are the first 1k updates of Table 1's models (same data, config and seed): a later
+# `hdbench run table1_maze2d` continues them instead of starting again.
 name: demo
-description: "Diffuser vs Hierarchical Diffuser on Maze2D U-Maze (smoke tier: a pipeline check)"
-tier: smoke
+description: "HD vs Diffuser on Maze2D U-Maze after 1k updates (cpu-tier recipe, one seed)"
+tier: cpu
 envs: [maze2d-umaze]
 seeds: [0]
+eval_checkpoints: [0.5, 1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser}
-  - {label: HD, planner: hd}
+  - {label: Diffuser, planner: diffuser, overrides: {train_steps: 1000}}
+  - {label: HD, planner: hd, overrides: {train_steps: 1000}}
 references: [expert, random, straight]
-paper_source: "Table 1"
+paper_source: "Table 1 (after 2M updates)"
 paper:
   maze2d-umaze: {Diffuser: "113.9 ± 3.1", HD: "128.4 ± 3.6"}
 claims:
   - {better: HD, worse: Diffuser}
+floors:
+  - {rows: [maze2d-umaze], labels: [HD], above: Straight-to-goal}
 figures:
   - {kind: budget}
   - {kind: plans}
+notes:
+  - "Caveat: 1k updates is 0.05% of the paper's 2M; the demo shows how much sooner HD plans well, not where either planner ends up. Table 1's committed run (reports/table1_maze2d) trains both to 8k updates on all three mazes."

@@ -1,9 +1,11 @@
-"""The runner with a fake planner and backend: results, skipping, --force, failures, resume."""
+"""The runner with a fake planner and backend: results, skipping, --force (retrain) and --reeval
+(evaluate again), failures, resume. Kills and concurrent runs: tests/test_reliability.py."""
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -12,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from hdbench.results import ResultStore, load_cells, load_episodes
+from hdbench.results import ResultStore, load_cell_records, load_cells, load_episodes
 from hdbench.runner import Runner
 from hdbench.suites import expand, load_suite
 from hdbench.tracking import Tracker
@@ -61,6 +63,14 @@ def test_run_writes_tidy_results_and_reuses_models(tmp_path):
     assert sorted(p.stem for p in plans) == ["20", "40"]
 
 
+def _logs(tmp_path) -> dict[str, list[str]]:
+    """Per model folder: the fake planner's (resumed from, trained to) lines, one per fit."""
+    return {
+        p.parent.name: p.read_text().splitlines()
+        for p in (tmp_path / "models").glob("*/updates_log.txt")
+    }
+
+
 def test_rerun_skips_finished_and_force_redoes(tmp_path):
     make_runner(tmp_path).run()
     before = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "results" / "cells").iterdir()}
@@ -68,10 +78,61 @@ def test_rerun_skips_finished_and_force_redoes(tmp_path):
     assert len(again.skipped) == 12 and not again.finished
     after = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "results" / "cells").iterdir()}
     assert before == after, "a rerun must not touch finished cells"
+    logs = _logs(tmp_path)
     said = []
     forced = make_runner(tmp_path, force=True, only=["HD"], echo=said.append).run()
     assert len(forced.finished) == 4 and not forced.skipped
     assert sum("re-running finished cell" in s for s in said) == 4
+    # --force retrains: HD's two model folders (one per seed, shared by Maze2D and Multi2D) are
+    # removed once each, trained from update 0, and the Multi2D cells resume the new ones.
+    hd_keys = {rec["train_keys"]["model"] for rec in _records(tmp_path, "HD")}
+    assert sorted(forced.removed_models) == sorted(str(tmp_path / "models" / k) for k in hd_keys)
+    assert sum("--force: removed" in s for s in said) == 2
+    new_logs = _logs(tmp_path)
+    for key in hd_keys:
+        assert new_logs[key] == ["0 40", "40 40"]
+    for key in set(logs) - hd_keys:
+        assert new_logs[key] == logs[key], "Diffuser's models are not touched"
+    for rec in _records(tmp_path, "HD"):
+        assert rec["status"] == "finished" and rec["train_report"]["model"]["updates"] == 40
+
+
+def _records(tmp_path, label):
+    return [r for r in load_cell_records(tmp_path / "results") if r["label"] == label]
+
+
+def test_reeval_evaluates_finished_cells_from_checkpoints_without_training(tmp_path):
+    make_runner(tmp_path).run()
+    logs = _logs(tmp_path)
+    old = {r["key"]: r for r in _records(tmp_path, "Diffuser")}
+    said = []
+    summary = make_runner(tmp_path, reeval=True, only=["Diffuser"], echo=said.append).run()
+    assert sorted(summary.reevaluated) == sorted(old) and not summary.finished
+    assert _logs(tmp_path) == logs, "nothing trained"
+    assert sum("--reeval: evaluating finished cell" in s for s in said) == 4
+    for rec in _records(tmp_path, "Diffuser"):
+        assert rec["status"] == "finished" and "reevaluated" in rec
+        assert rec["train_report"] == old[rec["key"]]["train_report"]
+    eps = load_episodes(tmp_path / "results")
+    assert len(eps[eps.label == "Diffuser"]) == 4 * 2 * 6
+
+    # Missing checkpoints: reported failed, the stored result kept, nothing trained.
+    key = next(iter(old))
+    shutil.rmtree(tmp_path / "models" / old[key]["train_keys"]["model"])
+    said.clear()
+    summary = make_runner(tmp_path, reeval=True, only=["Diffuser"], echo=said.append).run()
+    lost = {k for k, r in old.items() if r["train_keys"] == old[key]["train_keys"]}
+    assert set(summary.failed) == lost and len(summary.reevaluated) == 4 - len(lost)
+    assert all(ResultStore(tmp_path / "results").status(k) == "finished" for k in lost)
+    assert any("stored result is kept" in s for s in said)
+    assert not (tmp_path / "models" / old[key]["train_keys"]["model"]).exists()
+
+
+def test_force_and_reeval_exclude_each_other(tmp_path):
+    from hdbench.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="exclude each other"):
+        make_runner(tmp_path, force=True, reeval=True)
 
 
 def test_only_rejects_unknown_labels(tmp_path):

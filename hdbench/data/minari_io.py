@@ -3,7 +3,9 @@
 dataset means (its env, its reference scores) is the env family's business.
 
 A missing id fails at once with DatasetNotFoundError, before minari is imported: the local path
-is checked first, and nothing is ever downloaded or retried.
+is checked first, and nothing is ever downloaded or retried. Hidden entries beside the datasets
+(`.<name>.lock`, `.<name>.partial-*`) belong to hdbench's dataset generation (see
+`hdbench.families.maze.datasets`); Minari ignores them.
 """
 
 from __future__ import annotations
@@ -75,9 +77,13 @@ def require_local(dataset_id: str, generate_hint: str | None = None) -> dict:
         raise DatasetNotFoundError(where + how)
     block = meta.get("hdbench")
     if block is not None and not block.get("complete"):
+        # hdbench now writes a dataset under a temporary name and renames it when complete, so
+        # only an older hdbench leaves this; generating the dataset again replaces it.
+        generate = generate_hint or "hdbench data generate NAME"
         raise HdbenchError(
-            f"dataset {dataset_id!r} is incomplete (interrupted generation?); delete "
-            f"{local_dataset_path(dataset_id)} and generate it again"
+            f"dataset {dataset_id!r} at {local_dataset_path(dataset_id)} is incomplete "
+            f"(interrupted generation by an older hdbench); `{generate}` (or the run that needs "
+            "it) removes it and generates it again"
         )
     return meta
 

@@ -4,7 +4,11 @@ Layout under `ckpt_dir`:
   latest.pt          model, EMA, optimiser, RNG states and step (resume point, replaced atomically)
   ema_<step>.pt      EMA weights at each checkpoint step (for evaluating along the budget)
   extra.pt           whatever the caller must keep beside the weights (normalisers, config)
-All are plain tensors and containers, loadable with `torch.load(weights_only=True)`.
+All are plain tensors and containers, loadable with `torch.load(weights_only=True)`. Every file is
+written atomically (a temporary name in the same folder, flushed, then renamed), so a process
+killed at any point leaves each file either whole or absent, never truncated; a temporary left by
+a killed process is removed when training in that folder starts again. Two processes must not
+train one folder at once: the runner holds a file lock per folder while it trains.
 """
 
 from __future__ import annotations
@@ -41,10 +45,29 @@ class NonFiniteLossError(RuntimeError):
     """Training produced a NaN or infinite loss."""
 
 
+_TMP_MARK = ".tmp"
+
+
 def _atomic_save(obj: dict, path: Path) -> None:
-    tmp = path.with_suffix(".tmp")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
+    """torch.save to a temporary beside `path`, flushed to disk, then renamed over `path`."""
+    path = Path(path)
+    tmp = path.with_name(f"{path.name}{_TMP_MARK}{os.getpid()}")
+    try:
+        with open(tmp, "wb") as f:
+            torch.save(obj, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _remove_stale_temporaries(ckpt_dir: Path) -> None:
+    # Left by a process killed inside _atomic_save (`*.tmp`: by hdbench before it named them by
+    # pid); the caller holds the folder's lock, so no live writer owns them.
+    for pattern in (f"*.pt{_TMP_MARK}*", f"*{_TMP_MARK}"):
+        for tmp in Path(ckpt_dir).glob(pattern):
+            tmp.unlink(missing_ok=True)
 
 
 def extra_path(ckpt_dir: Path) -> Path:
@@ -142,6 +165,7 @@ class Trainer:
         Returns {'updates', 'resumed_from', 'sec_per_100_updates', 'final_loss'}.
         """
         self.ckpt_dir.mkdir(parents=True, exist_ok=True)
+        _remove_stale_temporaries(self.ckpt_dir)
         if self.extra:
             _atomic_save(self.extra, extra_path(self.ckpt_dir))
         torch.manual_seed(self.s.seed)
@@ -182,12 +206,12 @@ class Trainer:
             if log is not None and (done % 10 == 0 or done == self.s.steps):
                 log("loss", loss_value, done)
             if done % self.s.checkpoint_every == 0 or done in self.snapshot_steps:
-                torch.save(self.ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, done))
+                _atomic_save(self.ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, done))
                 self._save(done, rng)
             if done % 50 == 0:
                 bar.set_postfix(loss=f"{loss_value:.4f}")
         if start >= self.s.steps and not snapshot_path(self.ckpt_dir, self.s.steps).exists():
-            torch.save(self.ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, self.s.steps))
+            _atomic_save(self.ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, self.s.steps))
         sec_per_100 = 100 * timed_seconds / timed_steps if timed_steps else float("nan")
         if log is not None and timed_steps:
             log("sec_per_100_updates", sec_per_100, self.s.steps)
