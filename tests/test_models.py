@@ -15,6 +15,7 @@ from hdbench.models.trainer import Trainer, TrainSettings, load_snapshot
 from hdbench.models.unet import TemporalUnet
 
 TOY_H = 16
+TOY_T = 16
 
 
 @pytest.mark.parametrize("horizon", [8, 16, 17, 26, 128, 384])
@@ -50,7 +51,7 @@ def _lines(rng: np.random.Generator, n: int) -> torch.Tensor:
 
 def _toy_diffusion(predict_epsilon: bool = False) -> GaussianDiffusion:
     net = TemporalUnet(2, dim=16, dim_mults=(1, 2), kernel_size=5)
-    return GaussianDiffusion(net, TOY_H, 2, n_timesteps=16, predict_epsilon=predict_epsilon)
+    return GaussianDiffusion(net, TOY_H, 2, n_timesteps=TOY_T, predict_epsilon=predict_epsilon)
 
 
 def test_conditioned_entries_are_held_exactly_in_every_sample() -> None:
@@ -242,3 +243,32 @@ def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
     assert report["resumed_from"] == 3 and report["updates"] == 6
     for p, q in zip(straight.module.parameters(), resumed.module.parameters(), strict=True):
         torch.testing.assert_close(p, q)
+
+
+def test_ddim_keeps_the_schedule_ends_and_the_conditions(trained_toy) -> None:
+    diffusion, _ = trained_toy
+    assert diffusion.ddim_timesteps(TOY_T) == list(range(TOY_T - 1, -1, -1))
+    few = diffusion.ddim_timesteps(4)
+    assert few[0] == TOY_T - 1 and few[-1] == 0 and len(few) == 4
+    x = _lines(np.random.default_rng(5), 8)
+    chain = diffusion.sample_ddim(_start_goal(x), 8, 4, return_chain=True)
+    assert chain.shape == (5, 8, TOY_H, 2)
+    assert torch.equal(chain[:, :, 0], x[:, 0].expand(5, -1, -1))
+    assert torch.equal(chain[:, :, -1], x[:, -1].expand(5, -1, -1))
+    with pytest.raises(ValueError, match="DDIM steps"):
+        diffusion.ddim_timesteps(TOY_T + 1)
+
+
+@pytest.mark.parametrize("steps", [TOY_T, TOY_T // 4])
+def test_ddim_samples_follow_the_data_like_ddpm(trained_toy, steps: int) -> None:
+    # At as many steps as training, and at a quarter of them, DDIM's samples stay as close to
+    # the true lines as DDPM's do (the same stated bound), and depend only on the initial noise.
+    diffusion, _ = trained_toy
+    x = _lines(np.random.default_rng(123), 64)
+    cond = _start_goal(x)
+    ddpm = diffusion.sample(cond, 64, generator=torch.Generator().manual_seed(1))
+    ddim = diffusion.sample_ddim(cond, 64, steps, generator=torch.Generator().manual_seed(1))
+    err_ddpm, err_ddim = (ddpm - x).abs().mean(), (ddim - x).abs().mean()
+    assert err_ddim < 0.06 and err_ddpm < 0.06
+    again = diffusion.sample_ddim(cond, 64, steps, generator=torch.Generator().manual_seed(1))
+    assert torch.equal(ddim, again)

@@ -217,3 +217,32 @@ def test_a_planner_can_train_again_in_the_same_process(umaze_episodes, tmp_path:
     report = planner.fit(umaze_episodes, tmp_path, data_key="k")
     assert report.components["dense"]["resumed_from"] == 0
     assert report.components["dense"]["updates"] == 4
+
+
+def test_ddim_planning_shares_the_models_and_holds_the_pins(umaze_episodes, tmp_path: Path) -> None:
+    ddpm = planners.build(PlannerConfig(planner="hd", horizon=120, K=15, **TINY), 4, 2)
+    ddpm.fit(umaze_episodes, tmp_path, data_key="k")
+    fast = planners.build(
+        PlannerConfig(planner="hd", horizon=120, K=15, sample_steps=2, **TINY), 4, 2
+    )
+    # Sampling only: the same trained models, loaded from the same folders.
+    assert fast.component_keys("k") == ddpm.component_keys("k")
+    fast.load(tmp_path, "k")
+    starts, goals = _starts_goals(2)
+    calls = []
+    for component in fast.components.values():
+        run = component.diffusion.sample_ddim
+
+        def counted(*args, _run=run, **kw):
+            calls.append(args[2])
+            return _run(*args, **kw)
+
+        component.diffusion.sample_ddim = counted
+    subgoals, full = fast.plan_full(starts, goals)
+    assert calls == [2, 2]  # high level, then all low-level segments in one batch
+    np.testing.assert_array_equal(full[:, ::15, :4], subgoals)
+    np.testing.assert_array_equal(subgoals[:, -1], goals)
+    with pytest.raises(ConfigError, match="sample_steps"):
+        planners.build(
+            PlannerConfig(planner="hd", horizon=120, sample_steps=2, guide_scale=0.1, **TINY), 4, 2
+        )

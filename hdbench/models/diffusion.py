@@ -164,3 +164,48 @@ class GaussianDiffusion(nn.Module):
             if chain is not None:
                 chain.append(x)
         return torch.stack(chain) if chain is not None else x
+
+    def ddim_timesteps(self, steps: int) -> list[int]:
+        """`steps` timesteps of the training schedule, evenly spaced, descending, ending at 0."""
+        if not 1 <= steps <= self.n_timesteps:
+            raise ValueError(f"DDIM steps must be in [1, {self.n_timesteps}], got {steps}")
+        grid = torch.linspace(0, self.n_timesteps - 1, steps).round().long().unique()
+        return sorted(grid.tolist(), reverse=True)
+
+    @torch.no_grad()
+    def sample_ddim(
+        self,
+        cond: Conditioning,
+        batch: int,
+        steps: int,
+        generator: torch.Generator | None = None,
+        return_chain: bool = False,
+    ) -> torch.Tensor:
+        """Deterministic DDIM sampling (eta = 0) over `steps` of the training timesteps ->
+        x0: (batch, horizon, dim); with `return_chain`, (len(timesteps) + 1, batch, horizon, dim).
+
+        Each step predicts x0 (clipped like DDPM's), infers the noise it implies, and jumps to
+        the next kept timestep along that same noise: x_s = sqrt(a_s) x0 + sqrt(1 - a_s) eps.
+        The only randomness is the initial noise, so a plan costs `steps` network calls instead
+        of `n_timesteps`. Conditioning is applied after every step, as in `sample`.
+        """
+        device = self.betas.device
+        shape = (batch, self.horizon, self.transition_dim)
+        x = cond.apply(torch.randn(shape, device=device, generator=generator))
+        chain = [x] if return_chain else None
+        timesteps = self.ddim_timesteps(steps)
+        for i, step in enumerate(timesteps):
+            t = torch.full((batch,), step, device=device, dtype=torch.long)
+            x0 = self.predict_x0(x, t)
+            a_t = _extract(self.alphas_cumprod, t, x.ndim)
+            eps = (x - a_t.sqrt() * x0) / (1 - a_t).sqrt()
+            if i + 1 < len(timesteps):
+                s = torch.full((batch,), timesteps[i + 1], device=device, dtype=torch.long)
+                a_s = _extract(self.alphas_cumprod, s, x.ndim)
+                x = a_s.sqrt() * x0 + (1 - a_s).sqrt() * eps
+            else:
+                x = x0
+            x = cond.apply(x)
+            if chain is not None:
+                chain.append(x)
+        return torch.stack(chain) if chain is not None else x

@@ -99,6 +99,8 @@ class DiffusionPlanner:
         self.components: dict[str, Component] = {
             name: Component(spec, name, device) for name, spec in self.specs().items()
         }
+        for component in self.components.values():
+            component.sample_steps = config.sample_steps
         self.generator = torch.Generator(device=device).manual_seed(config.seed)
         self.data_key: str | None = None
 

@@ -108,6 +108,9 @@ class Component:
         self.value_net: ValueNet | None = None
         self.value_scale = (0.0, 1.0)  # (mean, std) of training returns, J predicts z-scores
         self.step: int | None = None
+        # Sampling only, so not part of the spec or its key: DDIM over this many of the
+        # training timesteps (capped at T); None samples DDPM over all T.
+        self.sample_steps: int | None = None
 
     def _build_diffusion(self) -> GaussianDiffusion:
         s = self.spec
@@ -349,7 +352,11 @@ class Component:
         cond = Conditioning.at_steps(
             batch, s.length, s.feature_dim, steps, values, slice(0, s.obs_dim)
         )
-        x = self.diffusion.sample(cond, batch, guidance=guidance, generator=generator)
+        if self.sample_steps is not None and guidance is None:
+            steps_ddim = min(self.sample_steps, s.n_diffusion_steps)
+            x = self.diffusion.sample_ddim(cond, batch, steps_ddim, generator=generator)
+        else:
+            x = self.diffusion.sample(cond, batch, guidance=guidance, generator=generator)
         out = norm.unnormalize(x.float().cpu().numpy())
         for step in steps:
             # Pins are held exactly in normalised space; restore the caller's values bit for bit.

@@ -64,6 +64,9 @@ class PlannerConfig(BaseModel):
     goal_conditioned: bool = True
     # SD / the high level also diffuses the action at each jump (needed for SD's closed loop).
     sparse_actions: bool = False
+    # Plan with deterministic DDIM over this many of the training timesteps (each component's T
+    # caps it); None samples DDPM over all T, as trained. Sampling only: models are shared.
+    sample_steps: int | None = Field(None, ge=1)
 
 
 def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
@@ -86,6 +89,11 @@ def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
         raise ConfigError(
             f"key dim: {config.dim}; allowed: multiples of {GROUPS} (every block's GroupNorm has "
             f"{GROUPS} groups)"
+        )
+    if config.sample_steps is not None and config.guide_scale:
+        raise ConfigError(
+            f"key sample_steps: {config.sample_steps} with guide_scale {config.guide_scale}; "
+            "value guidance needs DDPM sampling here (leave sample_steps unset)"
         )
     if config.ema_every > config.train_steps:
         raise ConfigError(
