@@ -438,6 +438,7 @@ class Runner:
             run.set_tags(
                 {"hdbench.dataset_id": info.dataset_id, "hdbench.dataset_hash": info.data_hash}
             )
+            run.log_dataset(info.dataset_id, info.data_hash, info.dataset_id)
             run.log_params(_params(cell))
             frames = self._train_and_evaluate(cell, info, run, record, train)
             path = self.store.write_episodes(cell.key, pd.concat(frames, ignore_index=True))
@@ -446,7 +447,7 @@ class Runner:
             # The record first: killed between the two, the result stands and the next run
             # closes this MLflow run as FINISHED (the record names it).
             self.store.write_record(record)
-            run.end("FINISHED")
+            self._finish_run(cell, run, record)
         except KeyboardInterrupt:
             # Left `running` on disk: the next run redoes the cell (training resumes).
             if run is not None:
@@ -526,9 +527,6 @@ class Runner:
             loss = numbers.get("final_loss")
             if loss is not None and not math.isfinite(float(loss)):
                 raise CellFailed(f"component {comp!r} ended training with loss {loss}")
-            for name, value in numbers.items():
-                if isinstance(value, int | float):
-                    run.log_metric(f"{comp}/{name}", float(value), cell.config.train_steps)
 
     def _evaluate(
         self, cell: Cell, info: DatasetInfo, policy: Policy, updates: int, run: CellRun
@@ -562,7 +560,52 @@ class Runner:
         if recorder.saved is not None:
             path = self.store.save_plans(cell.key, updates, *recorder.saved)
             run.log_artifact(path, "plans")
+            if updates == cell.eval_steps[-1] and run.run_id:
+                self._log_plan_figure(cell, recorder.saved, updates, run)
         return df
+
+    def _log_plan_figure(self, cell: Cell, saved: tuple, updates: int, run: CellRun) -> None:
+        """The cell's saved plans at its full budget, drawn over the env, in its MLflow run."""
+        import tempfile
+
+        from hdbench.report.plots import plans_panel
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"plans_{updates}.png"
+            title = f"{cell.label} / {cell.env} / seed {cell.seed} ({updates:,} updates)"
+            plans_panel(self.family(cell.family), cell.env, *saved, title, path)
+            run.log_artifact(path, "plans")
+
+    def _finish_run(self, cell: Cell, run: CellRun, record: dict[str, Any]) -> None:
+        """Close the cell's run with its one-off numbers as tags (not single-point metrics),
+        and give its (label, env) parent the config and the score pooled over finished seeds."""
+        tags = {
+            f"hdbench.train.{comp}.{name}": value
+            for comp, numbers in (record.get("train_report") or {}).items()
+            for name, value in numbers.items()
+        }
+        for key in ("train_seconds", "eval_seconds"):
+            if key in record:
+                tags[f"hdbench.{key}"] = record[key]
+        if tags:
+            run.set_tags(tags)
+        run.end("FINISHED")
+        if not self.tracker.enabled:
+            return
+        finals = []
+        for other in expand(self.loaded):
+            same = (other.label, other.env) == (cell.label, cell.env)
+            if same and self.store.status(other.key) == "finished":
+                eps = self.store.episodes(other.key)
+                if eps is not None:
+                    finals.append(eps[eps["updates"] == eps["updates"].max()]["score"])
+        if not finals:
+            return
+        pooled = pd.concat(finals)
+        mean, se = mean_se(pooled)
+        params = {k: v for k, v in _params(cell).items() if k not in ("seed",)}
+        metrics = {"score_mean": mean, "score_se": se, "n_seeds": float(len(finals))}
+        self.tracker.update_group(cell, params, metrics, step=cell.eval_steps[-1])
 
 
 def _plain(numbers: dict[str, Any]) -> dict[str, Any]:

@@ -164,6 +164,19 @@ class CellRun:
         elif path.is_file():
             self.client.log_artifact(self.run_id, str(path), artifact_path)
 
+    def log_dataset(self, name: str, digest: str, source: str, context: str = "training") -> None:
+        """The training data as an MLflow dataset input (the UI's Datasets column)."""
+        from mlflow.entities import Dataset, DatasetInput, InputTag
+
+        dataset = Dataset(
+            name=name,
+            digest=digest,
+            source_type="minari",
+            source=json.dumps({"dataset_id": source}),
+        )
+        tags = [InputTag("mlflow.data.context", context)]
+        self.client.log_inputs(self.run_id, datasets=[DatasetInput(dataset, tags=tags)])
+
     def end(self, status: str = "FINISHED") -> None:
         self.flush()
         self.client.set_terminated(self.run_id, status=status)
@@ -189,6 +202,9 @@ class NullRun(CellRun):
         pass
 
     def log_artifact(self, path: Path, artifact_path: str | None = None) -> None:
+        pass
+
+    def log_dataset(self, name: str, digest: str, source: str, context: str = "training") -> None:
         pass
 
     def end(self, status: str = "FINISHED") -> None:
@@ -354,6 +370,25 @@ class Tracker:
         # The parent shows the group's latest state in the UI's run list.
         self.client.set_terminated(parent, status="FINISHED")
         return CellRun(self.client, run.info.run_id)
+
+    def update_group(
+        self, cell: Cell, params: dict[str, Any], metrics: dict[str, float], step: int
+    ) -> None:
+        """Give the (label, env) parent run what its seeds share: `params` (the config less the
+        seed, identical across seeds) and `metrics` pooled over its finished seeds, so the
+        collapsed run list shows a value per group."""
+        if not self.enabled:
+            return
+        exp = self.experiment(cell.suite)
+        parent = CellRun(
+            self.client, self.parent_run(exp, cell.label, cell.env, f"{cell.label} / {cell.env}")
+        )
+        logged = self.client.get_run(parent.run_id).data.params
+        # Params are immutable in MLflow: log only the ones not there yet.
+        parent.log_params({k: v for k, v in params.items() if k not in logged})
+        for name, value in metrics.items():
+            parent.log_metric(name, value, step)
+        parent.flush()
 
     def start_run(self, experiment: str, run_name: str, tags: dict[str, Any]) -> CellRun:
         """A top-level run (e.g. a sweep) in the named experiment."""

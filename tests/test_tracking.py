@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import mlflow
+import pandas as pd
+import pytest
 
 from hdbench.runner import Runner
 from hdbench.suites import load_suite
@@ -63,6 +65,24 @@ def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
     assert sorted(m.step for m in score) == [20, 40]
     artifacts = {a.path for a in client.list_artifacts(row["run_id"])}
     assert {"results", "plans"} <= artifacts
+    # A plan figure per cell run, at its full budget.
+    assert "plans/plans_40.png" in {a.path for a in client.list_artifacts(row["run_id"], "plans")}
+    # One-off numbers are tags, not single-point metrics.
+    assert row["tags.hdbench.train.model.updates"] == "40.0"
+    assert float(row["tags.hdbench.train_seconds"]) >= 0
+    assert not any(c.startswith("metrics.model/updates") for c in runs.columns)
+    # The training data is an MLflow dataset input.
+    inputs = client.get_run(row["run_id"]).inputs.dataset_inputs
+    assert [(i.dataset.name, i.dataset.digest) for i in inputs] == [
+        ("fake/maze2d-umaze-smoke", "abc123")
+    ]
+    # The parent carries the config and the score pooled over its two seeds.
+    parent = groups[groups["tags.hdbench.label"] == "HD"].iloc[0]
+    assert parent["params.K"] == "15" and pd.isna(parent.get("params.seed"))
+    assert parent["metrics.n_seeds"] == 2
+    episodes = pd.read_csv(tmp_path / "results" / "episodes.csv")
+    hd_final = episodes[(episodes["label"] == "HD") & (episodes["updates"] == 40)]["score"]
+    assert parent["metrics.score_mean"] == pytest.approx(hd_final.mean())
 
     # A second run of the same suite finds the same parents (no duplicate groups).
     runner.force = True

@@ -187,11 +187,7 @@ def plan_figures(
         fig, axes = _grid(len(panels))
         for ax, (label, updates, p) in zip(axes, panels, strict=False):
             family.draw(ax, env)
-            for i, plan in enumerate(p["plans"]):
-                ax.plot(plan[:, 0], plan[:, 1], lw=1, alpha=0.8, color=f"C{i % 10}")
-                ax.plot(*p["starts"][i, :2], "o", ms=4, color=f"C{i % 10}")
-                if p["goals"].shape[-1] >= 2:  # reward tasks have no goal
-                    ax.plot(*p["goals"][i, :2], "*", ms=9, color=f"C{i % 10}", mec="k", mew=0.5)
+            _draw_plans(ax, p["starts"], p["goals"], p["plans"])
             ax.set_title(f"{label} ({updates:,} updates)", fontsize=9)
         fig.suptitle(f"{spec.title}: plans (start o, goal *)")
         fig.tight_layout()
@@ -200,3 +196,32 @@ def plan_figures(
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+def _draw_plans(ax: plt.Axes, starts: np.ndarray, goals: np.ndarray, plans: np.ndarray) -> None:
+    for i, plan in enumerate(plans):
+        ax.plot(plan[:, 0], plan[:, 1], lw=1, alpha=0.8, color=f"C{i % 10}")
+        ax.plot(*starts[i, :2], "o", ms=4, color=f"C{i % 10}")
+        if goals.shape[-1] >= 2:  # reward tasks have no goal
+            ax.plot(*goals[i, :2], "*", ms=9, color=f"C{i % 10}", mec="k", mew=0.5)
+
+
+def plans_panel(
+    family,
+    env: str,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    plans: np.ndarray,
+    title: str,
+    path: Path,
+) -> Path:
+    """One cell's saved plans over the env's background, as a PNG (the runner logs it to the
+    cell's MLflow run). starts: (N, obs_dim), goals: (N, goal_dim), plans: (N, L, obs_dim)."""
+    fig, ax = plt.subplots(figsize=(4.2, 3.6))
+    family.draw(ax, env)
+    _draw_plans(ax, np.asarray(starts), np.asarray(goals), np.asarray(plans))
+    ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
