@@ -22,7 +22,8 @@ Usage:
   .venv/bin/python bench/wallclock.py --mazes umaze --repeats 1 --train-updates 1   # quick check
   .venv/bin/python bench/wallclock.py --T 32 --low-T 32 --bf16  # a cheaper CPU recipe
 Flags: --mazes, --repeats, --train-updates, --T (every model), --low-T (HD low level only),
---low-dim-mults, --grad-accumulate (paper recipe: 2), --bf16, --threads, --device, --paper.
+--low-dim-mults, --grad-accumulate (paper recipe: 2), --bf16, --sample-steps (DDIM), --threads,
+--device, --paper.
 """
 
 from __future__ import annotations
@@ -160,6 +161,7 @@ def planner_config(args, maze: str, kind: str, train_steps: int) -> PlannerConfi
         train_steps=train_steps,
         checkpoint_every=10**9,
         bf16=args.bf16,
+        sample_steps=args.sample_steps,
     )
 
 
@@ -234,6 +236,12 @@ def main(argv: list[str] | None = None) -> None:
         "--grad-accumulate", type=int, default=2, help="batches per update (paper recipe: 2)"
     )
     parser.add_argument("--bf16", action="store_true", help="bf16 autocast in training")
+    parser.add_argument(
+        "--sample-steps",
+        type=int,
+        default=None,
+        help="plan with DDIM over this many timesteps (default: DDPM over all T)",
+    )
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--no-train", action="store_true", help="skip the training timings")
@@ -277,7 +285,8 @@ def main(argv: list[str] | None = None) -> None:
     print(
         f"Training: batch 32 x {args.grad_accumulate} accumulated per update, "
         f"{args.train_updates} timed updates after {WARMUP_UPDATES} warm-up. "
-        f"Planning: one start/goal, random-init weights, median of {args.repeats} after a warm-up."
+        f"Planning: one start/goal, random-init weights, median of {args.repeats} after a warm-up"
+        + (f", DDIM over {args.sample_steps} steps." if args.sample_steps else ", DDPM.")
     )
     if paper is None:
         print("Paper values: not found (pass --paper PATH to the tex); shown as n/a.")

@@ -95,11 +95,6 @@ def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
             f"key sample_steps: {config.sample_steps} with guide_scale {config.guide_scale}; "
             "value guidance needs DDPM sampling here (leave sample_steps unset)"
         )
-    if config.ema_every > config.train_steps:
-        raise ConfigError(
-            f"key ema_every: {config.ema_every} exceeds train_steps {config.train_steps}; the EMA "
-            "would never update"
-        )
     if hierarchical and (config.horizon % config.K or config.horizon // config.K < 2):
         fits = [k for k in range(1, config.horizon // 2 + 1) if config.horizon % k == 0]
         raise ConfigError(
