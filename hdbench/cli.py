@@ -85,11 +85,37 @@ def _cmd_run(args: argparse.Namespace) -> int:
         reuse_only=args.reuse_only,
         tracker=tracker,
     )
-    summary = runner.run()
+    summary = _executor(args).run(runner)
     print(f"{loaded.name}: {summary}; results in {runner.store.root}")
     if tracker.enabled:
         print(f"MLflow store: {tracker.uri} (browse with `make ui` or `hdbench ui`)")
     return 1 if summary.failed else 0
+
+
+def _executor(args: argparse.Namespace):
+    """The executor `run` was asked for; the Ray flags only go with `--executor ray`."""
+    from hdbench.errors import ConfigError
+    from hdbench.executors import make_executor
+
+    if args.executor != "ray":
+        given = [
+            flag
+            for flag, value in (
+                ("--address", args.address),
+                ("--cpus-per-cell", args.cpus_per_cell),
+                ("--gpus-per-cell", args.gpus_per_cell),
+            )
+            if value is not None
+        ]
+        if given:
+            raise ConfigError(f"{', '.join(given)}: only with --executor ray")
+        return make_executor(args.executor)
+    return make_executor(
+        "ray",
+        address=args.address,
+        cpus_per_cell=args.cpus_per_cell if args.cpus_per_cell is not None else 1,
+        gpus_per_cell=args.gpus_per_cell if args.gpus_per_cell is not None else 0,
+    )
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -145,13 +171,41 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     loaded = load_suite(args.suite)
     _set_threads(args.threads)
-    study = run_sweep(
-        loaded,
-        trials=args.trials,
-        tracker=Tracker(enabled=not args.no_mlflow),
-        force=args.force,
-        reeval=args.reeval,
-    )
+    tracker = Tracker(enabled=not args.no_mlflow)
+    executor = _executor(args)
+    if executor.name == "ray":
+        import optuna
+
+        from hdbench.errors import ConfigError
+        from hdbench.executors.ray_executor import sweep_on_ray
+        from hdbench.runner import Runner, default_results_dir
+        from hdbench.sweep import default_storage
+
+        storage = args.storage or default_storage()
+        # The settings every worker's trials use (results dir, model store, MLflow).
+        runner = Runner(
+            loaded,
+            results_dir=default_results_dir(f"{loaded.name}-sweep"),
+            tracker=tracker,
+            force=args.force,
+            reeval=args.reeval,
+        )
+        if loaded.suite.sweep is None:
+            raise ConfigError(f"{loaded.path}: no `sweep:` section; add baseline, env, space")
+        trials = args.trials or loaded.suite.sweep.trials
+        sweep_on_ray(
+            executor, loaded, trials=trials, workers=args.workers, storage=storage, runner=runner
+        )
+        study = optuna.load_study(study_name=f"{loaded.name}-sweep", storage=storage)
+    else:
+        study = run_sweep(
+            loaded,
+            trials=args.trials,
+            storage=args.storage,
+            tracker=tracker,
+            force=args.force,
+            reeval=args.reeval,
+        )
     done = [t for t in study.trials if t.value is not None]
     if done:
         print(f"best of {len(done)} trials: {study.best_value:.1f} with {study.best_params}")
@@ -215,6 +269,37 @@ def _demo_summary(report_dir: Path, committed: bool = False) -> str:
     return "\n".join(lines)
 
 
+def _add_executor_flags(p: argparse.ArgumentParser, unit: str) -> None:
+    """--executor and the Ray flags, for `run` (a task per cell) and `sweep` (per worker)."""
+    p.add_argument(
+        "--executor",
+        choices=["local", "ray"],
+        default="local",
+        help=f"where {unit}s run: local (this process, default) or ray (one Ray task per {unit}; "
+        "needs pip install 'hdbench[ray]' and a filesystem every worker sees)",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address (as `ray start --head` prints it, or auto); default: start a "
+        "local Ray instance for this run",
+    )
+    p.add_argument(
+        "--cpus-per-cell",
+        type=float,
+        default=None,
+        metavar="N",
+        help=f"CPUs Ray reserves for each {unit}, also its torch threads (default 1)",
+    )
+    p.add_argument(
+        "--gpus-per-cell",
+        type=float,
+        default=None,
+        metavar="G",
+        help=f"GPUs Ray reserves for each {unit} (default 0; > 0 trains on cuda)",
+    )
+
+
 def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     run = sub.add_parser(
         "run",
@@ -237,6 +322,7 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="only copy cells finished by other suites (same key); train and evaluate nothing",
     )
+    _add_executor_flags(run, "cell")
     run.set_defaults(func=_cmd_run)
 
     report = sub.add_parser(
@@ -268,6 +354,19 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     )
     sweep.add_argument("suite", help="suite name or path (needs a `sweep:` section)")
     sweep.add_argument("--trials", type=int, default=None, help="default: the suite's")
+    sweep.add_argument(
+        "--workers",
+        type=int,
+        default=2,
+        help="with --executor ray: parallel Ray workers asking one Optuna study for trials",
+    )
+    sweep.add_argument(
+        "--storage",
+        default=None,
+        help="Optuna storage URL (default sqlite:///optuna.db in the project; on a cluster use "
+        "an RDB URL every worker reaches, e.g. postgresql://...)",
+    )
+    _add_executor_flags(sweep, "worker")
     sweep.set_defaults(func=_cmd_sweep)
 
     demo = sub.add_parser(

@@ -215,12 +215,14 @@ class Runner:
             cells = [c for c in cells if c.seed in self.seeds]
         return cells
 
-    def run(self) -> RunSummary:
+    def run(self, cells: Iterable[Cell] | None = None) -> RunSummary:
         """Run (or skip) every cell; failures are recorded and do not stop the suite. Cells
-        another process is computing are put off to the end, then waited for."""
+        another process is computing are put off to the end, then waited for. `cells` (default
+        `self.cells()`) runs only those: an executor runs one cell per task this way
+        (`hdbench.executors`)."""
         summary = RunSummary()
         self._summary = summary
-        cells = self.cells()
+        cells = self.cells() if cells is None else list(cells)
         self._retrained.clear()
         bar = tqdm(
             total=len(cells),

@@ -69,6 +69,7 @@ def run_sweep(
     progress: bool = True,
     force: bool = False,
     reeval: bool = False,
+    sampler_seed: int | None = None,
 ):
     """Run (or continue) the suite's sweep; returns the optuna Study. Objective: mean normalised
     score at the full budget over the cell's evaluation episodes (maximised). `force` retrains
@@ -146,7 +147,10 @@ def run_sweep(
         storage=storage or default_storage(),
         load_if_exists=True,
         direction="maximize",
-        sampler=optuna.samplers.TPESampler(seed=spec.seed),
+        # Parallel workers on one study pass distinct seeds, so they do not propose in lockstep.
+        sampler=optuna.samplers.TPESampler(
+            seed=spec.seed if sampler_seed is None else sampler_seed
+        ),
     )
     try:
         study.optimize(objective, n_trials=trials or spec.trials, catch=(RuntimeError,))

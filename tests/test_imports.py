@@ -105,7 +105,7 @@ LAYERS = [
     ("hdbench.suites",),
     ("hdbench.results", "hdbench.tracking", "hdbench.migrate"),
     ("hdbench.runner", "hdbench.report"),
-    ("hdbench.sweep",),
+    ("hdbench.sweep", "hdbench.executors"),
     ("hdbench.cli",),
 ]
 
