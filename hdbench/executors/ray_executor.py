@@ -20,7 +20,8 @@ from __future__ import annotations
 import dataclasses
 import shutil
 import uuid
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -206,12 +207,39 @@ class RayExecutor:
                 "--cpus-per-cell / --gpus-per-cell or add nodes)"
             )
 
+    @contextmanager
+    def _cluster(self) -> Iterator[Any]:
+        """The `ray` module, connected: a Ray already initialised in this process is used as it
+        is (tests); else `address` is joined, or a local instance started, for the duration and
+        shut down afterwards. Raises ConfigError when one task would not fit the cluster."""
+        ray = require_ray()
+        started = not ray.is_initialized()
+        if started:
+            options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": True}
+            if self.address is None:
+                options["num_cpus"] = self.num_cpus
+            ray.init(address=self.address, **options)
+        try:
+            self._check_fits(ray)
+            yield ray
+        finally:
+            if started:
+                ray.shutdown()
+
+    def _remote(self, ray: Any, fn: Callable[..., Any]) -> Any:
+        """`fn` as a Ray task with this executor's resources, retries and worker environment
+        (exceptions are not retried: a failing cell or trial is already recorded as failed)."""
+        return ray.remote(fn).options(
+            num_cpus=self.cpus_per_cell,
+            num_gpus=self.gpus_per_cell,
+            max_retries=self.max_retries,
+            retry_exceptions=False,
+            runtime_env={"env_vars": self._env()},
+        )
+
     def run(self, runner: Runner) -> RunSummary:
         """Every selected cell as one Ray task; finished cells are skipped here, as locally."""
         from hdbench.runner import RunSummary
-
-        ray = require_ray()
-        from ray.exceptions import RayError
 
         summary = RunSummary()
         cells = runner.cells()
@@ -224,57 +252,56 @@ class RayExecutor:
         if not todo:
             runner.store.consolidate()
             return summary
-        started = False
-        if not ray.is_initialized():
-            options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": True}
-            if self.address is None:
-                options["num_cpus"] = self.num_cpus
-            ray.init(address=self.address, **options)
-            started = True
         token = uuid.uuid4().hex[:12]
         task = self._task(runner, token)
         try:
-            self._check_fits(ray)
-            remote = ray.remote(run_cell_task).options(
-                num_cpus=self.cpus_per_cell,
-                num_gpus=self.gpus_per_cell,
-                max_retries=self.max_retries,
-                retry_exceptions=False,
-                runtime_env={"env_vars": self._env()},
-            )
-            loaded_ref = ray.put(runner.loaded)
-            task_ref = ray.put(task)
-            pending = {remote.remote(loaded_ref, cell, task_ref): cell for cell in todo}
-            self.echo(
-                f"{runner.loaded.name}: {len(pending)} cells as Ray tasks "
-                f"({self.cpus_per_cell} CPUs, {self.gpus_per_cell} GPUs each), "
-                f"{len(summary.skipped)} already finished"
-            )
-            try:
-                while pending:
-                    done, _ = ray.wait(list(pending), num_returns=1)
-                    for ref in done:
-                        cell = pending.pop(ref)
-                        name = f"cell {cell.label} {cell.env} seed {cell.seed}"
-                        try:
-                            _merge(summary, ray.get(ref))
-                        except RayError as err:
-                            # Retries spent (or the task itself broke): left `running` on disk,
-                            # the next run redoes it.
-                            summary.failed.append(cell.key)
-                            self.echo(f"{name}: Ray task failed: {type(err).__name__}: {err}")
-                        else:
-                            self.echo(f"{name}: done ({len(cells) - len(pending)}/{len(cells)})")
-            except KeyboardInterrupt:
-                for ref in pending:
-                    ray.cancel(ref, force=True)
-                raise
+            with self._cluster() as ray:
+                self._dispatch(ray, runner, todo, task, cells, summary)
         finally:
             runner.store.consolidate()
             shutil.rmtree(_marks_folder(task.model_root, token), ignore_errors=True)
-            if started:
-                ray.shutdown()
         return summary
+
+    def _dispatch(
+        self,
+        ray: Any,
+        runner: Runner,
+        todo: list[Cell],
+        task: CellTask,
+        cells: list[Cell],
+        summary: RunSummary,
+    ) -> None:
+        """One task per cell in `todo`; their summaries merged into `summary` as they end."""
+        from ray.exceptions import RayError
+
+        remote = self._remote(ray, run_cell_task)
+        loaded_ref = ray.put(runner.loaded)
+        task_ref = ray.put(task)
+        pending = {remote.remote(loaded_ref, cell, task_ref): cell for cell in todo}
+        self.echo(
+            f"{runner.loaded.name}: {len(pending)} cells as Ray tasks "
+            f"({self.cpus_per_cell} CPUs, {self.gpus_per_cell} GPUs each), "
+            f"{len(summary.skipped)} already finished"
+        )
+        try:
+            while pending:
+                done, _ = ray.wait(list(pending), num_returns=1)
+                for ref in done:
+                    cell = pending.pop(ref)
+                    name = f"cell {cell.label} {cell.env} seed {cell.seed}"
+                    try:
+                        _merge(summary, ray.get(ref))
+                    except RayError as err:
+                        # Retries spent (or the task itself broke): left `running` on disk,
+                        # the next run redoes it.
+                        summary.failed.append(cell.key)
+                        self.echo(f"{name}: Ray task failed: {type(err).__name__}: {err}")
+                    else:
+                        self.echo(f"{name}: done ({len(cells) - len(pending)}/{len(cells)})")
+        except KeyboardInterrupt:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise
 
 
 def run_sweep_task(
@@ -322,26 +349,12 @@ def sweep_on_ray(
     """Run `trials` trials of the suite's sweep as `workers` parallel Ray tasks on one Optuna
     study. `runner` carries the settings (results dir, model root, MLflow, fakes in tests).
     Storage: an RDB URL (PostgreSQL, MySQL) on a cluster; sqlite only on one machine."""
-    ray = require_ray()
     if workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {workers}")
-    started = False
-    if not ray.is_initialized():
-        options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": True}
-        if executor.address is None:
-            options["num_cpus"] = executor.num_cpus
-        ray.init(address=executor.address, **options)
-        started = True
-    try:
-        executor._check_fits(ray)
-        task = executor._task(runner, uuid.uuid4().hex[:12])
-        remote = ray.remote(run_sweep_task).options(
-            num_cpus=executor.cpus_per_cell,
-            num_gpus=executor.gpus_per_cell,
-            max_retries=executor.max_retries,
-            runtime_env={"env_vars": executor._env()},
-        )
-        shares = [trials // workers + (i < trials % workers) for i in range(workers)]
+    task = executor._task(runner, uuid.uuid4().hex[:12])
+    shares = [trials // workers + (i < trials % workers) for i in range(workers)]
+    with executor._cluster() as ray:
+        remote = executor._remote(ray, run_sweep_task)
         refs = [
             remote.remote(loaded, share, i, _absolute_uri(storage), task)
             for i, share in enumerate(shares)
@@ -349,9 +362,6 @@ def sweep_on_ray(
         ]
         executor.echo(f"{loaded.name}: {trials} sweep trials over {len(refs)} Ray workers")
         ray.get(refs)
-    finally:
-        if started:
-            ray.shutdown()
 
 
 def _absolute_uri(uri: str) -> str:
