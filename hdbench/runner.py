@@ -171,6 +171,9 @@ class Runner:
         self.model_root = Path(model_root or default_model_root())
         self.tracker = tracker or Tracker()
         self._families: dict[str, EnvFamily] = dict(families or {})
+        # Families created here are closed by `run`; given ones belong to the caller (a sweep
+        # shares one across its trials and closes it at the end).
+        self._created: set[str] = set()
         self.planner_factory = planner_factory or _build_planner
         self.force = force
         self.reeval = reeval
@@ -194,6 +197,7 @@ class Runner:
         """The family instance that serves `name` (created from the registry on first use)."""
         if name not in self._families:
             self._families[name] = family_registry.create(name)
+            self._created.add(name)
         return self._families[name]
 
     def cells(self) -> list[Cell]:
@@ -247,8 +251,8 @@ class Runner:
         finally:
             bar.close()
             self.store.consolidate()
-            for family in self._families.values():
-                family.close()
+            for name in self._created:
+                self._families[name].close()
         return summary
 
     def _close_dead_runs(self) -> None:

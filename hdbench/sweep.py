@@ -83,7 +83,9 @@ def run_sweep(
     # One family instance for every trial, so its simulators are built once and closed at the end.
     family = family_registry.env_spec(spec.env).family
     shared = dict(families or {})
-    shared.setdefault(family, family_registry.create(family))
+    created = family not in shared
+    if created:
+        shared[family] = family_registry.create(family)
     results_dir = results_dir or default_results_dir(f"{loaded.name}-sweep")
     store = ResultStore(results_dir)
     sweep_run = tracker.start_run(
@@ -155,8 +157,8 @@ def run_sweep(
     try:
         study.optimize(objective, n_trials=trials or spec.trials, catch=(RuntimeError,))
     finally:
-        for fam in shared.values():
-            fam.close()
+        if created:  # a family the caller gave is the caller's to close
+            shared[family].close()
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     if done:
         sweep_run.log_metric("best_score", study.best_value, len(study.trials))
