@@ -271,22 +271,21 @@ def summary_block(
     if not sel.failed.empty:
         ran += f" ({len(sel.failed)} failed)"
     lines = ["## Summary", "", f"- **What ran**: {ran}."]
+
+    def counts_line(title: str, table: pd.DataFrame, verdicts: list[str]) -> str:
+        counts = claims_mod.verdict_counts(table, verdicts)
+        return (
+            f"- **{title}** ({len(table)}): "
+            + ", ".join(f"{n} {v}" for v, n in counts.items())
+            + "."
+        )
+
     if claims.empty:
         lines.append("- **Claims**: none declared.")
     else:
-        counts = claims_mod.verdict_counts(claims, claims_mod.VERDICTS)
-        lines.append(
-            f"- **Claims** ({len(claims)}): "
-            + ", ".join(f"{n} {v}" for v, n in counts.items())
-            + "."
-        )
+        lines.append(counts_line("Claims", claims, claims_mod.VERDICTS))
     if not floors.empty:
-        counts = claims_mod.verdict_counts(floors, floors_mod.VERDICTS)
-        lines.append(
-            f"- **Sanity floors** ({len(floors)}): "
-            + ", ".join(f"{n} {v}" for v, n in counts.items())
-            + "."
-        )
+        lines.append(counts_line("Sanity floors", floors, floors_mod.VERDICTS))
     if not totals.empty:
         total = totals.iloc[-1]
         copied, sources = _copied_from(sel)
