@@ -82,7 +82,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         reeval=args.reeval,
         only=args.only,
         seeds=args.seeds,
+        envs=args.envs,
         reuse_only=args.reuse_only,
+        train_only=args.train_only,
         tracker=tracker,
     )
     summary = _executor(args).run(runner)
@@ -318,9 +320,21 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         help="only these training seeds (split a suite across processes or machines)",
     )
     run.add_argument(
+        "--envs",
+        nargs="+",
+        metavar="ENV",
+        help="only these envs of the suite (another way to split it across processes)",
+    )
+    run.add_argument(
         "--reuse-only",
         action="store_true",
         help="only copy cells finished by other suites (same key); train and evaluate nothing",
+    )
+    run.add_argument(
+        "--train-only",
+        action="store_true",
+        help="train (resumably) the models of unfinished cells and evaluate nothing; a later "
+        "run without it evaluates them",
     )
     _add_executor_flags(run, "cell")
     run.set_defaults(func=_cmd_run)

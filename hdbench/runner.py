@@ -56,7 +56,7 @@ from hdbench.planners.interfaces import Policy
 from hdbench.results import EPISODE_COLUMNS, ResultStore, load_cell_records
 from hdbench.stats import mean_se
 from hdbench.suites import Cell, LoadedSuite, expand
-from hdbench.tracking import CellRun, Tracker, git_commit
+from hdbench.tracking import CellRun, NullRun, Tracker, git_commit
 
 PlannerFactory = Callable[[PlannerConfig, int, int], Any]
 
@@ -96,6 +96,7 @@ class RunSummary:
     failed: list[str] = field(default_factory=list)
     reused: list[str] = field(default_factory=list)
     not_run: list[str] = field(default_factory=list)  # reuse_only: nothing to copy
+    trained: list[str] = field(default_factory=list)  # train_only: models trained, no result
     removed_models: list[str] = field(default_factory=list)  # force: retrained from update 0
 
     def __str__(self) -> str:
@@ -108,6 +109,8 @@ class RunSummary:
         text += f", {len(self.reused)} copied from other suites, {len(self.failed)} failed"
         if self.removed_models:
             text += f", {len(self.removed_models)} model folders retrained from scratch (--force)"
+        if self.trained:
+            text += f", {len(self.trained)} trained and not evaluated (--train-only)"
         return text + (f", {len(self.not_run)} not run (--reuse-only)" if self.not_run else "")
 
 
@@ -140,8 +143,12 @@ class Runner:
       reeval      evaluate each finished cell again from its existing checkpoints, training
                   nothing (a cell whose checkpoints are missing is reported failed and its
                   stored result kept); cells not finished run as usual. Excludes `force`.
-      only        baseline labels to run; seeds: training seeds to run (a split of the suite
-                  between processes); reuse_only: only copy finished cells from sibling suites.
+      only        baseline labels to run; seeds, envs: training seeds and envs to run (splits
+                  of the suite between processes); reuse_only: only copy finished cells from
+                  sibling suites.
+      train_only  train (or resume) the models of every unfinished planner cell and stop there:
+                  no evaluation, no result, no MLflow run (the training is fetched later by a
+                  plain run, whose cells then only evaluate). Excludes `reeval`.
     """
 
     def __init__(
@@ -157,7 +164,9 @@ class Runner:
         reeval: bool = False,
         only: list[str] | None = None,
         seeds: list[int] | None = None,
+        envs: list[str] | None = None,
         reuse_only: bool = False,
+        train_only: bool = False,
         progress: bool = True,
         log_checkpoints: bool = True,
         echo: Callable[[str], None] = print,
@@ -166,6 +175,8 @@ class Runner:
             raise ConfigError(
                 "force (retrain and evaluate) and reeval (evaluate only) exclude each other"
             )
+        if train_only and reeval:
+            raise ConfigError("train_only (train, no evaluation) and reeval exclude each other")
         self.loaded = loaded
         self.store = ResultStore(results_dir or default_results_dir(loaded.name))
         self.model_root = Path(model_root or default_model_root())
@@ -181,9 +192,11 @@ class Runner:
         # Splitting a suite by seed lets two processes (or machines) share it without ever
         # training the same model directory at once.
         self.seeds = seeds
+        self.envs = envs
         # Only copy finished cells from sibling suites, compute nothing (safe beside a run that
         # is training the same models).
         self.reuse_only = reuse_only
+        self.train_only = train_only
         self.progress = progress
         self.log_checkpoints = log_checkpoints
         self.echo = echo
@@ -201,7 +214,7 @@ class Runner:
         return self._families[name]
 
     def cells(self) -> list[Cell]:
-        """The suite's cells, filtered by `only` (baseline labels) and `seeds`."""
+        """The suite's cells, filtered by `only` (baseline labels), `seeds` and `envs`."""
         cells = expand(self.loaded)
         if self.only:
             labels = {c.label for c in cells}
@@ -217,6 +230,14 @@ class Runner:
                     f"--seeds {unknown_seeds}: not among the suite's seeds; allowed: {allowed}"
                 )
             cells = [c for c in cells if c.seed in self.seeds]
+        if self.envs is not None:
+            allowed_envs = list(self.loaded.suite.envs)
+            unknown_envs = [x for x in self.envs if x not in allowed_envs]
+            if unknown_envs:
+                raise ConfigError(
+                    f"--envs {unknown_envs}: not among the suite's envs; allowed: {allowed_envs}"
+                )
+            cells = [c for c in cells if c.env in self.envs]
         return cells
 
     def run(self, cells: Iterable[Cell] | None = None) -> RunSummary:
@@ -331,6 +352,11 @@ class Runner:
         if self.reuse_only:
             summary.not_run.append(cell.key)
             return
+        if self.train_only:
+            if cell.kind == "planner":
+                self.train_models(cell)
+                summary.trained.append(cell.key)
+            return
         reeval = self.reeval and was_finished
         if reeval:
             missing = self._missing_checkpoints(cell)
@@ -350,6 +376,17 @@ class Runner:
             self.echo(f"{self._name(cell)} failed: {record['error']}")
         else:
             (summary.reevaluated if reeval else summary.finished).append(cell.key)
+
+    def train_models(self, cell: Cell) -> None:
+        """Train (or resume) a planner cell's component models, under their locks; nothing
+        is evaluated or recorded."""
+        assert cell.config is not None
+        info = self._dataset(cell)
+        planner = self.planner_factory(cell.config, info.obs_dim, info.act_dim)
+        keys = planner.component_keys(info.data_key)
+        self.echo(f"--train-only: training {self._name(cell)} ({', '.join(sorted(keys))})")
+        with self._model_locks(keys.values()):
+            self._train(cell, info, planner, keys, NullRun(), {})
 
     def _missing_checkpoints(self, cell: Cell) -> str:
         """Why a finished cell cannot be evaluated from its checkpoints ('' when it can)."""
@@ -494,6 +531,10 @@ class Runner:
             t0 = time.perf_counter()
             for step in cell.eval_steps:
                 planner.load(self.model_root, info.data_key, step)
+                # Paired evaluation: the same noise at every evaluation, shared by planners
+                # that share a component (see DiffusionPlanner.reseed).
+                if hasattr(planner, "reseed"):
+                    planner.reseed()
                 frames.append(self._evaluate(cell, info, planner, step, run))
             record["eval_seconds"] = round(time.perf_counter() - t0, 3)
             if self.log_checkpoints:

@@ -72,6 +72,9 @@ cpu:
     ema_decay: 0.995
     ema_start: 1000
     ema_every: 10
+    # One run keeps four weight averages (raw weights, and windows of ~200, ~1000 and ~2000
+    # updates); ema_decay / ema_every pick the one that plans, without retraining.
+    ema_tracked: [[0.995, 10], [0.999, 1], [0.995, 1], [0.0, 1]]
     train_steps: 8000
     checkpoint_every: 1000
     bf16: true

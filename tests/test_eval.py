@@ -35,10 +35,16 @@ def refs() -> ReferenceScores:
 
 def test_expert_reaches_goal_and_scores_100_by_construction(refs: ReferenceScores) -> None:
     recs = rollout(
-        ExpertPolicy(UMAZE), UMAZE, N, seed=REF_SEED, protocol=CLOSED, ref=refs.for_task("maze2d")
+        ExpertPolicy(UMAZE),
+        UMAZE,
+        N,
+        seed=REF_SEED,
+        protocol=CLOSED,
+        own_ref=refs.for_task("maze2d"),
     )
     assert np.mean([r["reached"] for r in recs]) >= 0.95
-    assert np.mean([r["score"] for r in recs]) == pytest.approx(100.0)
+    # hdbench's own scale: the expert's returns under the env's 0.45 reward are its maximum.
+    assert np.mean([r["score_own"] for r in recs]) == pytest.approx(100.0)
     # Multi2D: a random goal cell per episode, and the expert still gets there.
     multi = rollout(ExpertPolicy(UMAZE), UMAZE, N, seed=7, multi_goal=True, protocol=CLOSED)
     assert np.mean([r["reached"] for r in multi]) >= 0.95
@@ -47,17 +53,16 @@ def test_expert_reaches_goal_and_scores_100_by_construction(refs: ReferenceScore
 
 def test_random_scores_near_zero(refs: ReferenceScores) -> None:
     recs = rollout(
-        RandomPolicy(seed=5), UMAZE, N, seed=123, protocol=CLOSED, ref=refs.for_task("maze2d")
+        RandomPolicy(seed=5), UMAZE, N, seed=123, protocol=CLOSED, own_ref=refs.for_task("maze2d")
     )
-    assert abs(np.mean([r["score"] for r in recs])) < 15.0
+    assert abs(np.mean([r["score_own"] for r in recs])) < 15.0
     assert refs.maze2d_max > refs.maze2d_min + 100
 
 
 def test_records_are_reproducible_and_complete() -> None:
-    a = rollout(StraightToGoalPolicy(), UMAZE, 6, seed=11, protocol=CLOSED, ref=(0.0, 300.0))
-    b = rollout(
-        StraightToGoalPolicy(), UMAZE, 6, seed=11, protocol=CLOSED, ref=(0.0, 300.0), max_envs=4
-    )
+    refs = dict(ref=(0.0, 300.0), own_ref=(0.0, 300.0))
+    a = rollout(StraightToGoalPolicy(), UMAZE, 6, seed=11, protocol=CLOSED, **refs)
+    b = rollout(StraightToGoalPolicy(), UMAZE, 6, seed=11, protocol=CLOSED, max_envs=4, **refs)
     assert a == b  # chunking changes nothing
     for i, r in enumerate(a):
         assert r["episode"] == i and r["eval_episode_seed"] == 11 + i
@@ -129,9 +134,9 @@ def test_follow_plan_is_diffusers_controller() -> None:
 
 def test_straight_to_goal_between_random_and_expert(refs: ReferenceScores) -> None:
     ref = refs.for_task("maze2d")
-    straight = rollout(StraightToGoalPolicy(), UMAZE, N, seed=300, protocol=CLOSED, ref=ref)
-    expert = rollout(ExpertPolicy(UMAZE), UMAZE, N, seed=300, protocol=CLOSED, ref=ref)
-    mean = lambda recs: np.mean([r["score"] for r in recs])  # noqa: E731
+    straight = rollout(StraightToGoalPolicy(), UMAZE, N, seed=300, protocol=CLOSED, own_ref=ref)
+    expert = rollout(ExpertPolicy(UMAZE), UMAZE, N, seed=300, protocol=CLOSED, own_ref=ref)
+    mean = lambda recs: np.mean([r["score_own"] for r in recs])  # noqa: E731
     assert 0 < mean(straight) < mean(expert)
 
 
@@ -141,9 +146,42 @@ def test_normalized_score() -> None:
     np.testing.assert_allclose(normalized_score(np.array([20.0, 40.0]), 10.0, 30.0), [50, 150])
 
 
-def test_reference_table_labels_d4rl_not_comparable(refs: ReferenceScores) -> None:
+def test_reference_table_shows_ours_beside_d4rls(refs: ReferenceScores) -> None:
     table = reference_table({"umaze": refs})
-    assert "not comparable" in table and "161.86" in table and f"{refs.maze2d_max:.2f}" in table
+    assert "161.86" in table and f"{refs.maze2d_max:.2f}" in table and "0.45" in table
+
+
+def test_returns_count_d4rls_radius_and_the_envs_radius_apart() -> None:
+    """`return` counts steps within D4RL's 0.5 of the goal, `return_own` within the env's 0.45;
+    the 0.5 disc holds the 0.45 one, and a policy that stops at the goal's rim earns the
+    difference."""
+    recs = rollout(ExpertPolicy(UMAZE), UMAZE, 10, seed=5, protocol=CLOSED, ref=UMAZE.d4rl_ref)
+    for r in recs:
+        assert r["return"] >= r["return_own"]
+        assert r["score"] == pytest.approx(float(normalized_score(r["return"], *UMAZE.d4rl_ref)))
+
+    class RimPolicy:
+        """Drives to a point 0.48 from the goal and brakes there."""
+
+        def plan(self, starts, goals):
+            raise NotImplementedError
+
+        def act(self, obs, goals):
+            target = goals[:, :2] + np.array([0.48, 0.0])
+            return np.clip(10 * (target - obs[:, :2]) - 2 * obs[:, 2:4], -1, 1)
+
+    batch = MazeBatch(UMAZE, 1)
+    obs, goals = batch.reset(np.array([0]))
+    # Start the rim test at the goal cell (the env's reset places it elsewhere).
+    rows = []
+    for _ in range(200):
+        action = RimPolicy().act(obs, np.concatenate([goals, np.zeros((1, 2))], 1))
+        obs, own, _ = batch.step(action)
+        rows.append((batch.d4rl_rewards(obs)[0], own[0], np.linalg.norm(obs[0, :2] - goals[0])))
+    d4rl, own, dist = map(np.array, zip(*rows, strict=True))
+    rim = (dist > 0.45) & (dist <= 0.5)
+    assert rim.sum() > 20, "the policy holds the rim"
+    assert (d4rl[rim] == 1).all() and (own[rim] == 0).all()
 
 
 class _TerminatingBatch(MazeBatch):
@@ -166,7 +204,8 @@ def test_a_terminated_episode_stops_and_earns_nothing_more() -> None:
     batch = _TerminatingBatch(UMAZE, 3)
     rows = rollout(StraightToGoalPolicy(), UMAZE, 3, seed=0, protocol=CLOSED, batch=batch)
     assert [r["length"] for r in rows] == [10, UMAZE.max_steps, UMAZE.max_steps]
-    assert [r["return"] for r in rows] == [10.0, UMAZE.max_steps, UMAZE.max_steps]
+    assert [r["return_own"] for r in rows] == [10.0, UMAZE.max_steps, UMAZE.max_steps]
+    assert rows[0]["return"] <= 10
 
 
 def test_max_steps_shortens_episodes() -> None:

@@ -272,3 +272,35 @@ def test_ddim_samples_follow_the_data_like_ddpm(trained_toy, steps: int) -> None
     assert err_ddim < 0.06 and err_ddpm < 0.06
     again = diffusion.sample_ddim(cond, 64, steps, generator=torch.Generator().manual_seed(1))
     assert torch.equal(ddim, again)
+
+
+def test_tracked_averages_resume_exactly_and_raw_is_the_weights(tmp_path) -> None:
+    tracked = ((0.0, 1), (0.9, 1), (0.99, 2))
+    settings = TrainSettings(
+        steps=6,
+        batch_size=8,
+        checkpoint_every=3,
+        ema_start=0,
+        ema_every=1,
+        ema_decay=0.9,
+        ema_tracked=tracked,
+    )
+    torch.manual_seed(0)
+    straight = Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "a")
+    straight.run()
+    torch.manual_seed(0)
+    short = TrainSettings(**{**settings.__dict__, "steps": 3})
+    Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), short, tmp_path / "b").run()
+    torch.manual_seed(0)
+    Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "b").run()
+    for tag in ("0x1", "0.9x1", "0.99x2"):
+        a, _ = load_snapshot(tmp_path / "a", 6, tag)
+        b, _ = load_snapshot(tmp_path / "b", 6, tag)
+        assert all(torch.equal(a[k], b[k]) for k in a), tag
+    raw, _ = load_snapshot(tmp_path / "a", 6, "0x1")
+    weights = straight.module.state_dict()
+    assert all(torch.equal(raw[k], weights[k]) for k in raw)
+    # The pick (0.9 every step) is the trainer's EMA; no untagged snapshot is written.
+    picked, _ = load_snapshot(tmp_path / "a", None, "0.9x1")
+    assert all(torch.equal(picked[k], straight.ema.shadow.state_dict()[k]) for k in picked)
+    assert not list((tmp_path / "a").glob("ema_*.pt"))

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from hdbench import planners
 from hdbench.errors import ConfigError
@@ -246,3 +247,57 @@ def test_ddim_planning_shares_the_models_and_holds_the_pins(umaze_episodes, tmp_
         planners.build(
             PlannerConfig(planner="hd", horizon=120, sample_steps=2, guide_scale=0.1, **TINY), 4, 2
         )
+
+
+def test_tracked_averages_share_one_run_and_the_pick_loads_its_own(
+    umaze_episodes, tmp_path: Path
+) -> None:
+    # One run keeps several weight averages; configs that differ only in which one plans share
+    # the run's folder (no retraining) and each loads its own average.
+    tracked = ((0.0, 1), (0.9, 1))
+    official = PlannerConfig(
+        planner="diffuser", horizon=16, **{**TINY, "ema_decay": 0.9}, ema_tracked=tracked
+    )
+    raw = official.model_copy(update={"ema_decay": 0.0})
+    a, b = planners.build(official, 4, 2), planners.build(raw, 4, 2)
+    assert a.component_keys("k") == b.component_keys("k")
+    untracked = PlannerConfig(planner="diffuser", horizon=16, **{**TINY, "ema_decay": 0.9})
+    assert planners.build(untracked, 4, 2).component_keys("k") != a.component_keys("k")
+    a.fit(umaze_episodes, tmp_path, data_key="k")
+    report = b.fit(umaze_episodes, tmp_path, data_key="k")
+    assert report.components["dense"]["resumed_from"] == 4, "the second pick trains nothing"
+    b.load(tmp_path, "k")
+    wa = a.components["dense"].diffusion.state_dict()
+    wb = b.components["dense"].diffusion.state_dict()
+    assert any(not torch.equal(wa[k], wb[k]) for k in wa), "the two averages differ"
+    folder = tmp_path / a.component_keys("k")["dense"]
+    assert {p.name for p in folder.glob("ema-*_00000004.pt")} == {
+        "ema-0x1_00000004.pt",
+        "ema-0.9x1_00000004.pt",
+    }
+
+
+def test_ema_pick_must_be_tracked() -> None:
+    with pytest.raises(ConfigError, match="ema_decay / ema_every"):
+        planners.check(
+            PlannerConfig(planner="diffuser", ema_decay=0.99, ema_tracked=((0.995, 10),))
+        )
+    with pytest.raises(ConfigError, match="key ema_tracked"):
+        planners.check(PlannerConfig(planner="diffuser", ema_tracked=((0.995, 10), (0.995, 10))))
+
+
+def test_reseeded_sd_and_hd_draw_the_same_subgoals(umaze_episodes, tmp_path: Path) -> None:
+    # Paired evaluation: after a reseed, SD's subgoals are HD's (the shared high level is
+    # sampled first with the same noise), whatever either sampled before.
+    hd = planners.build(PlannerConfig(planner="hd", horizon=60, K=15, **TINY), 4, 2)
+    hd.fit(umaze_episodes, tmp_path, data_key="k")
+    sd = planners.build(PlannerConfig(planner="sd", horizon=60, K=15, **TINY), 4, 2)
+    sd.load(tmp_path, "k")
+    starts, goals = _starts_goals(3)
+    hd.plan(starts, goals)  # drift HD's generator first
+    hd.reseed()
+    sd.reseed()
+    subgoals, _ = hd.plan_full(starts, goals)
+    np.testing.assert_array_equal(sd.subgoals(starts, goals), subgoals)
+    # Without the reseed the noise has moved on.
+    assert not np.array_equal(sd.subgoals(starts, goals), subgoals)

@@ -282,3 +282,57 @@ def test_budget_curve_has_a_log2_axis_labelled_with_update_counts(fake_results):
     a.set_xlim(500, 16000)
     assert [t.get_text() for t in a.get_xticklabels()] == ["1,000", "2,000", "4,000", "8,000"]
     plt.close(fig)
+
+
+def _episodes(label: str, seeds: list[int], scores: np.ndarray, env: str = "e") -> pd.DataFrame:
+    """Final-score rows: for each training seed, episodes with env seeds 0..n-1."""
+    n = len(scores)
+    return pd.DataFrame(
+        {
+            "label": label,
+            "env": env,
+            "seed": np.repeat(seeds, n),
+            "eval_episode_seed": np.tile(np.arange(n), len(seeds)),
+            "score": np.tile(scores, len(seeds)),
+        }
+    )
+
+
+def test_paired_claims_cancel_what_the_episodes_share():
+    from hdbench.report.claims import compare
+
+    rng = np.random.default_rng(1)
+    # Hard and easy episodes: a large per-episode effect both columns share, and a small,
+    # steady difference between them.
+    difficulty = rng.normal(0, 30, 100)
+    final = pd.concat(
+        [
+            _episodes("HD", [0, 1], 100 + difficulty + 2 + rng.normal(0, 1, 100)),
+            _episodes("SD", [0, 1], 100 + difficulty),
+        ]
+    )
+    c = compare(final, "HD", "SD", ["e"])
+    assert c["paired"]
+    assert c["unpaired_low"] < 0 < c["unpaired_high"], "independent resampling cannot see it"
+    assert 0 < c["ci_low"] < 2 < c["ci_high"], "the paired interval does"
+    assert (c["ci_high"] - c["ci_low"]) < 0.2 * (c["unpaired_high"] - c["unpaired_low"])
+    # The statistic is the table's difference of means, paired or not.
+    hd, sd = final[final.label == "HD"].score, final[final.label == "SD"].score
+    assert math.isclose(c["difference"], hd.mean() - sd.mean(), rel_tol=1e-9)
+
+
+def test_a_single_seed_column_pairs_by_episode_and_mismatches_fall_back():
+    from hdbench.report.claims import compare, paired_differences
+
+    scores = np.arange(10.0)
+    planner = _episodes("HD", [0, 1], scores + 5)
+    reference = _episodes("Straight", [0], scores)
+    d = paired_differences(pd.concat([planner, reference]), "HD", "Straight", ["e"])
+    assert d is not None and len(d[0]) == 20 and np.allclose(d[0], 5)
+    # Seeds {0, 1} against {2, 3}: nothing pairs, so the unpaired interval is used.
+    other = _episodes("SD", [2, 3], scores)
+    c = compare(pd.concat([planner, other]), "HD", "SD", ["e"])
+    assert not c["paired"] and c["ci_low"] == c["unpaired_low"]
+    # An episode missing on one side: no pairing either.
+    short = reference[reference.eval_episode_seed < 9]
+    assert paired_differences(pd.concat([planner, short]), "HD", "Straight", ["e"]) is None

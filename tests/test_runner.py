@@ -240,3 +240,31 @@ def test_reuse_only_copies_finished_cells_and_computes_nothing(tmp_path):
     assert not summary.finished and not summary.failed
     assert len(summary.not_run) == len(expand(load_suite(other))) - len(first.finished)
     assert set(load_cells(tmp_path / "b").label) == {"HD"}
+
+
+def test_train_only_trains_models_and_a_later_run_only_evaluates(tmp_path):
+    said = []
+    summary = make_runner(tmp_path, train_only=True, echo=said.append).run()
+    assert len(summary.trained) == 8 and not summary.finished, "8 planner cells, no result"
+    assert not (tmp_path / "results" / "cells").exists() or not list(
+        (tmp_path / "results" / "cells").iterdir()
+    )
+    logs = _logs(tmp_path)
+    # 2 baselines x 2 seeds = 4 model folders (Multi2D reuses Maze2D's), each trained once.
+    assert len(logs) == 4 and all(lines[0] == "0 40" for lines in logs.values())
+    assert sum("--train-only: training" in s for s in said) == 8
+    done = make_runner(tmp_path).run()
+    assert len(done.finished) == 12
+    for lines in _logs(tmp_path).values():
+        assert all(line.startswith("40 ") for line in lines[1:]), "the full run trained nothing"
+
+
+def test_envs_split_a_suite_and_reject_unknown_envs(tmp_path):
+    from hdbench.errors import ConfigError
+
+    cells = make_runner(tmp_path, envs=["multi2d-umaze"]).cells()
+    assert cells and {c.env for c in cells} == {"multi2d-umaze"}
+    with pytest.raises(ConfigError, match=r"--envs \['maze2d-large'\].*allowed"):
+        make_runner(tmp_path, envs=["maze2d-large"]).cells()
+    with pytest.raises(ConfigError, match="exclude each other"):
+        make_runner(tmp_path, train_only=True, reeval=True)

@@ -55,6 +55,7 @@ class CellTask:
     force: bool
     reeval: bool
     reuse_only: bool
+    train_only: bool
     log_checkpoints: bool
     planner_factory: Callable[..., Any]
     families: Mapping[str, Any]
@@ -106,6 +107,7 @@ def run_cell_task(loaded: LoadedSuite, cell: Cell, task: CellTask) -> RunSummary
         force=task.force,
         reeval=task.reeval,
         reuse_only=task.reuse_only,
+        train_only=task.train_only,
         progress=False,
         log_checkpoints=task.log_checkpoints,
         echo=lambda msg: print(msg, flush=True),
@@ -180,6 +182,7 @@ class RayExecutor:
             force=runner.force,
             reeval=runner.reeval,
             reuse_only=runner.reuse_only,
+            train_only=runner.train_only,
             log_checkpoints=runner.log_checkpoints,
             planner_factory=factory,
             # The families the driver's Runner was given (tests: fakes); empty: the registry's,

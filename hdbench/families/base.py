@@ -82,6 +82,23 @@ class ExtraColumn:
     rate: bool = False
 
 
+@dataclass(frozen=True)
+class ScoreScale:
+    """One normalised score a family's episode rows carry. A family's first scale is its
+    primary score (column `score`: tables, claims, floors); reports add a table per further
+    scale. `description` goes into the table's caption: which scale, and whether (and why)
+    the paper's values are comparable (`paper`: its values are shown beside this table)."""
+
+    column: str
+    title: str
+    description: str
+    paper: bool = True
+
+
+# A family that declares no `scales`: one score, on the family's own normalisation.
+DEFAULT_SCALES = (ScoreScale("score", "normalised score", "the family's normalised score"),)
+
+
 class EnvFamily(Protocol):
     """What one benchmark family provides. A new family is one module implementing this plus
     one line in `hdbench.families._REGISTRY`."""
@@ -91,6 +108,8 @@ class EnvFamily(Protocol):
     references: dict[str, str]
     # per-episode columns beyond `return`, `score` (and `episode`, `length`).
     extra_columns: tuple[ExtraColumn, ...]
+    # Optional (read with getattr): `scales`, the scores an episode row carries (default
+    # DEFAULT_SCALES); `scoring`, a version string in every cell key (default "": none).
 
     def envs(self) -> dict[str, EnvSpec]:
         """The env catalogue (cheap: no simulator is built)."""

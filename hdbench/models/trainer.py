@@ -3,6 +3,8 @@
 Layout under `ckpt_dir`:
   latest.pt          model, EMA, optimiser, RNG states and step (resume point, replaced atomically)
   ema_<step>.pt      EMA weights at each checkpoint step (for evaluating along the budget)
+  ema-<tag>_<step>.pt  the same for each average of `ema_tracked` when several are kept
+                     (tag `<decay>x<every>`, e.g. ema-0.995x10_00008000.pt)
   extra.pt           whatever the caller must keep beside the weights (normalisers, config)
 All are plain tensors and containers, loadable with `torch.load(weights_only=True)`. Every file is
 written atomically (a temporary name in the same folder, flushed, then renamed), so a process
@@ -39,6 +41,27 @@ class TrainSettings:
     checkpoint_every: int = 1000
     bf16: bool = False
     seed: int = 0
+    # Several weight averages of one run, (decay, every) each; empty keeps only
+    # (ema_decay, ema_every). The averages never feed back into training, so one run serves
+    # every choice among them: (ema_decay, ema_every) must be one of them and names the one
+    # `Trainer.ema` (and a planner) uses.
+    ema_tracked: tuple[tuple[float, int], ...] = ()
+
+    @property
+    def ema_tag(self) -> str | None:
+        """The snapshot tag of the average in use; None when only one average is kept."""
+        return ema_tag(self.ema_decay, self.ema_every) if self.ema_tracked else None
+
+    def averages(self) -> dict[str | None, tuple[float, int]]:
+        """snapshot tag -> (decay, every) of every average kept."""
+        if not self.ema_tracked:
+            return {None: (self.ema_decay, self.ema_every)}
+        return {ema_tag(d, e): (float(d), int(e)) for d, e in self.ema_tracked}
+
+
+def ema_tag(decay: float, every: int) -> str:
+    """(0.995, 10) -> '0.995x10' (the raw weights are (0, 1) -> '0x1')."""
+    return f"{float(decay):g}x{int(every)}"
 
 
 class NonFiniteLossError(RuntimeError):
@@ -75,21 +98,30 @@ def extra_path(ckpt_dir: Path) -> Path:
     return Path(ckpt_dir) / "extra.pt"
 
 
-def snapshot_path(ckpt_dir: Path, step: int) -> Path:
-    return Path(ckpt_dir) / f"ema_{step:08d}.pt"
+def _snapshot_prefix(tag: str | None) -> str:
+    return "ema" if tag is None else f"ema-{tag}"
 
 
-def load_snapshot(ckpt_dir: Path, step: int | None = None) -> tuple[dict, int]:
+def snapshot_path(ckpt_dir: Path, step: int, tag: str | None = None) -> Path:
+    """The EMA snapshot at `step` (`tag`: which of several averages, see `ema_tag`)."""
+    return Path(ckpt_dir) / f"{_snapshot_prefix(tag)}_{step:08d}.pt"
+
+
+def load_snapshot(
+    ckpt_dir: Path, step: int | None = None, tag: str | None = None
+) -> tuple[dict, int]:
     """EMA weights at `step` (default: the last one saved) -> (state_dict, step)."""
     ckpt_dir = Path(ckpt_dir)
+    what = "EMA" if tag is None else f"EMA {tag}"
     if step is None:
-        steps = sorted(int(p.stem.split("_")[1]) for p in ckpt_dir.glob("ema_*.pt"))
+        prefix = _snapshot_prefix(tag)
+        steps = sorted(int(p.stem.rsplit("_", 1)[1]) for p in ckpt_dir.glob(f"{prefix}_*.pt"))
         if not steps:
-            raise FileNotFoundError(f"no EMA snapshots in {ckpt_dir}")
+            raise FileNotFoundError(f"no {what} snapshots in {ckpt_dir}")
         step = steps[-1]
-    path = snapshot_path(ckpt_dir, step)
+    path = snapshot_path(ckpt_dir, step, tag)
     if not path.exists():
-        raise FileNotFoundError(f"no EMA snapshot for step {step} in {ckpt_dir}")
+        raise FileNotFoundError(f"no {what} snapshot for step {step} in {ckpt_dir}")
     return torch.load(path, weights_only=True), step
 
 
@@ -128,8 +160,21 @@ class Trainer:
         self.extra = extra or {}
         self.snapshot_steps = {int(x) for x in snapshot_steps} | {settings.steps}
         self.desc = desc
-        self.ema = EMA(module, settings.ema_decay, settings.ema_start, settings.ema_every)
+        if settings.ema_tracked and settings.ema_tag not in settings.averages():
+            raise ValueError(
+                f"ema_decay {settings.ema_decay} / ema_every {settings.ema_every} is not among "
+                f"ema_tracked {list(settings.ema_tracked)}"
+            )
+        self.averages = {
+            tag: EMA(module, decay, settings.ema_start, every)
+            for tag, (decay, every) in settings.averages().items()
+        }
+        self.ema = self.averages[settings.ema_tag]
         self.optimizer = torch.optim.Adam(module.parameters(), lr=settings.lr)
+
+    def _save_snapshots(self, step: int) -> None:
+        for tag, ema in self.averages.items():
+            _atomic_save(ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, step, tag))
 
     def _save(self, step: int, rng: np.random.Generator) -> None:
         _atomic_save(
@@ -137,6 +182,7 @@ class Trainer:
                 "step": step,
                 "model": self.module.state_dict(),
                 "ema": self.ema.shadow.state_dict(),
+                "averages": {str(t): e.shadow.state_dict() for t, e in self.averages.items()},
                 "optimizer": self.optimizer.state_dict(),
                 "torch_rng": torch.get_rng_state(),
                 "cuda_rng": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else [],
@@ -151,7 +197,9 @@ class Trainer:
             return 0
         state = torch.load(path, weights_only=True)
         self.module.load_state_dict(state["model"])
-        self.ema.shadow.load_state_dict(state["ema"])
+        saved = state.get("averages") or {"None": state["ema"]}
+        for tag, ema in self.averages.items():
+            ema.shadow.load_state_dict(saved[str(tag)])
         self.optimizer.load_state_dict(state["optimizer"])
         torch.set_rng_state(state["torch_rng"])
         if state.get("cuda_rng") and torch.cuda.is_available():
@@ -196,7 +244,8 @@ class Trainer:
                 raise NonFiniteLossError(f"{self.desc}: loss is {total} at update {step}")
             self.optimizer.step()
             self.optimizer.zero_grad(set_to_none=True)
-            self.ema.step(self.module, step)
+            for ema in self.averages.values():
+                ema.step(self.module, step)
             done = step + 1
             # The first updates pay for allocator warm-up; leave them out of the timing.
             if step - start >= 5:
@@ -206,12 +255,15 @@ class Trainer:
             if log is not None and (done % 10 == 0 or done == self.s.steps):
                 log("loss", loss_value, done)
             if done % self.s.checkpoint_every == 0 or done in self.snapshot_steps:
-                _atomic_save(self.ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, done))
+                self._save_snapshots(done)
                 self._save(done, rng)
             if done % 50 == 0:
                 bar.set_postfix(loss=f"{loss_value:.4f}")
-        if start >= self.s.steps and not snapshot_path(self.ckpt_dir, self.s.steps).exists():
-            _atomic_save(self.ema.shadow.state_dict(), snapshot_path(self.ckpt_dir, self.s.steps))
+        if (
+            start >= self.s.steps
+            and not snapshot_path(self.ckpt_dir, self.s.steps, self.s.ema_tag).exists()
+        ):
+            self._save_snapshots(self.s.steps)
         sec_per_100 = 100 * timed_seconds / timed_steps if timed_steps else float("nan")
         if log is not None and timed_steps:
             log("sec_per_100_updates", sec_per_100, self.s.steps)

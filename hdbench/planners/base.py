@@ -32,6 +32,7 @@ def train_settings(config: PlannerConfig) -> TrainSettings:
         ema_decay=config.ema_decay,
         ema_start=config.ema_start,
         ema_every=config.ema_every,
+        ema_tracked=tuple((float(d), int(e)) for d, e in config.ema_tracked),
         checkpoint_every=config.checkpoint_every,
         bf16=config.bf16,
         seed=config.seed,
@@ -103,6 +104,13 @@ class DiffusionPlanner:
             component.sample_steps = config.sample_steps
         self.generator = torch.Generator(device=device).manual_seed(config.seed)
         self.data_key: str | None = None
+
+    def reseed(self, seed: int | None = None) -> None:
+        """Restart the sampling noise (default: from `config.seed`). The runner calls it before
+        every evaluation, so each evaluation draws the same noise whatever ran before it, and
+        planners that share a component draw the same samples from it: SD's subgoals are HD's
+        subgoals, episode by episode (both sample the shared high level first)."""
+        self.generator.manual_seed(self.config.seed if seed is None else seed)
 
     # Subclasses: name -> ComponentSpec.
     def specs(self) -> dict[str, ComponentSpec]:

@@ -86,8 +86,17 @@ class ComponentSpec:
         checkpointed RNG state, a shorter budget is a prefix of a longer one, so a longer run
         resumes from a shorter one's checkpoint and budget curves read snapshots of one run."""
         fields = asdict(self)
-        fields["train"].pop("steps")
-        fields["train"].pop("checkpoint_every")
+        train = fields["train"]
+        train.pop("steps")
+        train.pop("checkpoint_every")
+        if train["ema_tracked"]:
+            # Which of the tracked averages plans is not part of the weights: configs that
+            # differ only in that choice read one run.
+            train.pop("ema_decay")
+            train.pop("ema_every")
+            train["ema_tracked"] = sorted([float(d), int(e)] for d, e in train["ema_tracked"])
+        else:
+            train.pop("ema_tracked")
         blob = json.dumps({"data": data_key, **fields}, sort_keys=True, default=list)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
@@ -288,7 +297,7 @@ class Component:
         return ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size).to(self.device)
 
     def _load_diffusion(self, ckpt_dir: Path, step: int | None) -> int:
-        state, step = load_snapshot(ckpt_dir, step)
+        state, step = load_snapshot(ckpt_dir, step, self.spec.train.ema_tag)
         self.diffusion.load_state_dict(state)
         extra = torch.load(extra_path(ckpt_dir), weights_only=True)
         self.normalizer = Normalizer.from_state_dict(extra["normalizer"])
@@ -299,7 +308,7 @@ class Component:
     def _load_value(self, value_dir: Path) -> None:
         """J has its own budget (`value_steps`), independent of the diffusion model's step."""
         self.value_net = self._build_value_net()
-        state, _ = load_snapshot(value_dir, self.spec.value_steps)
+        state, _ = load_snapshot(value_dir, self.spec.value_steps, self.spec.train.ema_tag)
         self.value_net.load_state_dict(state)
         self.value_net.eval()
         scale = torch.load(extra_path(value_dir), weights_only=True)["value_scale"]
@@ -309,10 +318,11 @@ class Component:
         """The EMA snapshot at `step`, the extras beside it and J's final snapshot, where they
         exist. The folder is shared across budgets, so its last snapshot may be a longer run's."""
         ckpt_dir = Path(ckpt_dir)
-        files = [snapshot_path(ckpt_dir, step), extra_path(ckpt_dir)]
+        tag = self.spec.train.ema_tag
+        files = [snapshot_path(ckpt_dir, step, tag), extra_path(ckpt_dir)]
         if self.spec.value_steps:
             value_dir = ckpt_dir / "value"
-            files += [snapshot_path(value_dir, self.spec.value_steps), extra_path(value_dir)]
+            files += [snapshot_path(value_dir, self.spec.value_steps, tag), extra_path(value_dir)]
         return [p for p in files if p.is_file()]
 
     def load(self, ckpt_dir: Path, step: int | None = None) -> int:

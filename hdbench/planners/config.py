@@ -50,6 +50,10 @@ class PlannerConfig(BaseModel):
     ema_decay: float = Field(0.995, ge=0, le=1)
     ema_start: int = Field(2000, ge=0)
     ema_every: int = Field(10, ge=1)
+    # Weight averages one training run keeps, [decay, every] each (empty: only the one above).
+    # (ema_decay, ema_every) picks the average that plans; configs that differ only in that pick
+    # share their trained models, so comparing averages costs evaluations, not training.
+    ema_tracked: tuple[tuple[float, int], ...] = ()
     checkpoint_every: int = Field(1000, ge=1)
     bf16: bool = False
     seed: int = 0
@@ -90,6 +94,19 @@ def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
             f"key dim: {config.dim}; allowed: multiples of {GROUPS} (every block's GroupNorm has "
             f"{GROUPS} groups)"
         )
+    if config.ema_tracked:
+        tracked = [(float(d), int(e)) for d, e in config.ema_tracked]
+        bad = [list(t) for t in tracked if not (0 <= t[0] <= 1 and t[1] >= 1)]
+        if bad or len(set(tracked)) != len(tracked):
+            raise ConfigError(
+                f"key ema_tracked: {[list(t) for t in tracked]}; allowed: distinct [decay, every] "
+                "pairs with 0 <= decay <= 1 and every >= 1"
+            )
+        if (float(config.ema_decay), int(config.ema_every)) not in tracked:
+            raise ConfigError(
+                f"keys ema_decay / ema_every: [{config.ema_decay}, {config.ema_every}] is not "
+                f"among ema_tracked {[list(t) for t in tracked]}; allowed: one of those pairs"
+            )
     if config.sample_steps is not None and config.guide_scale:
         raise ConfigError(
             f"key sample_steps: {config.sample_steps} with guide_scale {config.guide_scale}; "

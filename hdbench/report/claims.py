@@ -3,9 +3,17 @@ bootstrap 95% interval (scipy), and a verdict.
 
 Verdicts: `reproduced` when the interval lies above 0 (ours agrees with the paper's direction),
 `not reproduced` when it lies below 0 (the opposite ordering), `inconclusive` when it contains 0,
-`missing` when a side has no finished results. Episodes are resampled independently within each
-(column, env) sample (pooled over training seeds), so a multi-env row's statistic is the
-difference of the means of per-env means, exactly as in the table.
+`missing` when a side has no finished results.
+
+Paired by episode. Every column of a row is evaluated on the same episodes (the same env seeds,
+so the same starts and goals), so the interval comes from the per-episode differences
+better - worse, resampled within each env: what the two columns share (a hard start, a far goal;
+for SD and HD also the high level's samples) cancels instead of widening the interval. Episodes
+pair on (training seed, env seed) when both columns have the same training seeds, and on the env
+seed alone when one column has a single one (a reference policy, or a partial run). Where the
+episodes do not pair, episodes are resampled independently within each (column, env) sample.
+Either way a multi-env row's statistic is the difference of the means of per-env means, exactly
+as in the table; the unpaired interval is kept beside the paired one for comparison.
 """
 
 from __future__ import annotations
@@ -74,6 +82,80 @@ def difference_ci(
     return bootstrap_ci([*better, *worse], statistic, seed)
 
 
+PAIR_ON = ("seed", "eval_episode_seed")
+
+
+def _pair_env(b: pd.DataFrame, w: pd.DataFrame) -> np.ndarray | None:
+    """Per-episode differences b - w of one env's final scores, or None if they do not pair."""
+    if "eval_episode_seed" not in b.columns or "eval_episode_seed" not in w.columns:
+        return None
+    if set(b["seed"]) == set(w["seed"]):
+        keys = list(PAIR_ON)
+    elif b["seed"].nunique() == 1 or w["seed"].nunique() == 1:
+        keys = ["eval_episode_seed"]
+    else:
+        return None
+    if b.duplicated(keys).any() and w.duplicated(keys).any():
+        return None
+    merged = b[keys + ["score"]].merge(w[keys + ["score"]], on=keys, suffixes=("_b", "_w"))
+    # Every episode of both sides must find its partner, or the mean would change.
+    if len(merged) != max(len(b), len(w)) or merged[keys].drop_duplicates().shape[0] != max(
+        b[keys].drop_duplicates().shape[0], w[keys].drop_duplicates().shape[0]
+    ):
+        return None
+    return (merged["score_b"] - merged["score_w"]).to_numpy(dtype=float)
+
+
+def paired_differences(
+    final: pd.DataFrame, better: str, worse: str, envs: list[str]
+) -> list[np.ndarray] | None:
+    """Per env, the per-episode differences better - worse (see the module docstring), or None
+    when a side has no results or the episodes do not pair."""
+    out = []
+    for env in envs:
+        at = final["env"] == env
+        b = final[at & (final["label"] == better)]
+        w = final[at & (final["label"] == worse)]
+        if b.empty or w.empty:
+            return None
+        d = _pair_env(b, w)
+        if d is None:
+            return None
+        out.append(d)
+    return out
+
+
+def mean_of_means_ci(per_env: list[np.ndarray], seed: int = 0) -> tuple[float, float, float]:
+    """per_env: arrays -> (mean of per-env means, CI low, CI high), each env resampled alone."""
+
+    def statistic(*xs: np.ndarray, axis: int = -1) -> np.ndarray:
+        return np.mean([np.mean(x, axis=axis) for x in xs], axis=0)
+
+    return bootstrap_ci(per_env, statistic, seed)
+
+
+def compare(
+    final: pd.DataFrame, better: str, worse: str, envs: list[str], seed: int = 0
+) -> dict[str, float | bool]:
+    """better - worse on a row's envs: `difference`, `ci_low`, `ci_high` (paired where the
+    episodes pair, `paired` says), and the unpaired interval `unpaired_low`, `unpaired_high`.
+    NaN throughout when a side has no results."""
+    b, w = samples(final, better, envs), samples(final, worse, envs)
+    out: dict[str, float | bool] = dict.fromkeys(
+        ("difference", "ci_low", "ci_high", "unpaired_low", "unpaired_high"), math.nan
+    )
+    out["paired"] = False
+    if b is None or w is None:
+        return out
+    diff, low, high = difference_ci(b, w, seed)
+    out.update(difference=diff, ci_low=low, ci_high=high, unpaired_low=low, unpaired_high=high)
+    pairs = paired_differences(final, better, worse, envs)
+    if pairs is not None:
+        _, plow, phigh = mean_of_means_ci(pairs, seed)
+        out.update(ci_low=plow, ci_high=phigh, paired=True)
+    return out
+
+
 def verdict(low: float, high: float) -> str:
     if math.isnan(low) or math.isnan(high):
         return "inconclusive"
@@ -90,17 +172,11 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
     out = []
     for row in suite.table_rows():
         for claim in suite.claims:
-            b = samples(final, claim.better, row.envs)
-            w = samples(final, claim.worse, row.envs)
+            c = compare(final, claim.better, claim.worse, row.envs)
             paper = suite.paper.get(row.id, {})
             pb, pw = paper.get(claim.better), paper.get(claim.worse)
             paper_diff = pb.mean - pw.mean if pb and pw else math.nan
-            if b is None or w is None:
-                diff = low = high = math.nan
-                v = "missing"
-            else:
-                diff, low, high = difference_ci(b, w)
-                v = verdict(low, high)
+            missing = math.isnan(float(c["difference"]))
             out.append(
                 {
                     "row": row.id,
@@ -108,11 +184,14 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
                     "claim": f"{claim.better} > {claim.worse}",
                     "better": claim.better,
                     "worse": claim.worse,
-                    "difference": diff,
-                    "ci_low": low,
-                    "ci_high": high,
+                    "difference": c["difference"],
+                    "ci_low": c["ci_low"],
+                    "ci_high": c["ci_high"],
+                    "paired": c["paired"],
+                    "unpaired_ci_low": c["unpaired_low"],
+                    "unpaired_ci_high": c["unpaired_high"],
                     "paper_difference": paper_diff,
-                    "verdict": v,
+                    "verdict": "missing" if missing else verdict(c["ci_low"], c["ci_high"]),
                 }
             )
     return pd.DataFrame(out)
@@ -123,18 +202,26 @@ def to_markdown(claims: pd.DataFrame) -> str:
     if claims.empty:
         return "_No claims declared in the suite._"
     lines = [
-        "| Row | Claim | Ours: difference [95% CI] | Paper: difference | Verdict |",
-        "|---|---|---|---|---|",
+        "| Row | Claim | Ours: difference [95% CI] | Paired | Unpaired CI (for comparison) "
+        "| Paper: difference | Verdict |",
+        "|---|---|---|---|---|---|---|",
     ]
     for _, r in claims.iterrows():
+        unpaired = "–"
         if r["verdict"] == "missing":
             ours = "–"
         elif math.isnan(r["ci_low"]):
             ours = f"{r['difference']:+.1f} [n/a]"
         else:
             ours = f"{r['difference']:+.1f} [{r['ci_low']:+.1f}, {r['ci_high']:+.1f}]"
+            if not math.isnan(r["unpaired_ci_low"]):
+                unpaired = f"[{r['unpaired_ci_low']:+.1f}, {r['unpaired_ci_high']:+.1f}]"
+        paired = "–" if r["verdict"] == "missing" else ("yes" if r["paired"] else "no")
         paper = "–" if math.isnan(r["paper_difference"]) else f"{r['paper_difference']:+.1f}"
-        lines.append(f"| {r['row_label']} | {r['claim']} | {ours} | {paper} | {r['verdict']} |")
+        lines.append(
+            f"| {r['row_label']} | {r['claim']} | {ours} | {paired} | {unpaired} | {paper} "
+            f"| {r['verdict']} |"
+        )
     return "\n".join(lines)
 
 

@@ -4,8 +4,9 @@ the goal without a plan".
 
 A `min` floor compares the mean score (the table's value: the mean of per-env means) with the
 threshold and shows its bootstrap 95% interval; its verdict reads the mean. An `above` floor is a
-claim against a column: the bootstrap interval of the difference must lie above 0 to pass, below 0
-to fail, and is inconclusive otherwise.
+claim against a column: the bootstrap interval of the difference (paired by episode where the
+episodes pair, as for claims) must lie above 0 to pass, below 0 to fail, and is inconclusive
+otherwise.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from hdbench.report.claims import bootstrap_ci, difference_ci, samples, verdict
+from hdbench.report.claims import compare, mean_of_means_ci, samples, verdict
 from hdbench.suites import LoadedSuite
 
 # An `above` floor is a claim against a column; its verdict reads as a floor's.
@@ -25,11 +26,7 @@ VERDICTS = ["pass", "below", "inconclusive", "missing"]
 
 def mean_ci(per_env: list[np.ndarray], seed: int = 0) -> tuple[float, float, float]:
     """per_env: score arrays -> (mean of per-env means, CI low, CI high)."""
-
-    def statistic(*xs: np.ndarray, axis: int = -1) -> np.ndarray:
-        return np.mean([np.mean(x, axis=axis) for x in xs], axis=0)
-
-    return bootstrap_ci(per_env, statistic, seed)
+    return mean_of_means_ci(per_env, seed)
 
 
 def floors_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
@@ -50,7 +47,8 @@ def floors_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
                     value, low, high = mean_ci(ours)
                     result = "pass" if value >= floor.min else "below"
                 else:
-                    value, low, high = difference_ci(ours, ref)
+                    c = compare(final, label, floor.above, row.envs)
+                    value, low, high = c["difference"], c["ci_low"], c["ci_high"]
                     result = _FLOOR_WORDS[verdict(low, high)]
                 out.append(
                     {

@@ -15,6 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from hdbench import families
+from hdbench.families.base import DEFAULT_SCALES, ScoreScale
 from hdbench.paths import project_root
 from hdbench.report import claims as claims_mod
 from hdbench.report import floors as floors_mod
@@ -42,20 +43,33 @@ def budget_summary(cells: list[Cell]) -> str:
     return "; ".join(f"{label}: {' / '.join(sorted(v))}" for label, v in parts.items())
 
 
-def caption(loaded: LoadedSuite, sel: tables.Selection) -> str:
-    """Tier, budget, episodes, seeds, paper source and the command, from the suite and results."""
+def score_scales(loaded: LoadedSuite) -> list[ScoreScale]:
+    """The scales of the suite's families, primary first (one family: its own list; several:
+    the shared primary, then each family's further scales once)."""
+    out: dict[str, ScoreScale] = {}
+    for name in dict.fromkeys(families.env_spec(e).family for e in loaded.suite.envs):
+        for scale in getattr(families.create(name), "scales", DEFAULT_SCALES):
+            out.setdefault(scale.column, scale)
+    return list(out.values()) or list(DEFAULT_SCALES)
+
+
+def caption(loaded: LoadedSuite, sel: tables.Selection, scale: ScoreScale | None = None) -> str:
+    """Tier, budget, episodes, seeds, the scale, paper source and the command, from the suite,
+    its families and the results."""
     suite, tier = loaded.suite, loaded.tier
+    scale = scale or score_scales(loaded)[0]
     planner_cells = [c for c in sel.cells if c.kind == "planner"]
     episodes = sorted({c.episodes for c in sel.cells})
     path = _rel(loaded.path)
     text = (
-        f"{suite.description or suite.name}. Ours: normalised score, mean ± s.e. over "
+        f"{suite.description or suite.name}. Scale: {scale.title} ({scale.description}). "
+        f"Ours: normalised score, mean ± s.e. over "
         f"{'/'.join(map(str, episodes))} evaluation episodes per cell, pooled over training "
         f"seed(s) {', '.join(map(str, suite.seeds))}; tier `{suite.tier}` ({tier.description})"
     )
     if planner_cells:
         text += f"; budget: {budget_summary(planner_cells)}"
-    if suite.paper:
+    if suite.paper and scale.paper:
         text += f". Paper: {suite.paper_source or 'as reported'}"
     return text + f". Reproduce: `hdbench run {path} && hdbench report {path}`."
 
@@ -365,6 +379,19 @@ def render_report(
         tables.to_markdown(loaded, scores),
         "",
     ]
+    for scale in score_scales(loaded)[1:]:
+        if scale.column not in sel.final.columns:
+            continue
+        table = tables.score_table(loaded, sel.final, scale.column)
+        lines += [
+            f"The same episodes on {scale.title}"
+            + ("" if scale.paper else " (the paper's values are not on this scale)")
+            + f". {caption(loaded, sel, scale)}",
+            "",
+            tables.to_markdown(loaded, table, paper=scale.paper),
+            "",
+        ]
+        table.to_csv(out_dir / f"table_{scale.column}.csv", index=False)
     for col in rates:
         lines += [
             f"{col.description[0].upper()}{col.description[1:]}, at the full budget; read the "
@@ -376,9 +403,14 @@ def render_report(
     lines += [
         "## Claims",
         "",
-        f"Difference of mean scores, bootstrap {int(claims_mod.CONFIDENCE * 100)}% interval "
-        f"(scipy, percentile, {claims_mod.N_RESAMPLES} resamples of episodes within each column "
-        f"and env). Verdict: reproduced if the interval lies above 0, not reproduced if below, "
+        f"Difference of mean scores ({score_scales(loaded)[0].title}), bootstrap "
+        f"{int(claims_mod.CONFIDENCE * 100)}% interval (scipy, percentile, "
+        f"{claims_mod.N_RESAMPLES} resamples). Paired: every column is evaluated on the same "
+        "episodes (same env seeds: starts and goals; planners that share a component also share "
+        "its sampling noise, so SD's subgoals are HD's), so the interval resamples the "
+        "per-episode differences within each env; `Paired: no` where episodes do not pair, which "
+        "resamples each column's episodes independently, as the unpaired interval beside it "
+        "does. Verdict: reproduced if the interval lies above 0, not reproduced if below, "
         f"inconclusive if it contains 0. Summary: {claims_mod.summary(claims)}.",
         "",
         claims_mod.to_markdown(claims),

@@ -122,10 +122,15 @@ def _layout(loaded: LoadedSuite, table: pd.DataFrame) -> list[tuple[str, str, bo
     return cols
 
 
-def to_markdown(loaded: LoadedSuite, table: pd.DataFrame, percent: bool = False) -> str:
-    """The paper's layout: a row per env (or env group), our value beside the paper's."""
+def to_markdown(
+    loaded: LoadedSuite, table: pd.DataFrame, percent: bool = False, paper: bool = True
+) -> str:
+    """The paper's layout: a row per env (or env group), our value beside the paper's (`paper`
+    False, or `percent`: ours alone)."""
     layout = (
-        _layout(loaded, table) if not percent else [(c, c, False) for c in loaded.suite.columns()]
+        _layout(loaded, table)
+        if paper and not percent
+        else [(c, c, False) for c in loaded.suite.columns()]
     )
     baselines = {b.label for b in loaded.suite.baselines}
     n_seeds = len(loaded.suite.seeds)

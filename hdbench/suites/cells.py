@@ -46,6 +46,9 @@ class Cell(BaseModel):
     eval_seed: int
     eval_steps: tuple[int, ...]
     save_plans: int
+    # The family's scoring version (`EnvFamily.scoring`): a family that changes what its
+    # episode rows hold bumps it, so results scored the old way are never reused.
+    scoring: str = ""
 
     @property
     def key(self) -> str:
@@ -178,10 +181,12 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
     save_plans = suite.save_plans if suite.save_plans is not None else tier.save_plans
     cells: list[Cell] = []
     for env in suite.envs:
+        family = families.env_spec(env).family
         common = dict(
             suite=suite.name,
             tier=suite.tier,
-            family=families.env_spec(env).family,
+            family=family,
+            scoring=getattr(families.create(family), "scoring", ""),
             env=env,
             dataset=dataset_spec(loaded, env),
             episodes=suite.episodes or tier.episodes,

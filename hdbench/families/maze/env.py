@@ -3,9 +3,10 @@
 This module and the rest of `hdbench.families.maze` are the only places that know mazes.
 
 Evaluation is a continuing task with a fixed goal (the env's default `continuing_task=True,
-reset_target=False`), so the sparse return counts the steps spent within 0.45 of the goal, as in
-D4RL. Maze2D fixes the goal cell to D4RL's evaluation cell and draws the start cell; Multi2D draws
-both. Coordinates are the env's (centred, y up), not D4RL's raw (row, col) ones.
+reset_target=False`), so a sparse return counts the steps spent near the goal: within 0.5 for
+D4RL's reward (the primary score), within the env's own 0.45 for hdbench's own scale. Maze2D
+fixes the goal cell to D4RL's evaluation cell and draws the start cell; Multi2D draws both.
+Coordinates are the env's (centred, y up), not D4RL's raw (row, col) ones.
 """
 
 from __future__ import annotations
@@ -14,8 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# The env's success radius (D4RL used 0.5).
+# The env's success radius, which its reward uses.
 GOAL_RADIUS = 0.45
+# D4RL maze2d's reward radius (`maze_model.py`: reward 1 when |qpos - target| <= 0.5), which its
+# published reference scores assume.
+D4RL_GOAL_RADIUS = 0.5
 
 _U_MAZE = (
     (1, 1, 1, 1, 1),
@@ -56,8 +60,8 @@ class MazeSpec:
     max_steps: int
     goal_cell: tuple[int, int]
     maze_map: tuple[tuple[int, ...], ...]
-    # D4RL maze2d v1 reference scores (min, max): raw (row, col) coordinates and a 0.5 goal
-    # radius, so shown for context only, never used to normalise.
+    # D4RL maze2d-v1's published reference returns (min, max), for returns counted with
+    # D4RL's 0.5 radius: the primary score's normalisers (Multi2D uses the same, as Diffuser).
     d4rl_ref: tuple[float, float]
 
     @property
@@ -162,6 +166,12 @@ class MazeBatch:
             goals[i] = o["desired_goal"]
         self._goals = goals
         return obs, goals.copy()
+
+    def d4rl_rewards(self, obs: np.ndarray) -> np.ndarray:
+        """obs: (N, 4) after a step -> (N,) D4RL's reward: 1.0 within D4RL_GOAL_RADIUS of the
+        goal of the last reset."""
+        dist = np.linalg.norm(obs[:, :2] - self._goals, axis=1)
+        return (dist <= D4RL_GOAL_RADIUS).astype(np.float64)
 
     def step(
         self, actions: np.ndarray, active: np.ndarray | None = None

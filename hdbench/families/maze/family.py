@@ -10,7 +10,14 @@ from __future__ import annotations
 import hashlib
 from typing import Any
 
-from hdbench.families.base import DatasetInfo, DatasetSpec, EnvSpec, EvalSpec, ExtraColumn
+from hdbench.families.base import (
+    DatasetInfo,
+    DatasetSpec,
+    EnvSpec,
+    EvalSpec,
+    ExtraColumn,
+    ScoreScale,
+)
 
 _TITLES = {"umaze": "U-Maze", "medium": "Medium", "large": "Large"}
 # task (the env name's prefix) -> how goals are drawn
@@ -29,6 +36,30 @@ class MazeFamily:
     )
     obs_dim = 4
     act_dim = 2
+    # Part of every maze cell's key: bump it when what an episode row holds changes, so stored
+    # results scored another way are never mixed with new ones.
+    scoring = "d4rl-v1"
+    scales = (
+        ScoreScale(
+            "score",
+            "D4RL's scale",
+            "D4RL's maze2d-v1 normalisation: reward 1 per step within 0.5 of the goal (D4RL's "
+            "radius), returns normalised by D4RL's published reference returns (min / max: U-Maze "
+            "23.85 / 161.86, Medium 13.13 / 277.39, Large 6.7 / 273.99; Multi2D the same, as "
+            "Diffuser reports it). The paper's column uses the same reward and normalisers; what "
+            "differs is the simulator port (gymnasium-robotics PointMaze, centred coordinates) and "
+            "the start distribution (the env's reset noise)",
+            paper=True,
+        ),
+        ScoreScale(
+            "score_own",
+            "hdbench's own scale",
+            "hdbench's own normalisation: reward 1 per step within the env's 0.45 of the goal, "
+            "noise-free waypoint expert = 100, uniform random actions = 0 (both measured here "
+            "over fixed-seed episodes); not comparable with the paper's numbers",
+            paper=False,
+        ),
+    )
 
     def __init__(self) -> None:
         self._batches: dict[tuple[str, bool], Any] = {}
@@ -153,7 +184,7 @@ class MazeFamily:
         multi = options["goals"] == "random"
         if info.dataset_id not in self._refs:
             self._refs[info.dataset_id] = reference_scores(info.dataset_id)
-        ref = self._refs[info.dataset_id].for_task(options["task"])
+        own_ref = self._refs[info.dataset_id].for_task(options["task"])
         if (maze.name, multi) not in self._batches:
             self._batches[(maze.name, multi)] = MazeBatch(maze, min(episodes, 50), multi_goal=multi)
         return rollout(
@@ -163,7 +194,8 @@ class MazeFamily:
             seed=seed,
             multi_goal=multi,
             protocol=spec,
-            ref=ref,
+            ref=maze.d4rl_ref,
+            own_ref=own_ref,
             batch=self._batches[(maze.name, multi)],
         )
 

@@ -1,5 +1,7 @@
-"""Maze reference scores: D4RL's recipe (mean return of the noise-free expert and of uniform random
-actions over fixed-seed episodes), for Maze2D (fixed goal) and Multi2D (random goal)."""
+"""hdbench's own maze reference scores: D4RL's recipe (mean return of the noise-free expert and of
+uniform random actions over fixed-seed episodes) with the env's reward (0.45 radius), for Maze2D
+(fixed goal) and Multi2D (random goal). They normalise the secondary score (`score_own`); the
+primary score uses D4RL's published values (`MazeSpec.d4rl_ref`)."""
 
 from __future__ import annotations
 
@@ -65,7 +67,7 @@ def compute_reference_scores(spec: MazeSpec, n_episodes: int = REF_EPISODES) -> 
                 protocol=EvalSpec(mode="closed"),
                 batch=batch,
             )
-            out[f"{task}_{kind}"] = float(np.mean([r["return"] for r in recs]))
+            out[f"{task}_{kind}"] = float(np.mean([r["return_own"] for r in recs]))
     batch.close()
     return ReferenceScores(maze=spec.name, n_episodes=n_episodes, **out)
 
@@ -73,8 +75,9 @@ def compute_reference_scores(spec: MazeSpec, n_episodes: int = REF_EPISODES) -> 
 def reference_table(refs: dict[str, ReferenceScores]) -> str:
     """Ours beside D4RL's maze2d v1 values, as text."""
     lines = [
-        "Reference returns (mean over episodes; min = uniform random, max = noise-free expert).",
-        "D4RL v1 columns: not comparable (different coordinates and goal threshold, 0.5 vs 0.45).",
+        "hdbench's reference returns (mean over episodes; min = uniform random, max = noise-free "
+        "expert; the env's 0.45 goal radius): the own-scale score's normalisers.",
+        "D4RL v1 columns: D4RL's published values (0.5 radius), the primary score's normalisers.",
         f"{'maze':<8}{'steps':>6}{'maze2d min':>12}{'maze2d max':>12}"
         f"{'multi2d min':>13}{'multi2d max':>13}{'D4RL min':>10}{'D4RL max':>10}",
     ]

@@ -47,12 +47,15 @@ def rollout(
     multi_goal: bool = False,
     protocol: EvalSpec | None = None,
     ref: tuple[float, float] | None = None,
+    own_ref: tuple[float, float] | None = None,
     max_envs: int = 50,
     batch: MazeBatch | None = None,
 ) -> list[dict[str, Any]]:
     """Run `n_episodes` episodes (seeds `seed + i`) and return one row per episode: `episode`,
-    `eval_episode_seed`, start and goal (x, y), `return`, `score` (NaN without `ref` = (ref_min,
-    ref_max)), `reached`, `first_goal_step` (first rewarded step, or -1) and `length`.
+    `eval_episode_seed`, start and goal (x, y), `return` (D4RL's reward: steps within 0.5 of the
+    goal), `score` (`return` normalised by `ref` = (ref_min, ref_max), NaN without it),
+    `return_own` (the env's reward: within 0.45) and `score_own` (normalised by `own_ref`),
+    `reached`, `first_goal_step` (first step rewarded by D4RL's reward, or -1) and `length`.
 
     Episodes run in lockstep chunks of at most `max_envs` envs (building a MuJoCo env costs
     ~0.1 s); in open loop all starts are planned in one call first. Pass `batch` to reuse envs.
@@ -84,7 +87,9 @@ def rollout(
     offset = 0
     for chunk in chunks:
         plans = None if open_plans is None else open_plans[offset : offset + len(chunk)]
-        rows.extend(_run_chunk(policy, batch, chunk, offset, protocol, max_steps, plans, ref))
+        rows.extend(
+            _run_chunk(policy, batch, chunk, offset, protocol, max_steps, plans, ref, own_ref)
+        )
         offset += len(chunk)
     return rows
 
@@ -105,12 +110,14 @@ def _run_chunk(
     max_steps: int,
     plans: np.ndarray | None,
     ref: tuple[float, float] | None,
+    own_ref: tuple[float, float] | None,
 ) -> list[dict[str, Any]]:
     m = len(chunk)
     obs, goals = _reset(batch, chunk)
     goal_obs = goal_observation(goals)
     starts = obs.copy()
     returns = np.zeros(m)
+    returns_own = np.zeros(m)
     first = np.full(m, -1)
     length = np.full(m, max_steps)
     alive = np.ones(m, dtype=bool)
@@ -128,17 +135,20 @@ def _run_chunk(
         full[:m] = np.clip(actions, batch.action_low, batch.action_high)
         active = np.zeros(batch.n, dtype=bool)
         active[:m] = alive
-        obs_full, rewards, terminated = batch.step(full, active)
-        rewards, terminated = rewards[:m] * alive, terminated[:m] & alive
+        obs_full, rewards_own, terminated = batch.step(full, active)
+        rewards = batch.d4rl_rewards(obs_full)[:m] * alive
+        rewards_own, terminated = rewards_own[:m] * alive, terminated[:m] & alive
         # A terminated episode keeps its last observation; the policy's answer for it is unused.
         obs = np.where(alive[:, None], obs_full[:m], obs)
         returns += rewards
+        returns_own += rewards_own
         first[(first < 0) & (rewards > 0)] = t
         length[terminated] = t + 1
         alive &= ~terminated
         if not alive.any():
             break
     scores = normalized_score(returns, *ref) if ref is not None else np.full(m, np.nan)
+    own = normalized_score(returns_own, *own_ref) if own_ref is not None else np.full(m, np.nan)
     return [
         {
             "episode": offset + j,
@@ -149,6 +159,8 @@ def _run_chunk(
             "goal_y": float(goals[j, 1]),
             "return": float(returns[j]),
             "score": float(scores[j]),
+            "return_own": float(returns_own[j]),
+            "score_own": float(own[j]),
             "reached": bool(first[j] >= 0),
             "first_goal_step": int(first[j]),
             "length": int(length[j]),
