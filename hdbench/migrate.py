@@ -30,9 +30,12 @@ def legacy_key_v1(cell: Cell) -> str | None:
     """The key `cell` had before the env-family seam, or None if v1 could not express it."""
     if cell.family != "maze2d" or cell.dataset.minari_id is not None:
         return None
+    # v1 scored mazes on hdbench's own scale only: its results are not this cell's.
+    if cell.scoring:
+        return None
     if cell.evaluation != _V1_EVAL[cell.kind]:
         return None
-    blob = cell.model_dump(mode="json", exclude={"suite", "family", "evaluation"})
+    blob = cell.model_dump(mode="json", exclude={"suite", "family", "evaluation", "scoring"})
     blob["dataset"].pop("minari_id")
     if blob["config"] is not None:
         blob["config"].update(replan_every=1, sd_waypoint_mode="every_k")

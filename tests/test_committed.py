@@ -48,7 +48,11 @@ def test_committed_reports_re_render_unchanged(suite, tmp_path):
     assert readme.read_text() == (committed / "README.md").read_text()
 
 
-def test_migration_moves_a_v1_cell_and_a_rerun_recomputes_nothing(tmp_path):
+def test_migration_moves_a_v1_cell_and_a_rerun_recomputes_nothing(tmp_path, monkeypatch):
+    from hdbench.families.maze.family import MazeFamily
+
+    # The mechanism, for cells scored as v1 scored them (mazes before D4RL's scale).
+    monkeypatch.setattr(MazeFamily, "scoring", "")
     fixtures = ROOT / "tests" / "fixtures"
     loaded = load_suite(fixtures / "fake_suite.yaml")
     cell = next(c for c in expand(loaded) if c.kind == "planner")
@@ -103,7 +107,16 @@ def test_migration_moves_a_v1_cell_and_a_rerun_recomputes_nothing(tmp_path):
     assert cell.key in summary.skipped and cell.key not in summary.finished
 
 
-def test_a_closed_loop_cell_has_no_v1_key(tmp_path):
+def test_a_cell_scored_on_d4rls_scale_has_no_v1_key():
+    # v1 results are on hdbench's own scale: they must never be renamed to a D4RL-scored key.
+    cell = next(c for c in expand(load_suite(ROOT / "tests" / "fixtures" / "fake_suite.yaml")))
+    assert cell.scoring == "d4rl-v1" and legacy_key_v1(cell) is None
+
+
+def test_a_closed_loop_cell_has_no_v1_key(tmp_path, monkeypatch):
+    from hdbench.families.maze.family import MazeFamily
+
+    monkeypatch.setattr(MazeFamily, "scoring", "")
     suite = tmp_path / "c.yaml"
     suite.write_text(
         "name: c\ntier: smoke\nenvs: [maze2d-umaze]\neval: {mode: closed}\n"

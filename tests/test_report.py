@@ -336,3 +336,20 @@ def test_a_single_seed_column_pairs_by_episode_and_mismatches_fall_back():
     # An episode missing on one side: no pairing either.
     short = reference[reference.eval_episode_seed < 9]
     assert paired_differences(pd.concat([planner, short]), "HD", "Straight", ["e"]) is None
+
+
+def test_budget_table_lists_every_checkpoint_and_ends_at_the_tables_value(fake_results):
+    from hdbench.report import tables
+
+    suite, results = fake_results
+    loaded = load_suite(suite)
+    sel = tables.select(
+        loaded, pd.read_csv(results / "cells.csv"), pd.read_csv(results / "episodes.csv")
+    )
+    budget = tables.budget_table(loaded, sel.episodes)
+    assert list(budget.columns) == ["row", "column", "20", "40"]
+    scores = tables.score_table(loaded, sel.final)
+    for _, r in budget.iterrows():
+        row_id = next(x.id for x in loaded.suite.table_rows() if (x.label or x.id) == r["row"])
+        t = scores[(scores.row == row_id) & (scores.column == r["column"])].iloc[0]
+        assert r["40"] == tables.fmt(t["mean"], t["se"])

@@ -429,6 +429,19 @@ def render_report(
         ]
     if loaded.suite.notes:
         lines += ["## Notes", ""] + [f"- {note}" for note in loaded.suite.notes] + [""]
+    if any(spec.kind == "budget" for spec in loaded.suite.figures):
+        budget = tables.budget_table(loaded, sel.episodes)
+        if not budget.empty:
+            lines += [
+                "## Score along the budget",
+                "",
+                f"Mean ± s.e. ({score_scales(loaded)[0].title}) at each evaluation checkpoint "
+                "(updates), every checkpoint evaluated on the same episodes with the same "
+                "sampling noise; the last column is the table's. `–`: not evaluated there.",
+                "",
+                _md_table(budget),
+                "",
+            ]
     if figures:
         lines += ["## Figures", ""]
         for title, path in figures:

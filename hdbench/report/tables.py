@@ -102,6 +102,34 @@ def score_table(loaded: LoadedSuite, final: pd.DataFrame, value: str = "score") 
     return pd.DataFrame(out)
 
 
+def budget_table(loaded: LoadedSuite, episodes: pd.DataFrame) -> pd.DataFrame:
+    """Wide table: one row per (table row, planner column), one `mean ± s.e.` column per
+    evaluation checkpoint (updates), from every checkpoint's episodes pooled over seeds; a
+    multi-env row's value is the mean of its envs' means, and exists only where every env has
+    that checkpoint."""
+    planners = [b.label for b in loaded.suite.baselines]
+    eps = episodes[episodes["label"].isin(planners)] if not episodes.empty else episodes
+    if eps.empty:
+        return pd.DataFrame()
+    steps = sorted(int(u) for u in eps["updates"].unique())
+    out = []
+    for row in loaded.suite.table_rows():
+        for col in planners:
+            entry = {"row": row.label or row.id, "column": col}
+            for step in steps:
+                at = eps[(eps["label"] == col) & (eps["updates"] == step)]
+                stats = [mean_se(at.loc[at["env"] == env, "score"]) for env in row.envs]
+                if any(math.isnan(m) for m, _ in stats):
+                    entry[f"{step:,}"] = "–"
+                    continue
+                mean = float(np.mean([m for m, _ in stats]))
+                se = math.sqrt(sum(s * s for _, s in stats if not math.isnan(s))) / len(stats)
+                entry[f"{step:,}"] = fmt(mean, se)
+            if any(v != "–" for k, v in entry.items() if k not in ("row", "column")):
+                out.append(entry)
+    return pd.DataFrame(out)
+
+
 def fmt(mean: float, se: float, digits: int = 1, pm: str = "±") -> str:
     """`mean ± se`, `mean` without an s.e., `–` for a missing value."""
     if mean is None or (isinstance(mean, float) and math.isnan(mean)):
