@@ -20,11 +20,15 @@ baselines:
   - {label: HD EMA 2k, planner: hd, overrides: {ema_decay: 0.995, ema_every: 10}}
 rows:
   - {id: maze2d-umaze, label: Maze2D U-Maze, envs: [maze2d-umaze]}
+# Not the paper's claims: the comparisons that chose the cpu tier's average (tiers.yaml).
 claims:
-  - {better: Diffuser EMA 2k, worse: Diffuser raw}
-  - {better: HD EMA 2k, worse: HD raw}
+  - {better: Diffuser EMA 200, worse: Diffuser EMA 2k}
+  - {better: HD EMA 200, worse: HD EMA 2k}
+  - {better: Diffuser EMA 200, worse: Diffuser raw}
+  - {better: HD EMA 200, worse: HD raw}
 figures:
   - {kind: budget}
 notes:
   - "Caveat: one training seed and one maze; the averages are compared on the same 100 episodes with the same sampling noise (paired), so differences between columns of one planner are the averages' alone."
   - "EMA windows: an average with decay d applied every e updates weighs the last ~e / (1 - d) updates: 0.995 / 10 (the official setting) ~2,000, 0.999 / 1 ~1,000, 0.995 / 1 ~200; raw is the trained weights themselves. All start averaging at update 1,000 (the cpu tier's ema_start)."
+  - "Decision (suites/tiers.yaml): the cpu tier plans with the ~200-update window (decay 0.995 every update). It is never worse than the official ~2,000-update window at any checkpoint above, clearly better for Diffuser at 8k and for HD at 2k, where the long window still averages in weights from before the model planned well; raw weights are noisier than either (paired claims above). The paper tier keeps the official 0.995 every 10 updates."

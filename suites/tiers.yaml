@@ -69,11 +69,14 @@ cpu:
     batch_size: 32
     lr: 2.0e-4
     grad_accumulate: 1
+    # One run keeps four weight averages (raw weights, and windows of ~200, ~1000 and ~2000
+    # updates); ema_decay / ema_every pick the one that plans, without retraining. The pick,
+    # measured (suites/ema_umaze.yaml, reports/ema_umaze): the ~200-update window. The official
+    # ~2000-update one lags at this budget (U-Maze, D4RL scale, 8k updates: Diffuser 108.7 vs
+    # 119.4; at 2k updates HD 103.8 vs 127.8), raw weights are noisier (HD 115.1 at 8k).
     ema_decay: 0.995
     ema_start: 1000
-    ema_every: 10
-    # One run keeps four weight averages (raw weights, and windows of ~200, ~1000 and ~2000
-    # updates); ema_decay / ema_every pick the one that plans, without retraining.
+    ema_every: 1
     ema_tracked: [[0.995, 10], [0.999, 1], [0.995, 1], [0.0, 1]]
     train_steps: 8000
     checkpoint_every: 1000
