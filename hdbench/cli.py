@@ -56,6 +56,28 @@ def _cmd_results_migrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_results_prune(args: argparse.Namespace) -> int:
+    from hdbench.results import ResultStore, load_cell_records
+    from hdbench.runner import default_results_dir
+    from hdbench.suites import expand, load_suite
+
+    loaded = load_suite(args.suite)
+    store = ResultStore(args.results_dir or default_results_dir(loaded.name))
+    current = {c.key for c in expand(loaded)}
+    stale = [r for r in load_cell_records(store.root) if r.get("key") not in current]
+    for r in stale:
+        what = f"{r.get('label')} / {r.get('env')} / seed {r.get('seed')} ({r.get('status')})"
+        print(f"{'removing' if args.yes else 'would remove'} {r['key']}: {what}")
+        if args.yes:
+            store.remove_cell(r["key"])
+    if args.yes:
+        store.consolidate()
+        print(f"{loaded.name}: {len(stale)} stale cell(s) removed from {store.root}")
+    else:
+        print(f"{loaded.name}: {len(stale)} stale cell(s); nothing removed (pass --yes)")
+    return 0
+
+
 # --- run / report / ui / sweep / demo (the harness) ------------------------------------------
 
 
@@ -459,6 +481,17 @@ def build_parser() -> argparse.ArgumentParser:
     mig.add_argument("suite", help="suite name or path")
     mig.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
     mig.set_defaults(func=_cmd_results_migrate)
+    prune = results_sub.add_parser(
+        "prune",
+        help="remove a suite's stored cells whose key is no current cell's (stale results)",
+        description="List the suite's stored cells that no current cell matches (results of an "
+        "older config or scoring, which reports already ignore) and, with --yes, delete them. "
+        "Run `hdbench results migrate` first if they may only need new keys.",
+    )
+    prune.add_argument("suite", help="suite name or path")
+    prune.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
+    prune.add_argument("--yes", action="store_true", help="delete them (default: only list)")
+    prune.set_defaults(func=_cmd_results_prune)
     _add_harness_commands(sub)
     return parser
 

@@ -154,6 +154,14 @@ class ResultStore:
             self._cell_path(old).unlink()
             self._episodes_path(old).unlink(missing_ok=True)
 
+    def remove_cell(self, key: str) -> None:
+        """Delete a cell's record, episodes and plans (`hdbench results prune`, on request)."""
+        import shutil
+
+        self._cell_path(key).unlink(missing_ok=True)
+        self._episodes_path(key).unlink(missing_ok=True)
+        shutil.rmtree(self.root / "plans" / key, ignore_errors=True)
+
     def save_plans(
         self, key: str, updates: int, starts: np.ndarray, goals: np.ndarray, plans: np.ndarray
     ) -> Path:

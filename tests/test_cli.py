@@ -26,3 +26,25 @@ def test_every_command_has_a_description():
     sub = next(a for a in parser._actions if a.dest == "command")
     for name, p in sub.choices.items():
         assert p.description, name
+
+
+def test_results_prune_lists_then_removes_only_stale_cells(tmp_path, capsys):
+    from pathlib import Path
+
+    from hdbench.results import ResultStore, load_cell_records
+    from hdbench.suites import expand, load_suite
+
+    suite = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
+    current = expand(load_suite(suite))[0]
+    store = ResultStore(tmp_path)
+    for key in (current.key, "0123456789abcdef"):
+        store.write_record({"key": key, "status": "finished", "label": "x", "env": "e"})
+        (tmp_path / "plans" / key).mkdir(parents=True)
+    args = ["results", "prune", str(suite), "--results-dir", str(tmp_path)]
+    assert main(args) == 0
+    assert "would remove 0123456789abcdef" in capsys.readouterr().out
+    assert len(load_cell_records(tmp_path)) == 2, "listing removes nothing"
+    assert main([*args, "--yes"]) == 0
+    assert [r["key"] for r in load_cell_records(tmp_path)] == [current.key]
+    assert not (tmp_path / "plans" / "0123456789abcdef").exists()
+    assert (tmp_path / "plans" / current.key).exists()
