@@ -34,6 +34,6 @@ floors:
 figures:
   - {kind: budget}
 notes:
-  - "Caveat: scores are on hdbench's own reference scale (noise-free expert = 100), not D4RL's, and every planner has 8k updates against the paper's 2M; the paper's averages are not directly comparable (see reports/table1_maze2d)."
+  - "Caveat: scores are on D4RL's scale (as the paper's) but every planner has 8k updates against the paper's 2M, and so far one training seed; see reports/table1_maze2d for the scales, the pairing and the budget."
   - "Every cell here is table1_maze2d's (same config, env, seed and evaluation, so the same key), copied with `hdbench run table3_variants --reuse-only`: nothing is trained twice. The budget, the plan figures and the findings on convergence are in reports/table1_maze2d."
   - "The paper's Table 3 reports only the Maze2D and Multi2D averages; the per-maze rows show what each average is made of. An average is missing until all three mazes have a result for that column."

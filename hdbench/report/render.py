@@ -327,6 +327,10 @@ def render_report(
     results_dir = Path(results_dir or root / "results" / loaded.name)
     out_dir = Path(out_dir or root / "reports" / loaded.name)
     out_dir.mkdir(parents=True, exist_ok=True)
+    # Figures and extra tables of an earlier render (a plan figure of a cell no longer current,
+    # say) must not outlive it: this render writes every one it still has.
+    for old in [*out_dir.glob("*.png"), *out_dir.glob("table_*.csv")]:
+        old.unlink()
     sel = tables.select(loaded, load_cells(results_dir), load_episodes(results_dir))
 
     cap = caption(loaded, sel)
