@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import shutil
 from pathlib import Path
@@ -238,7 +239,7 @@ def test_cost_totals_sum_each_cell_once(fake_results, tmp_path):
     total = totals.loc["Total"]
     assert math.isclose(total["train s"], planners.train_seconds.sum())
     assert math.isclose(
-        total["core-hours"], (planners.train_seconds.sum() + planners.eval_seconds.sum()) / 3600
+        total["core-hours"], (total["model train s"] + planners.eval_seconds.sum()) / 3600
     )
     # The per-cell table repeats a cell's seconds on each component row: once per cell there.
     cost = training_cost(sel).drop_duplicates(["baseline", "env", "seed"])
@@ -353,3 +354,26 @@ def test_budget_table_lists_every_checkpoint_and_ends_at_the_tables_value(fake_r
         row_id = next(x.id for x in loaded.suite.table_rows() if (x.label or x.id) == r["row"])
         t = scores[(scores.row == row_id) & (scores.column == r["column"])].iloc[0]
         assert r["40"] == tables.fmt(t["mean"], t["se"])
+
+
+def test_model_training_is_counted_once_per_model_from_its_rate():
+    from types import SimpleNamespace
+
+    from hdbench.report.render import model_train_seconds
+
+    # HD and SD share the high level; Multi2D reuses Maze2D's models.
+    rows = [
+        ("hd0", {"high": "H", "low": "L"}, {"high": (8000, 10.0), "low": (8000, 5.0)}),
+        ("sd0", {"high": "H"}, {"high": (8000, 10.0)}),
+        ("hd1", {"high": "H", "low": "L"}, {"high": (8000, 10.0), "low": (8000, 5.0)}),
+    ]
+    records = []
+    for key, keys, comps in rows:
+        rec = {"key": key, "kind": "planner", "train_keys": json.dumps(keys)}
+        for comp, (updates, rate) in comps.items():
+            rec[f"train.{comp}.updates"] = updates
+            rec[f"train.{comp}.sec_per_100_updates"] = rate
+        records.append(rec)
+    cells = [SimpleNamespace(kind="planner", key=k) for k, _, _ in rows]
+    sel = SimpleNamespace(records=pd.DataFrame(records), cells=cells)
+    assert model_train_seconds(sel) == {"hd0": 800.0 + 400.0, "sd0": 0.0, "hd1": 0.0}

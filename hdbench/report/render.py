@@ -9,6 +9,7 @@ never imports the runner.
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -164,23 +165,58 @@ def training_cost(sel: tables.Selection) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def model_train_seconds(sel: tables.Selection) -> dict[str, float]:
+    """Per finished planner cell (key): the training compute of the component models it is
+    the first cell (in suite order) to use, each = updates x its measured seconds per update.
+
+    Counted from the models rather than the cells' wall time, so a model trained by another
+    cell, by `--train-only` or across several resumed processes is counted once, wherever it
+    was trained. The rate excludes the first few updates and checkpoint writing."""
+    rec = sel.records
+    out: dict[str, float] = {}
+    if rec.empty or "train_keys" not in rec:
+        return out
+    by_key = rec.set_index("key")
+    seen: set[str] = set()
+    for cell in sel.cells:
+        if cell.kind != "planner" or cell.key not in by_key.index:
+            continue
+        row = by_key.loc[cell.key]
+        total = 0.0
+        for comp, model in json.loads(row.get("train_keys") or "{}").items():
+            if model in seen:
+                continue
+            seen.add(model)
+            for prefix in ("", "value_"):
+                updates = pd.to_numeric(row.get(f"train.{comp}.{prefix}updates"), errors="coerce")
+                rate = pd.to_numeric(
+                    row.get(f"train.{comp}.{prefix}sec_per_100_updates"), errors="coerce"
+                )
+                if pd.notna(updates) and pd.notna(rate):
+                    total += float(updates) * float(rate) / 100
+        out[cell.key] = total
+    return out
+
+
 def cost_totals(sel: tables.Selection) -> pd.DataFrame:
-    """Per planner label (suite order), then `Total`: finished cells, summed training and
-    evaluation seconds over those cells (each cell once, whatever its components), and
-    core-hours = (train + eval) seconds / 3600 (one thread per process)."""
+    """Per planner label (suite order), then `Total`: finished cells, their summed wall
+    seconds of training (in those cells) and evaluation, the training compute of their models
+    (`model_train_seconds`: each model once), and core-hours = (model training + evaluation)
+    seconds / 3600 (one thread per process)."""
     rec = sel.records
     if rec.empty or "train_seconds" not in rec:
         return pd.DataFrame()
     rec = rec[rec["kind"] == "planner"]
+    models = model_train_seconds(sel)
     rows = []
     for label in _planner_labels(sel):
         sub = rec[rec["label"] == label]
         if sub.empty:
             continue
-        rows.append(_cost_row(label, sub))
+        rows.append(_cost_row(label, sub, models))
     if not rows:
         return pd.DataFrame()
-    rows.append(_cost_row("Total", rec))
+    rows.append(_cost_row("Total", rec, models))
     return pd.DataFrame(rows)
 
 
@@ -198,19 +234,21 @@ def _copied_from(sel: tables.Selection) -> tuple[int, list[str]]:
     return len(src), sorted(set(src))
 
 
-def _cost_row(label: str, rec: pd.DataFrame) -> dict:
+def _cost_row(label: str, rec: pd.DataFrame, models: dict[str, float]) -> dict:
     def seconds(col: str) -> float:
         return (
             float(pd.to_numeric(rec[col], errors="coerce").fillna(0).sum()) if col in rec else 0.0
         )
 
     train, ev = seconds("train_seconds"), seconds("eval_seconds")
+    model = float(sum(models.get(k, 0.0) for k in rec["key"]))
     return {
         "planner": label,
         "cells": len(rec),
         "train s": train,
+        "model train s": model,
         "eval s": ev,
-        "core-hours": (train + ev) / 3600,
+        "core-hours": (model + ev) / 3600,
     }
 
 
@@ -219,11 +257,14 @@ def _cost_text(sel: tables.Selection, cost: pd.DataFrame) -> str:
     suite; every count comes from the records."""
     rec = sel.records[sel.records["kind"] == "planner"]
     text = (
-        "Per planner, its cells' training and evaluation seconds summed (each cell once; the "
-        "per-cell table below repeats a cell's seconds on each of its component rows), and "
-        "core-hours = (train + eval) seconds / 3600 (the runs use one thread per process). A model "
-        "reused by another cell (Multi2D reusing Maze2D's; `resumed from` = updates) costs "
-        "nothing there but loading it, so the totals count each training once."
+        "Per planner: `train s` and `eval s`, its cells' wall seconds of training and evaluation "
+        "(each cell once; the per-cell table below repeats a cell's seconds on each of its "
+        "component rows); `model train s`, the training compute of the models those cells are "
+        "the first to use (updates x the model's measured seconds per update, each model once, "
+        "wherever it was trained: in the cell, in another process, by `--train-only`); "
+        "core-hours = (model train + eval) seconds / 3600 (the runs use one thread per process). A "
+        "model reused by another cell (Multi2D reusing Maze2D's; `resumed from` = updates) costs "
+        "that cell nothing but loading it, so the totals count each training once."
     )
     partial = 0
     if not cost.empty:
@@ -310,8 +351,9 @@ def summary_block(
             else ""
         )
         lines.append(
-            f"- **Compute**: {total['core-hours']:.3g} core-hours ({total['train s']:,.0f} s "
-            f"training, {total['eval s']:,.0f} s evaluation) over the {int(total['cells'])} "
+            f"- **Compute**: {total['core-hours']:.3g} core-hours ({total['model train s']:,.0f} s "
+            f"training the models, {total['eval s']:,.0f} s evaluation) over the "
+            f"{int(total['cells'])} "
             f"finished planner cells{where}; per planner under Cells."
         )
     lines += [f"- **Caveat**: {caveat(loaded)}", ""]
