@@ -8,7 +8,7 @@ description: "SD as a closed-loop planner over states and actions (paper section
 tier: cpu
 envs: [maze2d-umaze, maze2d-medium]
 seeds: [0]
-eval_checkpoints: [0.5, 1.0]
+eval_checkpoints: [1.0]
 baselines:
   - {label: SD waypoints, planner: sd}
   - {label: SD closed loop, planner: sd, overrides: {sparse_actions: true},
