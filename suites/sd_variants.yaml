@@ -25,3 +25,5 @@ figures:
   - {kind: budget}
 notes:
   - "Caveat: one training seed, 8k updates; the closed-loop SD is a separately trained model (its points carry actions), while SD waypoints shares HD's high level."
+  - "Finding, not yet explained: at 8k updates the closed-loop SD reaches the goal in no U-Maze episode, while SD's subgoals as waypoints score close to HD. A probe of its model (one plan from four U-Maze starts) shows plans that go around the maze and a first action that points along the plan's first jump, so the action path is wired as intended; why replanning every step fails was not diagnosed (candidates: the action channel at 8k updates, fresh noise at every step). Read this column as unexplained, not as the paper's SD. Medium was not run (closed-loop evaluation costs one plan per env step: about 10 minutes per 100-episode U-Maze evaluation here)."
+  - "Which SD Table 3 reports: the waypoint SD (states only, one plan per episode, HD's own high level), because it isolates what the paper's ablation is about, HD's low level, and because the closed-loop SD does not yet plan well here (above)."
