@@ -228,18 +228,23 @@ def test_checkpoint_round_trip_is_bit_exact(tmp_path) -> None:
     assert torch.equal(a.sample(cond, 4, generator=g1), b.sample(cond, 4, generator=g2))
 
 
-def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
-    settings = TrainSettings(steps=6, batch_size=8, checkpoint_every=3, ema_start=0, ema_every=1)
+def _straight_and_resumed(settings: TrainSettings, tmp_path) -> tuple[Trainer, Trainer, dict]:
+    """One run of `settings.steps` updates in tmp_path/a, and the same run stopped halfway in
+    tmp_path/b and resumed there -> (straight trainer, resumed trainer, the resume's report)."""
     torch.manual_seed(0)
     straight = Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "a")
     straight.run()
-
     torch.manual_seed(0)
-    short = TrainSettings(**{**settings.__dict__, "steps": 3})
+    short = TrainSettings(**{**settings.__dict__, "steps": settings.steps // 2})
     Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), short, tmp_path / "b").run()
     torch.manual_seed(0)
     resumed = Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "b")
-    report = resumed.run()
+    return straight, resumed, resumed.run()
+
+
+def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
+    settings = TrainSettings(steps=6, batch_size=8, checkpoint_every=3, ema_start=0, ema_every=1)
+    straight, resumed, report = _straight_and_resumed(settings, tmp_path)
     assert report["resumed_from"] == 3 and report["updates"] == 6
     for p, q in zip(straight.module.parameters(), resumed.module.parameters(), strict=True):
         torch.testing.assert_close(p, q)
@@ -285,14 +290,8 @@ def test_tracked_averages_resume_exactly_and_raw_is_the_weights(tmp_path) -> Non
         ema_decay=0.9,
         ema_tracked=tracked,
     )
-    torch.manual_seed(0)
-    straight = Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "a")
-    straight.run()
-    torch.manual_seed(0)
-    short = TrainSettings(**{**settings.__dict__, "steps": 3})
-    Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), short, tmp_path / "b").run()
-    torch.manual_seed(0)
-    Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "b").run()
+    straight, _, report = _straight_and_resumed(settings, tmp_path)
+    assert report["resumed_from"] == 3
     for tag in ("0x1", "0.9x1", "0.99x2"):
         a, _ = load_snapshot(tmp_path / "a", 6, tag)
         b, _ = load_snapshot(tmp_path / "b", 6, tag)

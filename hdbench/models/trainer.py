@@ -1,7 +1,8 @@
 """A resumable training loop for any module with a loss: EMA, grad accumulation, bf16, checkpoints.
 
 Layout under `ckpt_dir`:
-  latest.pt          model, EMA, optimiser, RNG states and step (resume point, replaced atomically)
+  latest.pt          model, EMA average(s), optimiser, RNG states and step (resume point,
+                     replaced atomically)
   ema_<step>.pt      EMA weights at each checkpoint step (for evaluating along the budget)
   ema-<tag>_<step>.pt  the same for each average of `ema_tracked` when several are kept
                      (tag `<decay>x<every>`, e.g. ema-0.995x10_00008000.pt)
@@ -181,7 +182,7 @@ class Trainer:
             {
                 "step": step,
                 "model": self.module.state_dict(),
-                "ema": self.ema.shadow.state_dict(),
+                # Every average kept, by tag ("None" for a single one); Trainer.ema is one.
                 "averages": {str(t): e.shadow.state_dict() for t, e in self.averages.items()},
                 "optimizer": self.optimizer.state_dict(),
                 "torch_rng": torch.get_rng_state(),
@@ -197,6 +198,7 @@ class Trainer:
             return 0
         state = torch.load(path, weights_only=True)
         self.module.load_state_dict(state["model"])
+        # Resume points written before several averages were kept hold one, as "ema".
         saved = state.get("averages") or {"None": state["ema"]}
         for tag, ema in self.averages.items():
             ema.shadow.load_state_dict(saved[str(tag)])

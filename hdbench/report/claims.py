@@ -87,22 +87,19 @@ PAIR_ON = ("seed", "eval_episode_seed")
 
 def _pair_env(b: pd.DataFrame, w: pd.DataFrame) -> np.ndarray | None:
     """Per-episode differences b - w of one env's final scores, or None if they do not pair."""
-    if "eval_episode_seed" not in b.columns or "eval_episode_seed" not in w.columns:
-        return None
     if set(b["seed"]) == set(w["seed"]):
         keys = list(PAIR_ON)
     elif b["seed"].nunique() == 1 or w["seed"].nunique() == 1:
         keys = ["eval_episode_seed"]
     else:
         return None
+    # Every episode of both sides must find its partner (or the mean would change), and at
+    # most one side may repeat a key (a single-seed side is matched to each of the other's).
+    if set(b[keys].itertuples(index=False)) != set(w[keys].itertuples(index=False)):
+        return None
     if b.duplicated(keys).any() and w.duplicated(keys).any():
         return None
     merged = b[keys + ["score"]].merge(w[keys + ["score"]], on=keys, suffixes=("_b", "_w"))
-    # Every episode of both sides must find its partner, or the mean would change.
-    if len(merged) != max(len(b), len(w)) or merged[keys].drop_duplicates().shape[0] != max(
-        b[keys].drop_duplicates().shape[0], w[keys].drop_duplicates().shape[0]
-    ):
-        return None
     return (merged["score_b"] - merged["score_w"]).to_numpy(dtype=float)
 
 
@@ -111,6 +108,8 @@ def paired_differences(
 ) -> list[np.ndarray] | None:
     """Per env, the per-episode differences better - worse (see the module docstring), or None
     when a side has no results or the episodes do not pair."""
+    if "eval_episode_seed" not in final.columns:
+        return None
     out = []
     for env in envs:
         at = final["env"] == env

@@ -375,7 +375,8 @@ def render_report(
         old.unlink()
     sel = tables.select(loaded, load_cells(results_dir), load_episodes(results_dir))
 
-    cap = caption(loaded, sel)
+    scales = score_scales(loaded)
+    cap = caption(loaded, sel, scales[0])
     scores = tables.score_table(loaded, sel.final)
     # Rate columns the suite's env families add (mazes: goal reached), shown as percentages.
     rates = [
@@ -425,7 +426,7 @@ def render_report(
         tables.to_markdown(loaded, scores),
         "",
     ]
-    for scale in score_scales(loaded)[1:]:
+    for scale in scales[1:]:
         if scale.column not in sel.final.columns:
             continue
         table = tables.score_table(loaded, sel.final, scale.column)
@@ -449,7 +450,7 @@ def render_report(
     lines += [
         "## Claims",
         "",
-        f"Difference of mean scores ({score_scales(loaded)[0].title}), bootstrap "
+        f"Difference of mean scores ({scales[0].title}), bootstrap "
         f"{int(claims_mod.CONFIDENCE * 100)}% interval (scipy, percentile, "
         f"{claims_mod.N_RESAMPLES} resamples). Paired: every column is evaluated on the same "
         "episodes (same env seeds: starts and goals; planners that share a component also share "
@@ -481,7 +482,7 @@ def render_report(
             lines += [
                 "## Score along the budget",
                 "",
-                f"Mean ± s.e. ({score_scales(loaded)[0].title}) at each evaluation checkpoint "
+                f"Mean ± s.e. ({scales[0].title}) at each evaluation checkpoint "
                 "(updates), every checkpoint evaluated on the same episodes with the same "
                 "sampling noise; the last column is the table's. `–`: not evaluated there.",
                 "",
