@@ -80,6 +80,10 @@ class RecordingPolicy:
     def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         return self.policy.act(obs, goals)
 
+    def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """Action sequences (N, L, act_dim), for rollouts that execute several per plan."""
+        return self.policy.plan_actions(obs, goals)
+
 
 class CellFailed(RuntimeError):
     """A cell's training or evaluation produced something unusable (e.g. a non-finite loss)."""

@@ -47,6 +47,50 @@ paper:
         large:
           flat: {horizon: 384, n_diffusion_steps: 256}
           hierarchical: {horizon: 390, n_diffusion_steps: 256}
+    locomotion:
+      # Diffuser's official locomotion config (jannerm/diffuser config/locomotion.py) and the
+      # paper's K 4 for MuJoCo. HD's low level sees K + 1 = 5 steps.
+      eval: {mode: closed, replan_every: 1}
+      episodes: 15
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      planner:
+        horizon: 32
+        n_diffusion_steps: 20
+        dim_mults: [1, 2, 4, 8]
+        action_weight: 10.0
+        normalizer: gaussian
+        clip_denoised: false
+        goal_conditioned: false
+        train_steps: 1000000
+        checkpoint_every: 100000
+        value_train_steps: 200000
+        discount: 0.997
+        termination_penalty: -100.0
+        terminal_padding: true
+        value_val_fraction: 0.1
+        guide_scale: 0.1
+        n_guide_steps: 2
+        t_stopgrad: 2
+        scale_grad_by_std: true
+        n_samples: 64
+      hierarchical:
+        K: 4
+        low_n_diffusion_steps: 20
+        low_dim_mults: [1, 2]
+      groups: &paper_loco_groups
+        # The official per-dataset overrides.
+        hopper-medium-expert:
+          flat: {guide_scale: 0.0001, t_stopgrad: 4}
+          hierarchical: {guide_scale: 0.0001, t_stopgrad: 4}
+        halfcheetah-medium: &cheetah
+          # H 4 is one jump of K 4, too short for a hierarchy: HD keeps H 32 there.
+          flat: {horizon: 4, dim_mults: [1, 4, 8], guide_scale: 0.001, t_stopgrad: 4}
+          hierarchical: {guide_scale: 0.001, t_stopgrad: 4}
+        halfcheetah-medium-replay: *cheetah
+        halfcheetah-medium-expert: *cheetah
+        halfcheetah-expert: *cheetah
+        halfcheetah-random: *cheetah
 
 cpu:
   # Provisional (issue 6 tunes it): the paper's horizons and K, cut updates and diffusion steps.
@@ -98,6 +142,42 @@ cpu:
         large:
           flat: {horizon: 384}
           hierarchical: {horizon: 390}
+    locomotion:
+      # The official architecture at a CPU budget. Planning is the expensive part (a guided
+      # 64-sample plan at H 32 costs ~3.4 s on one core, one per env step): 8 samples, and each
+      # plan's first 4 actions executed before re-planning (HD-DA's low-level segment holds K = 4
+      # actions), for every planner alike. Issue 13 measures these cuts against the official
+      # setting.
+      eval: {mode: closed, replan_every: 4}
+      episodes: 10
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      planner:
+        horizon: 32
+        n_diffusion_steps: 20
+        dim_mults: [1, 2, 4, 8]
+        action_weight: 10.0
+        normalizer: gaussian
+        clip_denoised: false
+        goal_conditioned: false
+        bf16: false
+        train_steps: 8000
+        value_train_steps: 4000
+        discount: 0.997
+        termination_penalty: -100.0
+        terminal_padding: true
+        value_val_fraction: 0.1
+        guide_scale: 0.1
+        n_guide_steps: 2
+        t_stopgrad: 2
+        scale_grad_by_std: true
+        n_samples: 8
+      hierarchical:
+        K: 4
+        low_n_diffusion_steps: 20
+        low_dim_mults: [1, 2]
+        bf16: false
+      groups: *paper_loco_groups
 
 smoke:
   # Proves the pipeline end to end in minutes; its scores mean nothing.
@@ -133,3 +213,30 @@ smoke:
         large:
           flat: {horizon: 384}
           hierarchical: {horizon: 390}
+    locomotion:
+      eval: {mode: closed, replan_every: 4, max_steps: 40}
+      episodes: 3
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      planner:
+        horizon: 8
+        n_diffusion_steps: 4
+        dim_mults: [1, 2]
+        action_weight: 10.0
+        normalizer: gaussian
+        clip_denoised: false
+        goal_conditioned: false
+        train_steps: 60
+        checkpoint_every: 30
+        ema_start: 10
+        value_train_steps: 30
+        discount: 0.997
+        termination_penalty: -100.0
+        terminal_padding: true
+        value_val_fraction: 0.1
+        guide_scale: 0.1
+        n_samples: 2
+      hierarchical:
+        K: 4
+        low_n_diffusion_steps: 4
+        low_dim_mults: [1, 2]

@@ -157,6 +157,25 @@ def test_value_loss_scores_conditioned_noisy_inputs() -> None:
     assert torch.equal(seen["x_t"][:, [0, -1]], x[:, [0, -1]])  # conditions re-applied
 
 
+def test_value_loss_with_a_generator_is_reproducible_and_leaves_torch_rng_alone() -> None:
+    diffusion = _toy_diffusion()
+    x = _lines(np.random.default_rng(0), 8)
+    net = ValueNet(2, dim=8, dim_mults=(1, 2))
+    target = torch.randn(8)
+
+    def val(seed: int) -> float:
+        gen = torch.Generator().manual_seed(seed)
+        with torch.no_grad():
+            return value_loss(net, diffusion, x, target, _start_goal(x), gen).item()
+
+    state = torch.get_rng_state()
+    first = val(3)
+    # Validation draws t and the noise from its own generator, not from torch's.
+    assert torch.equal(torch.get_rng_state(), state)
+    assert val(3) == first
+    assert val(4) != first
+
+
 def test_epsilon_prediction_trains() -> None:
     torch.manual_seed(0)
     diffusion = _toy_diffusion(predict_epsilon=True)

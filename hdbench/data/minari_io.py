@@ -26,12 +26,17 @@ NAMESPACE = "hdbench"
 @dataclass
 class Episode:
     """One physical trajectory. observations: (T+1, obs_dim) float32 ([x, y, vx, vy] in mazes),
-    actions: (T, act_dim) float32, rewards: (T,) float32, goals: (T+1, 2) float32 or None."""
+    actions: (T, act_dim) float32, rewards: (T,) float32, goals: (T+1, 2) float32 or None.
+
+    `terminated`: the trajectory ended by a termination (a locomotion robot fell: observations[T]
+    is the state it fell into and nothing follows it), not by a timeout or truncation (where the
+    trajectory could have gone on)."""
 
     observations: np.ndarray
     actions: np.ndarray
     rewards: np.ndarray
     goals: np.ndarray | None = None
+    terminated: bool = False
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -99,13 +104,17 @@ def _to_episode(ep) -> Episode:
         actions=np.asarray(ep.actions, dtype=np.float32).reshape(len(ep.actions), -1),
         rewards=np.asarray(ep.rewards, dtype=np.float32),
         goals=None if goals is None else np.asarray(goals, dtype=np.float32),
+        # Minari flags the last step of an episode that ended by termination.
+        terminated=bool(len(ep.terminations) and np.asarray(ep.terminations)[-1]),
     )
 
 
 def stitch(episodes: list[Episode], atol: float = 1e-6) -> list[Episode]:
     """Join consecutive episodes that continue each other (next first observation equals the
     previous last one), as Minari's pointmaze data cuts its one stream at every goal change.
-    Episodes that start from a reset are never joined."""
+    Episodes that start from a reset are never joined, nor is anything joined onto a terminated
+    episode (nothing continues a termination); a joined episode keeps its last member's
+    `terminated`."""
     out: list[Episode] = []
     group: list[Episode] = []
 
@@ -127,12 +136,16 @@ def stitch(episodes: list[Episode], atol: float = 1e-6) -> list[Episode]:
                     goals=np.concatenate([group[0].goals] + [e.goals[1:] for e in group[1:]])
                     if has_goals
                     else None,
+                    terminated=group[-1].terminated,
                 )
             )
         group.clear()
 
     for ep in episodes:
-        if group and not np.allclose(group[-1].observations[-1], ep.observations[0], atol=atol):
+        if group and (
+            group[-1].terminated
+            or not np.allclose(group[-1].observations[-1], ep.observations[0], atol=atol)
+        ):
             flush()
         group.append(ep)
     flush()

@@ -14,6 +14,7 @@ from hdbench.families.base import EnvFamily, EnvSpec
 # family name -> "module:Class"
 _REGISTRY: dict[str, str] = {
     "maze2d": "hdbench.families.maze.family:MazeFamily",
+    "locomotion": "hdbench.families.locomotion.family:LocomotionFamily",
 }
 
 

@@ -57,14 +57,22 @@ def value_loss(
     x0: torch.Tensor,
     target: torch.Tensor,
     cond: Conditioning | None = None,
+    generator: torch.Generator | None = None,
 ) -> torch.Tensor:
     """MSE of J on noisy inputs: x0: (batch, horizon, dim), target: (batch,) returns -> scalar.
 
     The noise comes from the planner's own schedule (`diffusion.q_sample`), so J is accurate on
-    the x_t it will be asked to score during guided sampling.
+    the x_t it will be asked to score during guided sampling. `generator` draws t and the noise
+    (validation, reproducibly); None draws them from torch's global generator (training).
     """
-    t = torch.randint(0, diffusion.n_timesteps, (x0.shape[0],), device=x0.device)
-    x_noisy = diffusion.q_sample(x0, t, torch.randn_like(x0))
+    if generator is None:
+        t = torch.randint(0, diffusion.n_timesteps, (x0.shape[0],), device=x0.device)
+        noise = torch.randn_like(x0)
+    else:
+        shape = (x0.shape[0],)
+        t = torch.randint(0, diffusion.n_timesteps, shape, device=x0.device, generator=generator)
+        noise = torch.randn(x0.shape, device=x0.device, dtype=x0.dtype, generator=generator)
+    x_noisy = diffusion.q_sample(x0, t, noise)
     if cond is not None:
         x_noisy = cond.apply(x_noisy)
     return ((value_net(x_noisy, t).float() - target) ** 2).mean()

@@ -72,6 +72,9 @@ def component_spec(
         discount=config.discount,
         condition_goal=condition_goal,
         value_in_window=low_level,
+        terminal_padding=config.terminal_padding,
+        termination_penalty=config.termination_penalty,
+        value_val_fraction=config.value_val_fraction,
     )
 
 
@@ -85,7 +88,8 @@ def data_key_of(flat: windows.FlatData) -> str:
 
 class DiffusionPlanner:
     """Base of every diffusion planner. Subclasses build `self.components` and implement
-    `plan` and `act`. Checkpoints live under `model_root/<component key>/`."""
+    `plan` and `plan_actions` (`act` is the first of those actions). Checkpoints live under
+    `model_root/<component key>/`."""
 
     name = "base"
 
@@ -132,6 +136,36 @@ class DiffusionPlanner:
     def component_keys(self, data_key: str) -> dict[str, str]:
         return {name: spec.key(data_key) for name, spec in self.specs().items()}
 
+    @property
+    def terminal_pad(self) -> int:
+        """Absorbing steps laid after each terminated episode: the largest window span of any
+        component when `config.terminal_padding` (a window from an episode's last step then
+        fits), else 0."""
+        if not self.config.terminal_padding:
+            return 0
+        return max(spec.span for spec in self.specs().values())
+
+    def sample_best(self, component: Component, pins: dict[int, np.ndarray]) -> np.ndarray:
+        """pins: point -> observations (N, obs_dim) -> the kept sample per row, (N, length,
+        feature_dim), unnormalised.
+
+        Each row is sampled `config.n_samples` times in one batch (guided when the config and
+        the component's J allow); with a J the candidate J scores highest is kept (Diffuser's
+        policy: sort by value, take the first), without one the first candidate.
+        """
+        n = len(next(iter(pins.values())))
+        m = self.config.n_samples
+        # Row i * m + j is candidate j of row i; with m = 1 this is the plain batch (and so
+        # draws exactly the noise a single sample does).
+        repeated = {point: np.repeat(value, m, axis=0) for point, value in pins.items()}
+        x = component.sample(repeated, n * m, self.generator, self.guidance_for(component))
+        if m == 1:
+            return x
+        if component.value_net is None:
+            return x[::m]
+        scores = component.score(x).reshape(n, m)
+        return x.reshape(n, m, *x.shape[1:])[np.arange(n), scores.argmax(axis=1)]
+
     def fit(
         self,
         episodes: list,
@@ -145,7 +179,7 @@ class DiffusionPlanner:
         The components are independent (HD's two levels could train in parallel); here they
         train one after another. Each reports its own seconds per 100 updates.
         """
-        flat = windows.FlatData.from_episodes(episodes)
+        flat = windows.FlatData.from_episodes(episodes, terminal_pad=self.terminal_pad)
         self.data_key = data_key or data_key_of(flat)
         keys = self.component_keys(self.data_key)
         report = TrainReport()
@@ -156,11 +190,16 @@ class DiffusionPlanner:
             if math.isfinite(result.get("sec_per_100_updates", float("nan"))):
                 timing_file.write_text(json.dumps(result))
             elif timing_file.exists():
-                # Trained in an earlier process: keep the timing measured then.
+                # Trained in an earlier process: keep the timing measured then, with whatever
+                # J's fit reported now (trained now, or its stored validation loss).
+                fresh_value = {k: v for k, v in result.items() if k.startswith("value_")}
                 result = {
                     **json.loads(timing_file.read_text()),
+                    **fresh_value,
                     "resumed_from": result["resumed_from"],
                 }
+                if math.isfinite(fresh_value.get("value_sec_per_100_updates", float("nan"))):
+                    timing_file.write_text(json.dumps(result))
             report.components[name] = result
         return report
 
@@ -211,5 +250,11 @@ class DiffusionPlanner:
     def plan(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         raise NotImplementedError
 
-    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+    def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """obs: (N, obs_dim), goals: (N, obs_dim) or None -> (N, L, act_dim): the actions a
+        closed-loop rollout executes from each observation, in order, before it re-plans."""
         raise NotImplementedError
+
+    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """The first action of a fresh plan from each observation: (N, act_dim)."""
+        return self.plan_actions(obs, goals)[:, 0]

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import asdict, dataclass
+import os
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,14 @@ from hdbench.planners.interfaces import MetricLogger
 DENSE = "dense"  # s_t, a_t for H consecutive steps
 SPARSE = "sparse"  # every K-th state s_0, s_K, ... (optionally with a_0, a_K, ...)
 SPARSE_DA = "sparse_da"  # every K-th state with the K dense actions of each jump
+
+# Spec fields added after keys were first stored: left out of the key at their default value, so
+# every existing key (and the trained folder it names) stays what it was.
+_KEYED_ONLY_OFF_DEFAULT = ("terminal_padding", "termination_penalty", "value_val_fraction")
+
+# J's validation loss reads at most this many held-out windows (evenly strided), in batches.
+_VAL_WINDOWS = 20000
+_VAL_BATCH = 1024
 
 
 @dataclass(frozen=True)
@@ -65,6 +74,13 @@ class ComponentSpec:
     # (Diffuser; SD's "return of the full trajectory"), True = the return inside the window (HD's
     # low-level segments).
     value_in_window: bool = False
+    # Windows of terminated episodes run into absorbing padding (`windows.FlatData`); the flat
+    # data must then carry at least span - 1 padding steps.
+    terminal_padding: bool = False
+    # Added to a terminated episode's last reward in J's targets.
+    termination_penalty: float = 0.0
+    # Fraction of window starts held out from J's training to measure its validation loss.
+    value_val_fraction: float = 0.0
 
     @property
     def feature_dim(self) -> int:
@@ -85,8 +101,8 @@ class ComponentSpec:
         """Hash of everything but the number of updates: with a constant learning rate and
         checkpointed RNG state, a shorter budget is a prefix of a longer one, so a longer run
         resumes from a shorter one's checkpoint and budget curves read snapshots of one run."""
-        fields = asdict(self)
-        train = fields["train"]
+        values = asdict(self)
+        train = values["train"]
         train.pop("steps")
         train.pop("checkpoint_every")
         if train["ema_tracked"]:
@@ -97,7 +113,11 @@ class ComponentSpec:
             train["ema_tracked"] = sorted([float(d), int(e)] for d, e in train["ema_tracked"])
         else:
             train.pop("ema_tracked")
-        blob = json.dumps({"data": data_key, **fields}, sort_keys=True, default=list)
+        defaults = {f.name: f.default for f in fields(self)}
+        for name in _KEYED_ONLY_OFF_DEFAULT:
+            if values[name] == defaults[name]:
+                values.pop(name)
+        blob = json.dumps({"data": data_key, **values}, sort_keys=True, default=list)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -159,17 +179,51 @@ class Component:
         else:
             x = windows.sparse_dense_actions(flat, starts, s.length, s.K)
         span = s.span if s.value_in_window else None
-        returns = windows.discounted_return(flat, starts, s.discount, span)
+        returns = windows.discounted_return(
+            flat, starts, s.discount, span, termination_penalty=s.termination_penalty
+        )
         return x.astype(np.float32), returns.astype(np.float32)
 
     def _fit_normalizer(self, flat: windows.FlatData) -> Normalizer:
         s = self.spec
-        parts = [flat.obs]
+        # Each distinct row once: P copies of a terminal state would skew a Gaussian fit.
+        rows = flat.distinct_rows()
+        obs, act = flat.obs[rows], flat.act[rows]
+        parts = [obs]
         if s.kind == SPARSE_DA:
-            parts += [flat.act] * s.K
+            parts += [act] * s.K
         elif s.with_actions:
-            parts.append(flat.act)
+            parts.append(act)
         return fit_normalizer(s.normalizer, np.concatenate(parts, axis=-1))
+
+    def _check_padding(self, flat: windows.FlatData) -> None:
+        s = self.spec
+        if s.terminal_padding and flat.terminal_pad < s.span - 1:
+            raise ValueError(
+                f"{self.name}: windows of {s.span} steps need >= {s.span - 1} absorbing steps "
+                f"after each termination; the data has {flat.terminal_pad}"
+            )
+        if not s.terminal_padding and flat.terminal_pad:
+            raise ValueError(
+                f"{self.name}: the data carries terminal padding but this component trains "
+                "without it (terminal_padding false)"
+            )
+
+    def value_split(self, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """starts: (M,) -> (J's training starts, held-out starts), both ascending.
+
+        A fixed fraction (`value_val_fraction`) of the starts, drawn by a generator of the seed
+        alone, so a resumed run holds out the same windows. Windows overlap, so a held-out
+        window shares most of its steps with training ones: the loss measures fit to the
+        data's windows, not generalisation to unseen trajectories.
+        """
+        s = self.spec
+        if not s.value_val_fraction or len(starts) < 2:
+            return starts, starts[:0]
+        n_val = min(len(starts) - 1, max(1, round(s.value_val_fraction * len(starts))))
+        # Its own stream (seed, tag), apart from the trainer's batch draws.
+        order = np.random.default_rng([s.train.seed, 0x7A1]).permutation(len(starts))
+        return np.sort(starts[order[n_val:]]), np.sort(starts[order[:n_val]])
 
     def condition(self, x_norm: torch.Tensor, goal: bool) -> Conditioning:
         """Training-time conditions: the first (and with `goal` the last) observation."""
@@ -200,6 +254,7 @@ class Component:
             raise ValueError(
                 f"{self.name}: no training window of {s.span} steps fits inside any episode"
             )
+        self._check_padding(flat)
         done = completed_steps(ckpt_dir)
         if done >= s.train.steps:
             # Trained before, perhaps by a run with a longer budget: read this budget's snapshot.
@@ -214,10 +269,15 @@ class Component:
             report = self._train_diffusion(flat, starts_all, ckpt_dir, log, snapshot_steps)
         if s.value_steps:
             value_dir = ckpt_dir / "value"
+            train_starts, val_starts = self.value_split(starts_all)
             if completed_steps(value_dir) >= s.value_steps:
                 self._load_value(value_dir)
             else:
-                report.update(self._fit_value(flat, starts_all, value_dir, log))
+                report.update(self._fit_value(flat, train_starts, value_dir, log))
+            if len(val_starts):
+                val_loss = self._value_val_loss(flat, val_starts, value_dir)
+                report["value_val_loss"] = val_loss
+                log(f"{self.name}/value_val_loss", val_loss, s.value_steps)
         return report
 
     def _train_diffusion(
@@ -292,6 +352,43 @@ class Component:
         self.value_net = trainer.ema.shadow
         return {f"value_{k}": v for k, v in report.items()}
 
+    def _value_val_loss(
+        self, flat: windows.FlatData, val_starts: np.ndarray, value_dir: Path
+    ) -> float:
+        """J's MSE on the held-out windows in raw return units, read from `value_dir` when an
+        earlier fit stored it (J's weights are fixed once trained, so is the number).
+
+        As in training, each window is noised to a random diffusion step t and J scores x_t; t
+        and the noise come from a generator of the seed, so the number is reproducible. J
+        regresses z-scores, so its z-score MSE is multiplied back by std^2.
+        """
+        path = value_dir / "val_loss.json"
+        if path.is_file():
+            return float(json.loads(path.read_text())["value_val_loss"])
+        s = self.spec
+        mean, std = self.value_scale
+        norm, diffusion = self.normalizer, self.diffusion
+        picked = val_starts[:: max(1, -(-len(val_starts) // _VAL_WINDOWS))]
+        generator = torch.Generator(device=self.device).manual_seed(s.train.seed)
+        total = 0.0
+        for lo in range(0, len(picked), _VAL_BATCH):
+            x, ret = self.gather(flat, picked[lo : lo + _VAL_BATCH])
+            x = torch.as_tensor(norm.normalize(x), device=self.device)
+            target = torch.as_tensor((ret - mean) / std, device=self.device)
+            cond = self.condition(x, goal=False)
+            with torch.no_grad():
+                z_mse = value_loss(self.value_net, diffusion, x, target, cond, generator)
+            total += float(z_mse) * len(x)
+        val_loss = total / len(picked) * std**2
+        tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")
+        tmp.write_text(
+            json.dumps(
+                {"value_val_loss": val_loss, "held_out": len(val_starts), "scored": len(picked)}
+            )
+        )
+        os.replace(tmp, path)
+        return val_loss
+
     def _build_value_net(self) -> ValueNet:
         s = self.spec
         return ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size).to(self.device)
@@ -322,7 +419,11 @@ class Component:
         files = [snapshot_path(ckpt_dir, step, tag), extra_path(ckpt_dir)]
         if self.spec.value_steps:
             value_dir = ckpt_dir / "value"
-            files += [snapshot_path(value_dir, self.spec.value_steps, tag), extra_path(value_dir)]
+            files += [
+                snapshot_path(value_dir, self.spec.value_steps, tag),
+                extra_path(value_dir),
+                value_dir / "val_loss.json",
+            ]
         return [p for p in files if p.is_file()]
 
     def load(self, ckpt_dir: Path, step: int | None = None) -> int:
@@ -334,6 +435,22 @@ class Component:
         return step
 
     # ---- sampling -----------------------------------------------------------------------------
+    def score(self, x: np.ndarray) -> np.ndarray:
+        """x: (batch, length, feature_dim) unnormalised samples -> (batch,) J's return estimate
+        at t = 0 (a finished sample), in raw return units."""
+        if self.value_net is None:
+            raise RuntimeError(f"{self.name}: no return model J (value_steps 0 or not loaded)")
+        if self.normalizer is None:
+            raise RuntimeError(f"{self.name}: not trained or loaded")
+        x_norm = torch.as_tensor(
+            np.asarray(self.normalizer.normalize(x), dtype=np.float32), device=self.device
+        )
+        t = torch.zeros(len(x_norm), dtype=torch.long, device=self.device)
+        with torch.no_grad():
+            z = self.value_net(x_norm, t).float().cpu().numpy()
+        mean, std = self.value_scale
+        return z * std + mean
+
     def sample(
         self,
         pins: dict[int, np.ndarray],

@@ -64,6 +64,16 @@ class PlannerConfig(BaseModel):
     scale_grad_by_std: bool = True
     value_train_steps: int = Field(0, ge=0)
     discount: float = Field(0.99, gt=0, le=1)
+    # Added to a terminated episode's last reward in J's targets (Diffuser: -100 on MuJoCo).
+    termination_penalty: float = 0.0
+    # Fraction of J's window starts held out to measure its validation loss (Table 4); 0 = none.
+    value_val_fraction: float = Field(0.0, ge=0, lt=1)
+    # Windows of a terminated episode may run past its end into absorbing padding (the terminal
+    # state repeated, zero actions and rewards); truncated episodes never do.
+    terminal_padding: bool = False
+    # Plans sampled per observation; with a trained J the best-scoring one is kept (Diffuser's
+    # policy), without one the first.
+    n_samples: int = Field(1, ge=1)
     # Mazes pin the plan's last state to the goal; reward tasks pin only the start and guide.
     goal_conditioned: bool = True
     # SD / the high level also diffuses the action at each jump (needed for SD's closed loop).
@@ -107,10 +117,19 @@ def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
                 f"keys ema_decay / ema_every: [{config.ema_decay}, {config.ema_every}] is not "
                 f"among ema_tracked {[list(t) for t in tracked]}; allowed: one of those pairs"
             )
+    if config.n_samples < 1:
+        raise ConfigError(f"key n_samples: {config.n_samples}; allowed: integers >= 1")
     if config.sample_steps is not None and config.guide_scale:
         raise ConfigError(
             f"key sample_steps: {config.sample_steps} with guide_scale {config.guide_scale}; "
             "value guidance needs DDPM sampling here (leave sample_steps unset)"
+        )
+    if config.guide_scale and not config.value_train_steps:
+        # (Guidance with goal_conditioned true is allowed: unusual, not contradictory.)
+        raise ConfigError(
+            f"keys guide_scale / value_train_steps: guide_scale {config.guide_scale} with "
+            "value_train_steps 0; guidance needs a trained return model (set value_train_steps "
+            "> 0, or guide_scale 0)"
         )
     if hierarchical and (config.horizon % config.K or config.horizon // config.K < 2):
         fits = [k for k in range(1, config.horizon // 2 + 1) if config.horizon % k == 0]

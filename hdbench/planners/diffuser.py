@@ -29,14 +29,14 @@ class DiffuserPlanner(DiffusionPlanner):
         return {"dense": spec}
 
     def _sample(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
-        dense = self.components["dense"]
+        """-> the kept plan per start (`sample_best`): x (N, H, obs + act)."""
         pins = self._pins(starts, goals, self.config.horizon - 1)
-        return dense.sample(pins, len(starts), self.generator, self.guidance_for(dense))
+        return self.sample_best(self.components["dense"], pins)
 
     def plan(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         """starts: (N, obs_dim), goals: (N, obs_dim) or None -> state plans (N, H, obs_dim)."""
         return self._sample(starts, goals)[..., : self.obs_dim]
 
-    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
-        """First action of a fresh plan from each observation: (N, act_dim)."""
-        return self._sample(obs, goals)[:, 0, self.obs_dim :]
+    def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """The kept plan's H actions from each observation: (N, H, act_dim)."""
+        return self._sample(obs, goals)[..., self.obs_dim :]

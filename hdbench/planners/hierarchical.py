@@ -39,16 +39,14 @@ class HierarchicalPlanner(SparsePlanner):
     def segments(self, subgoals: np.ndarray) -> np.ndarray:
         """subgoals: (N, n, obs_dim) -> segments (N, n-1, K+1, obs+act), sampled in one batch.
 
-        Segment i starts exactly at g_i and ends exactly at g_{i+1}.
+        Segment i starts exactly at g_i and ends exactly at g_{i+1}; with `n_samples` > 1 each
+        is the candidate the low level's J ranks first (`sample_best`).
         """
         n_plans, n, _ = subgoals.shape
         K = self.config.K
         starts = subgoals[:, :-1].reshape(-1, self.obs_dim)
         ends = subgoals[:, 1:].reshape(-1, self.obs_dim)
-        component = self.components["low"]
-        low = component.sample(
-            {0: starts, K: ends}, len(starts), self.generator, self.guidance_for(component)
-        )
+        low = self.sample_best(self.components["low"], {0: starts, K: ends})
         return low.reshape(n_plans, n - 1, K + 1, -1)
 
     def plan_full(
@@ -65,11 +63,12 @@ class HierarchicalPlanner(SparsePlanner):
         """Open loop: the concatenated segments' states, (N, (n-1)K + 1, obs_dim)."""
         return self.plan_full(starts, goals)[1][..., : self.obs_dim]
 
-    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
-        """Closed loop: sample the subgoals, then only the first segment; its first action."""
+    def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """Closed loop: the kept subgoals, then only the first segment s_0 -> g_1 (ranked and
+        guided by the low level's J where it has one); its K actions, (N, K, act_dim)."""
         subgoals = self.subgoals(obs, goals)
         first = self.segments(subgoals[:, :2])
-        return first[:, 0, 0, self.obs_dim :]
+        return first[:, 0, :-1, self.obs_dim :]
 
 
 class HierarchicalDenseActionPlanner(HierarchicalPlanner):

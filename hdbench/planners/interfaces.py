@@ -24,7 +24,13 @@ def no_log(name: str, value: float, step: int) -> None:
 @runtime_checkable
 class Policy(Protocol):
     """What a rollout needs. Goals are goal observations (N, obs_dim), built by the env family
-    (a maze goal is its position at rest), or None for reward tasks."""
+    (a maze goal is its position at rest), or None for reward tasks.
+
+    Optional (every diffusion planner has it; reference policies may lack it, so it is not part
+    of the protocol's check): `plan_actions(obs, goals) -> (N, L, act_dim)`, the actions a
+    closed-loop rollout executes from each observation, in order, so a rollout can execute
+    several actions of one plan before re-planning; `act(obs, goals)` is its first action.
+    """
 
     def plan(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         """starts: (N, obs_dim), goals: (N, obs_dim) or None -> state plans (N, L, obs_dim)."""

@@ -66,10 +66,10 @@ class SparsePlanner(DiffusionPlanner):
         return n_points(self.config.horizon, self.config.K)
 
     def sample_high(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
-        """-> x: (N, n_points, feature_dim), observations first."""
+        """-> the kept high-level plan per start (`sample_best`, ranked by the high level's J):
+        x (N, n_points, feature_dim), observations first."""
         pins = self._pins(starts, goals, self.n_points - 1)
-        high = self.components["high"]
-        return high.sample(pins, len(starts), self.generator, self.guidance_for(high))
+        return self.sample_best(self.components["high"], pins)
 
     def subgoals(self, starts: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         """(N, n_points, obs_dim): g_0 = start, ..., g_{n-1} = goal (when goal-conditioned)."""
@@ -79,15 +79,16 @@ class SparsePlanner(DiffusionPlanner):
         """Per-step waypoints (N, (n-1)K + 1, obs_dim) built from the subgoals."""
         return expand_subgoals(self.subgoals(starts, goals), self.config.K)
 
-    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
-        """The first action a_0 of a fresh SD plan: (N, act_dim)."""
-        if not (self.dense_actions or self.config.sparse_actions):
+    def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """SD: the kept plan's first action a_0, (N, 1, act_dim); the next sparse action is K
+        steps away, so nothing else of the plan is executable. SD-DA overrides it."""
+        if not self.config.sparse_actions:
             raise ConfigError(
                 "SD over states carries no actions for closed-loop control; "
                 "set `sparse_actions: true` or use sd_da"
             )
         x = self.sample_high(obs, goals)
-        return x[:, 0, self.obs_dim : self.obs_dim + self.act_dim]
+        return x[:, :1, self.obs_dim : self.obs_dim + self.act_dim]
 
 
 class SparseDenseActionPlanner(SparsePlanner):
@@ -95,3 +96,8 @@ class SparseDenseActionPlanner(SparsePlanner):
 
     name = "sd_da"
     dense_actions = True
+
+    def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """The K dense actions of the kept plan's first jump, s_0 -> s_K: (N, K, act_dim)."""
+        x = self.sample_high(obs, goals)
+        return x[:, 0, self.obs_dim :].reshape(len(x), self.config.K, self.act_dim)

@@ -177,11 +177,15 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
     """Every cell of the suite, in run order: per env, planners (by baseline, seed) first so that
     shared models are trained once, then reference policies (one cell per env, seed 0)."""
     suite, tier = loaded.suite, loaded.tier
-    fractions = suite.eval_checkpoints or tier.eval_checkpoints
-    save_plans = suite.save_plans if suite.save_plans is not None else tier.save_plans
     cells: list[Cell] = []
     for env in suite.envs:
         family = families.env_spec(env).family
+        fractions = suite.eval_checkpoints or tier.for_family(family, "eval_checkpoints")
+        save_plans = (
+            suite.save_plans
+            if suite.save_plans is not None
+            else tier.for_family(family, "save_plans")
+        )
         common = dict(
             suite=suite.name,
             tier=suite.tier,
@@ -189,7 +193,7 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
             scoring=getattr(families.create(family), "scoring", ""),
             env=env,
             dataset=dataset_spec(loaded, env),
-            episodes=suite.episodes or tier.episodes,
+            episodes=suite.episodes or tier.for_family(family, "episodes"),
             eval_seed=suite.eval_seed,
         )
         for baseline in suite.baselines:

@@ -46,9 +46,14 @@ class GroupTier(_Strict):
 
 
 class FamilyTier(_Strict):
-    """One family's settings at a tier."""
+    """One family's settings at a tier. `episodes`, `eval_checkpoints` and `save_plans` replace
+    the tier's own for this family's envs (closed-loop locomotion episodes cost ~1000 policy
+    calls each, a maze episode one)."""
 
     eval: EvalOverride | None = None
+    episodes: int | None = Field(None, ge=1)
+    eval_checkpoints: list[float] | None = Field(None, min_length=1)
+    save_plans: int | None = Field(None, ge=0)
     planner: dict[str, Any] = Field(default_factory=dict)
     flat: dict[str, Any] = Field(default_factory=dict)
     hierarchical: dict[str, Any] = Field(default_factory=dict)
@@ -67,6 +72,12 @@ class TierSpec(_Strict):
     flat: dict[str, Any] = Field(default_factory=dict)
     hierarchical: dict[str, Any] = Field(default_factory=dict)
     families: dict[str, FamilyTier] = Field(default_factory=dict)
+
+    def for_family(self, family: str, key: str) -> Any:
+        """`episodes`, `eval_checkpoints` or `save_plans` for one family's envs: the family's
+        own value at this tier where it sets one, else the tier's."""
+        own = getattr(self.families.get(family, FamilyTier()), key)
+        return getattr(self, key) if own is None else own
 
     def planner_layers(self, family: str, group: str, structure: str) -> list[dict[str, Any]]:
         """The planner settings that apply to one (family, group, structure), in order."""

@@ -5,41 +5,22 @@ The noisy waypoint expert drives PointMaze as a continuing task whose goal is re
 is never cut at goal changes, so training windows of any paper horizon fit inside it. Streams run
 in lockstep so the expert is one batched call per step (~2x faster than a single stream).
 
-Crash and concurrency safety: a dataset is written under a hidden temporary name beside its final
-place (`.<name>.partial-<pid>-<random>/`, Minari pointed at it) and renamed into place only when
-complete, so a killed generation never leaves a dataset that later runs trip on. Generation holds
-a file lock beside the dataset (`.<name>.lock`): a second process asking for the same dataset
-waits, then finds it made; the lock holder first removes what killed generations left (temporary
-folders, or an incomplete dataset written in place by an older hdbench). `_publish` is the rename;
-tests wrap it to kill a process just before it.
+Crash and concurrency safety (lock, staging folder, rename into place, provenance written last)
+is `hdbench.data.publish.generate_once`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import hashlib
-import json
-import os
 import re
-import shutil
-import sys
 import time
-import uuid
-from collections.abc import Iterator
-from contextlib import contextmanager
-from pathlib import Path
 
 import numpy as np
-from filelock import FileLock, Timeout
 from tqdm import tqdm
 
-from hdbench.data.minari_io import (
-    NAMESPACE,
-    env_id,
-    local_dataset_path,
-    read_local_metadata,
-    require_local,
-)
+from hdbench.data.minari_io import NAMESPACE, env_id, require_local
+from hdbench.data.publish import Built, generate_once
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.maze.controllers import D_GAIN, DATA_NOISE_STD, P_GAIN, WaypointExpert
 from hdbench.families.maze.env import MAZES, MazeSpec, get_maze, make_env
@@ -179,8 +160,8 @@ def generate_dataset(
 
     An existing local dataset with matching provenance is returned as is; one with other settings
     raises HdbenchError (never overwritten). What an interrupted generation left is removed and
-    the dataset generated again; a generation running in another process is waited for (see the
-    module docstring). `ref_episodes` (100, D4RL's count) is lowered only by tests.
+    the dataset generated again; a generation running in another process is waited for (see
+    `hdbench.data.publish`). `ref_episodes` (100, D4RL's count) is lowered only by tests.
     """
     _check_name(name, tier)
     n_steps = TIER_STEPS[tier][name] if steps is None else int(steps)
@@ -188,119 +169,24 @@ def generate_dataset(
         raise ConfigError(f"steps must be at least {N_STREAMS}, got {n_steps}")
     dataset_id = dataset_id_for(name, tier, seed, n_steps)
     want = {**_provenance(name, tier, seed, n_steps), "ref_episodes": ref_episodes}
-    path = local_dataset_path(dataset_id)
-    if _complete(dataset_id, path, want):
-        return dataset_id
-    path.parent.mkdir(parents=True, exist_ok=True)
-    lock = FileLock(str(path.with_name(f".{path.name}.lock")))
-    try:
-        lock.acquire(timeout=0)
-    except Timeout:
-        _say(f"{dataset_id}: another process is generating it; waiting for it ({lock.lock_file})")
-        lock.acquire()
-    try:
-        if _complete(dataset_id, path, want):
-            return dataset_id  # made by the process this one waited for
-        _remove_interrupted(dataset_id, path)
-        _generate(dataset_id, path, want, n_steps, seed, progress, ref_episodes)
-    finally:
-        lock.release()
-    return dataset_id
 
-
-def _say(text: str) -> None:
-    print(text, file=sys.stderr, flush=True)
-
-
-def _complete(dataset_id: str, path: Path, want: dict) -> bool:
-    """True for a finished dataset with provenance `want`; False when absent or incomplete (left
-    by an interrupted generation of an older hdbench); HdbenchError for other settings."""
-    if not path.exists():
-        return False
-    have = (read_local_metadata(dataset_id) or {}).get("hdbench")
-    if not have or not have.get("complete"):
-        return False
-    diff = {k: (have.get(k), v) for k, v in want.items() if have.get(k) != v}
-    if diff:
-        raise HdbenchError(
-            f"{dataset_id} exists at {path} with other settings {diff}; delete it to regenerate"
-        )
-    return True
-
-
-def _partial_prefix(path: Path) -> str:
-    return f".{path.name}.partial-"
-
-
-def _remove_interrupted(dataset_id: str, path: Path) -> None:
-    """Remove what killed generations of `path` left. The caller holds the dataset's lock, so no
-    live process is writing any of it."""
-    for partial in path.parent.glob(f"{_partial_prefix(path)}*"):
-        _say(f"{dataset_id}: removing {partial}, left by an interrupted generation")
-        shutil.rmtree(partial, ignore_errors=True)
-    if path.exists():
-        _say(f"{dataset_id}: removing incomplete {path} (interrupted generation); generating again")
-        shutil.rmtree(path)
-
-
-@contextmanager
-def _minari_root(root: Path) -> Iterator[None]:
-    """Point Minari (which reads MINARI_DATASETS_PATH on every call) at `root` for a while."""
-    old = os.environ.get("MINARI_DATASETS_PATH")
-    os.environ["MINARI_DATASETS_PATH"] = str(root)
-    try:
-        yield
-    finally:
-        if old is None:
-            os.environ.pop("MINARI_DATASETS_PATH", None)
-        else:
-            os.environ["MINARI_DATASETS_PATH"] = old
-
-
-def _generate(
-    dataset_id: str,
-    path: Path,
-    want: dict,
-    n_steps: int,
-    seed: int,
-    progress: bool,
-    ref_episodes: int,
-) -> None:
-    spec = get_maze(want["name"])
-    t0 = time.perf_counter()
-    streams = collect(spec, n_steps, seed, progress=progress)
-    collect_s = time.perf_counter() - t0
-    digest = content_hash(streams)
-    refs = compute_reference_scores(spec, ref_episodes)
-
-    staging = path.parent / f"{_partial_prefix(path)}{os.getpid()}-{uuid.uuid4().hex[:8]}"
-    try:
-        with _minari_root(staging):
-            _write(dataset_id, spec, streams, refs)
-        written = staging / dataset_id
-        _finish(
-            written,
-            {
-                **want,
-                "complete": True,
-                "content_sha256": digest,
+    def build() -> Built:
+        spec = get_maze(name)
+        t0 = time.perf_counter()
+        streams = collect(spec, n_steps, seed, progress=progress)
+        collect_s = time.perf_counter() - t0
+        refs = compute_reference_scores(spec, ref_episodes)
+        return Built(
+            write=lambda: _write(dataset_id, spec, streams, refs),
+            block={
+                "content_sha256": content_hash(streams),
                 "collect_seconds": round(collect_s, 2),
                 "steps_per_second": round(n_steps / collect_s),
                 "reference_scores": refs.to_dict(),
             },
         )
-        _publish(written, path)
-        # Minari's namespace file, for a namespace folder this generation created.
-        src, dst = (p / "namespace_metadata.json" for p in (written.parent, path.parent))
-        if src.exists() and not dst.exists():
-            os.replace(src, dst)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
 
-
-def _publish(written: Path, path: Path) -> None:
-    """Move a complete dataset into its place: one rename, so it appears whole or not at all."""
-    os.rename(written, path)
+    return generate_once(dataset_id, want, build)
 
 
 def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
@@ -350,16 +236,6 @@ def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
             ref_max_score=refs.maze2d_max,
             num_episodes_average_score=refs.n_episodes,
         )
-
-
-def _finish(path: Path, block: dict) -> None:
-    # Written last: its `complete` flag marks a dataset whose write finished.
-    meta_path = path / "data" / "metadata.json"
-    meta = json.loads(meta_path.read_text())
-    meta["hdbench"] = block
-    tmp = meta_path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(meta))
-    tmp.replace(meta_path)
 
 
 def generate_hint(dataset_id: str) -> str:

@@ -1,0 +1,343 @@
+"""Offline D4RL-style Gym-MuJoCo datasets, made from one online SAC run per env and seed.
+
+The levels follow D4RL's recipe (Fu et al. 2020), with hdbench's own SAC run
+(`hdbench.families.locomotion.sac`) in gymnasium's v5 envs:
+
+- `random`         uniform random actions
+- `medium`         the SAC snapshot whose evaluation return is closest to a third of the final
+                   policy's; actions sampled from its squashed-Gaussian policy
+- `medium-replay`  SAC's replay buffer up to that snapshot, as it was collected (random warm-up
+                   actions, then samples of the learning policy); its size is what the buffer
+                   held, recorded in the provenance
+- `expert`         the final SAC policy, actions sampled (stochastic, like D4RL's)
+- `medium-expert`  medium data then expert data, half each
+
+Episodes run up to 1000 steps from a seeded reset. A fall is a termination; the time limit, the
+transition budget (the last episode) and, in replayed data, the buffer's end or a resume of the
+SAC run are truncations. A level's rollouts draw their reset seeds and action noise from
+`SeedSequence([seed, level])`, so a seed always gives the same data (given its SAC run), and
+medium-expert's halves are exactly the medium and expert datasets of their size.
+
+Every level of an env and seed needs the SAC run (its final and random returns are the own
+reference scores stored with every level), which is trained on first use. Writing is
+crash-safe and done once (`hdbench.data.publish`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import re
+import time
+import warnings
+from typing import Any
+
+import numpy as np
+
+from hdbench.data.minari_io import NAMESPACE, env_id, local_dataset_path, require_local
+from hdbench.data.publish import Built, generate_once, say
+from hdbench.errors import ConfigError, HdbenchError
+from hdbench.families.locomotion import sac
+from hdbench.families.locomotion.envs import (
+    D4RL_REFS,
+    ENVS,
+    LEVELS,
+    MAX_STEPS,
+    NAMES,
+    Trajectory,
+    make_env,
+    run_episode,
+    split_name,
+    uniform_actor,
+)
+
+GENERATOR_VERSION = "0"
+# Transitions per level and tier (medium-expert holds twice this; medium-replay what the replay
+# buffer held up to the medium snapshot).
+TIER_STEPS = {"paper": 1_000_000, "cpu": 100_000, "smoke": 2_000}
+# Each level's seed stream: SeedSequence([seed, code]).
+_LEVEL_CODE = {"random": 0, "medium": 1, "expert": 3}
+_BEHAVIOUR = {
+    "random": "uniform random actions in the action box",
+    "medium": "SAC snapshot closest to 1/3 of the final policy's evaluation return; actions "
+    "sampled from its squashed-Gaussian policy",
+    "medium-replay": "SAC's replay buffer up to the medium snapshot, in collection order "
+    "(random warm-up actions, then samples of the learning policy)",
+    "expert": "final SAC policy; actions sampled from its squashed-Gaussian policy",
+    "medium-expert": "medium data then expert data (half each; each half is that level's "
+    "dataset with the same seed)",
+}
+
+
+def _check(name: str, tier: str) -> tuple[str, str]:
+    env, level = split_name(name)
+    if tier not in TIER_STEPS:
+        raise ConfigError(f"unknown tier {tier!r}; expected one of {', '.join(TIER_STEPS)}")
+    return env, level
+
+
+def tier_steps(name: str, tier: str) -> int:
+    """Default transition count of `name` at `tier`; for medium-replay the most it can hold (the
+    SAC run's length: the real size is the buffer up to the medium snapshot)."""
+    env, level = _check(name, tier)
+    if level == "medium-replay":
+        return sac.SAC_STEPS[tier][env]
+    return TIER_STEPS[tier] * (2 if level == "medium-expert" else 1)
+
+
+def dataset_id_for(name: str, tier: str = "cpu", seed: int = 0, steps: int | None = None) -> str:
+    """The local Minari id, e.g. `hdbench/hopper-medium-cpu-s0-v0`; a non-default step count is
+    part of the id (`-n<steps>`)."""
+    size = "" if steps is None or steps == tier_steps(name, tier) else f"-n{steps}"
+    return f"{NAMESPACE}/{name}-{tier}{size}-s{seed}-v{GENERATOR_VERSION}"
+
+
+def _provenance(name: str, tier: str, seed: int, requested: int | None) -> dict[str, Any]:
+    env, level = split_name(name)
+    return {
+        "generator": __name__,
+        "generator_version": GENERATOR_VERSION,
+        "name": name,
+        "tier": tier,
+        "seed": seed,
+        # None: medium-replay's whole buffer up to the medium snapshot.
+        "requested_steps": requested,
+        "gym_id": ENVS[env],
+        "sac_steps": sac.SAC_STEPS[tier][env],
+        "behaviour": _BEHAVIOUR[level],
+    }
+
+
+def generate_dataset(
+    name: str,
+    tier: str = "cpu",
+    seed: int = 0,
+    steps: int | None = None,
+    *,
+    progress: bool = True,
+) -> str:
+    """Generate `name` (e.g. `hopper-medium`) and return its Minari id, training the env's SAC
+    run first where it is not done. `steps` overrides the tier's transition count (for
+    medium-replay: a cap on the buffer's transitions). An existing dataset with matching
+    provenance is returned as is; one with other settings raises HdbenchError."""
+    env, level = _check(name, tier)
+    default = tier_steps(name, tier)
+    n = default if steps is None else int(steps)
+    if n < (2 if level == "medium-expert" else 1):
+        raise ConfigError(f"steps must be at least {2 if level == 'medium-expert' else 1}, got {n}")
+    requested = None if level == "medium-replay" and n == default else n
+    dataset_id = dataset_id_for(name, tier, seed, n)
+    want = _provenance(name, tier, seed, requested)
+
+    def build() -> Built:
+        run = sac.train_sac(env, tier, seed, progress=progress)
+        if progress:
+            say(f"{dataset_id}: collecting {level} data")
+        t0 = time.perf_counter()
+        trajs, snapshot, policy_return = _collect_level(run, level, n, seed)
+        collect_s = time.perf_counter() - t0
+        total = sum(len(t) for t in trajs)
+        return Built(
+            write=lambda: _write(dataset_id, env, level, trajs, run),
+            block={
+                "steps": total,
+                "episodes": len(trajs),
+                "terminated_episodes": sum(t.terminated for t in trajs),
+                "sac_run": run.path.name,
+                "sac_resumed_at": run.resumed_at,
+                "sac_snapshot_step": snapshot,
+                "policy_return": policy_return,
+                "dataset_return": float(np.mean([t.ret for t in trajs])),
+                "own_random_return": run.random_return,
+                "own_final_return": run.final_return,
+                "d4rl_ref_min": D4RL_REFS[env][0],
+                "d4rl_ref_max": D4RL_REFS[env][1],
+                "collect_seconds": round(collect_s, 2),
+                "steps_per_second": round(total / max(collect_s, 1e-9)),
+                "content_sha256": content_hash(trajs),
+            },
+        )
+
+    return generate_once(dataset_id, want, build)
+
+
+def _collect_level(run: sac.SacRun, level: str, n: int, seed: int) -> tuple[list, Any, Any]:
+    """(trajectories, SAC snapshot step(s) used, their evaluation return(s)) of one level."""
+    if level == "random":
+        return collect(run.env, n, None, seed, "random"), None, run.random_return
+    if level == "medium-replay":
+        step = run.medium_step
+        return run.replay_until(min(n, step)), step, run.curve_return(step)
+    medium, final = run.medium_step, run.steps
+    if level == "medium":
+        return (
+            collect(run.env, n, run.snapshot(medium), seed, "medium"),
+            medium,
+            run.curve_return(medium),
+        )
+    if level == "expert":
+        return collect(run.env, n, run.snapshot(final), seed, "expert"), final, run.final_return
+    half = n // 2
+    trajs = collect(run.env, half, run.snapshot(medium), seed, "medium") + collect(
+        run.env, n - half, run.snapshot(final), seed, "expert"
+    )
+    return trajs, [medium, final], [run.curve_return(medium), run.final_return]
+
+
+def collect(
+    env: str, n_steps: int, policy: sac.SacPolicy | None, seed: int, stream: str
+) -> list[Trajectory]:
+    """Episodes of `policy` (None: uniform random actions; else actions sampled from it) in
+    `env`, `n_steps` transitions in all (the last episode cut to fit). Reset seeds and action
+    noise come from `SeedSequence([seed, code of stream])`."""
+    env_ss, act_ss = np.random.SeedSequence([seed, _LEVEL_CODE[stream]]).spawn(2)
+    env_rng, act_rng = np.random.default_rng(env_ss), np.random.default_rng(act_ss)
+    e = make_env(env)
+    act = uniform_actor(e, act_rng) if policy is None else (lambda o: policy.act(o, act_rng))
+    out: list[Trajectory] = []
+    total = 0
+    try:
+        while total < n_steps:
+            ep_seed = int(env_rng.integers(2**31))
+            out.append(run_episode(e, act, ep_seed, max_steps=min(MAX_STEPS, n_steps - total)))
+            total += len(out[-1])
+    finally:
+        e.close()
+    return out
+
+
+def _flags(t: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(terminations, truncations), each (T,) bool with only the last step flagged."""
+    last = np.arange(len(t)) == len(t) - 1
+    return last & t.terminated, last & t.truncated
+
+
+def content_hash(trajs: list[Trajectory]) -> str:
+    """sha256 over every episode's observations, actions, rewards, terminations, truncations."""
+    h = hashlib.sha256()
+    for t in trajs:
+        for a in (t.observations, t.actions, t.rewards, *_flags(t)):
+            h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def _write(dataset_id: str, env: str, level: str, trajs: list[Trajectory], run) -> None:
+    import gymnasium as gym
+    import minari
+    from minari.data_collector import EpisodeBuffer
+
+    spec = dataclasses.replace(gym.spec(ENVS[env]), max_episode_steps=MAX_STEPS)
+    buffers = []
+    for i, t in enumerate(trajs):
+        term, trunc = _flags(t)
+        buffers.append(
+            EpisodeBuffer(
+                id=i,
+                seed=t.seed,
+                observations=t.observations,
+                actions=t.actions,
+                rewards=t.rewards,
+                terminations=term,
+                truncations=trunc,
+            )
+        )
+    with warnings.catch_warnings():
+        # Minari warns about unset author / permalink fields; the provenance block covers them.
+        warnings.simplefilter("ignore", UserWarning)
+        minari.create_dataset_from_buffers(
+            dataset_id,
+            buffers,
+            env=spec,
+            eval_env=spec,
+            algorithm_name=f"hdbench SAC (stable-baselines3), D4RL recipe: {_BEHAVIOUR[level]}",
+            author="hdbench",
+            description=(
+                f"D4RL-style {env}-{level} in {ENVS[env]}, from SAC run {run.path.name}; "
+                "terminations are falls, truncations the 1000-step limit or a cut."
+            ),
+            ref_min_score=run.random_return,
+            ref_max_score=run.final_return,
+            num_episodes_average_score=sac.FINAL_EPISODES[run.tier],
+        )
+
+
+def generate_hint(dataset_id: str) -> str:
+    """The `hdbench data generate` command that makes `dataset_id` (or its closest offline
+    equivalent, for a real Minari id such as `mujoco/hopper/medium-v0`)."""
+    envs, levels = "|".join(ENVS), "|".join(LEVELS)
+    m = re.match(rf"{NAMESPACE}/(({envs})-({levels}))-(\w+?)(?:-n(\d+))?-s(\d+)-v\d+$", dataset_id)
+    if m:
+        steps = f" --steps {m.group(5)}" if m.group(5) else ""
+        return f"hdbench data generate {m.group(1)} --tier {m.group(4)} --seed {m.group(6)}{steps}"
+    low = dataset_id.lower()
+    for env in ENVS:
+        if env in low:
+            last = re.sub(r"-v\d+$", "", low.rsplit("/", 1)[-1])
+            level = last if last in LEVELS else f"<{levels}>"
+            return f"hdbench data generate {env}-{level}"
+    return f"hdbench data generate <{'|'.join(NAMES)}>"
+
+
+def env_of(dataset_id: str, meta: dict) -> str:
+    """hopper | walker2d | halfcheetah: the env a dataset was recorded in, from its metadata's
+    env id (`Hopper-v5`, ...) or else from the id."""
+    gym_id = env_id(meta) or ""
+    for env, gid in ENVS.items():
+        if gym_id.split("-v")[0] == gid.split("-v")[0]:
+            return env
+    low = dataset_id.lower()
+    for env in ENVS:
+        if env in low:
+            return env
+    raise HdbenchError(
+        f"dataset {dataset_id!r} was recorded in env {gym_id!r}, which is no locomotion env "
+        f"hdbench knows (expected one of {', '.join(ENVS.values())})"
+    )
+
+
+def own_references(dataset_id: str) -> tuple[float, float]:
+    """(random, final-policy) returns of the SAC run that made an hdbench dataset; for another
+    Minari dataset its ref_min_score / ref_max_score."""
+    meta = require_local(dataset_id, generate_hint(dataset_id))
+    block = meta.get("hdbench")
+    if block is not None:
+        return float(block["own_random_return"]), float(block["own_final_return"])
+    lo, hi = meta.get("ref_min_score"), meta.get("ref_max_score")
+    if lo is None or hi is None:
+        raise HdbenchError(f"dataset {dataset_id!r} has no ref_min_score / ref_max_score")
+    return float(lo), float(hi)
+
+
+def describe(tier: str, seed: int) -> str:
+    """A text table per env: the SAC run's final and random returns, D4RL's references, the
+    final return on D4RL's scale and the levels generated (default sizes), as far as they exist."""
+    if tier not in TIER_STEPS:
+        raise ConfigError(f"unknown tier {tier!r}; expected one of {', '.join(TIER_STEPS)}")
+    head = (
+        f"{'env':<12} {'SAC steps':>9} {'final':>8} {'random':>8} {'D4RL rnd':>9} "
+        f"{'D4RL exp':>9} {'final/D4RL':>10}  datasets"
+    )
+    lines = [f"locomotion references, tier {tier}, seed {seed} (returns; D4RL scale 0-100)", head]
+    for env in ENVS:
+        lo, hi = D4RL_REFS[env]
+        path = sac.runs_dir() / sac.run_name(env, tier, seed)
+        have = [
+            lvl
+            for lvl in LEVELS
+            if local_dataset_path(dataset_id_for(f"{env}-{lvl}", tier, seed)).exists()
+        ]
+        made = ",".join(have) if have else "not generated"
+        if (path / "done.json").exists():
+            run = sac.load_run(path)
+            norm = 100.0 * (run.final_return - lo) / (hi - lo)
+            lines.append(
+                f"{env:<12} {run.steps:>9} {run.final_return:>8.1f} {run.random_return:>8.1f} "
+                f"{lo:>9.1f} {hi:>9.1f} {norm:>10.1f}  {made}"
+            )
+        else:
+            status = "not generated"
+            done = sac.trained_steps(path)
+            if done:
+                status = f"training ({done}/{sac.SAC_STEPS[tier][env]} steps)"
+            lines.append(f"{env:<12} {status:>27} {lo:>9.1f} {hi:>9.1f} {'':>10}  {made}")
+    return "\n".join(lines)

@@ -1,0 +1,204 @@
+"""The Gym-MuJoCo locomotion family (Hopper, Walker2d, HalfCheetah; D4RL's offline-RL levels)
+behind the `EnvFamily` seam.
+
+An env is a D4RL dataset name (`hopper-medium`, ...): the dataset it trains on and the gymnasium
+MuJoCo env (`Hopper-v5`, ...) it is evaluated in. Evaluation is closed loop, every episode in
+lockstep, 1000 steps or until the robot falls. Scores are on D4RL's scale (its published random
+and expert returns), with hdbench's own references (uniform random actions, the final SAC
+policy that made the data) as a second scale.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from hdbench.families.base import (
+    DatasetInfo,
+    DatasetSpec,
+    EnvSpec,
+    EvalSpec,
+    ExtraColumn,
+    ScoreScale,
+)
+
+_TITLES = {"hopper": "Hopper", "walker2d": "Walker2d", "halfcheetah": "HalfCheetah"}
+
+
+class UniformRandomPolicy:
+    """Uniform random actions in [-1, 1] (D4RL's random reference)."""
+
+    def __init__(self, act_dim: int, seed: int = 0) -> None:
+        self.act_dim = act_dim
+        self._rng = np.random.default_rng(seed)
+
+    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """obs: (N, obs_dim) -> (N, act_dim)."""
+        return self._rng.uniform(-1.0, 1.0, size=(len(obs), self.act_dim))
+
+    def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
+        """obs: (N, obs_dim) -> (N, 1, act_dim)."""
+        return self.act(obs, goals)[:, None]
+
+
+class LocomotionFamily:
+    """See the module docstring."""
+
+    name = "locomotion"
+    references = {"random": "Random"}
+    extra_columns = (
+        ExtraColumn("terminated", "fell before the time limit (% of episodes)", rate=True),
+        ExtraColumn("plan_calls", "policy calls per episode"),
+    )
+    scoring = "d4rl-v1"
+    scales = (
+        ScoreScale(
+            "score",
+            "D4RL's scale",
+            "D4RL's normalisation: 100 * (return - random) / (expert - random) with D4RL's "
+            "published reference returns (hopper -20.27 / 3234.3, walker2d 1.63 / 4592.3, "
+            "halfcheetah -280.18 / 12135.0), as the paper reports. Comparable in definition; "
+            "what differs is the data: D4RL's datasets were made by its own SAC runs in the "
+            "MuJoCo-v2 envs (mujoco-py), hdbench's by a shorter SAC run here in the gymnasium v5 "
+            "envs, so a level's behaviour policy need not score what D4RL's does",
+            paper=True,
+        ),
+        ScoreScale(
+            "score_own",
+            "hdbench's own scale",
+            "hdbench's own references: uniform random actions = 0, the final SAC policy that "
+            "generated the data = 100 (both measured here); not comparable with the paper",
+            paper=False,
+        ),
+    )
+
+    def __init__(self) -> None:
+        self._own_refs: dict[str, tuple[float, float]] = {}
+
+    # ---- catalogue ---------------------------------------------------------------------------
+    def envs(self) -> dict[str, EnvSpec]:
+        from hdbench.families.locomotion.envs import ENVS, LEVELS
+
+        out = {}
+        for env in ENVS:
+            for level in LEVELS:
+                name = f"{env}-{level}"
+                title = " ".join(w.capitalize() for w in level.split("-"))
+                out[name] = EnvSpec(
+                    name=name,
+                    family=self.name,
+                    # Per-dataset settings (the official code overrides hopper-medium-expert's
+                    # guidance and all of halfcheetah's horizon), so each dataset is its group.
+                    group=name,
+                    dataset=name,
+                    title=f"{_TITLES[env]} {title}",
+                    options={"env": env, "level": level},
+                )
+        return out
+
+    def default_eval(self) -> EvalSpec:
+        return EvalSpec(mode="closed", replan_every=1)
+
+    def _env(self, env: str) -> EnvSpec:
+        return self.envs()[env]
+
+    # ---- data ----------------------------------------------------------------------------------
+    def dataset_names(self) -> tuple[str, ...]:
+        from hdbench.families.locomotion.envs import NAMES
+
+        return NAMES
+
+    def check_dataset(self, spec: DatasetSpec) -> None:
+        from hdbench.data.minari_io import require_local
+        from hdbench.errors import ConfigError
+        from hdbench.families.locomotion.datasets import env_of, generate_hint, tier_steps
+        from hdbench.families.locomotion.envs import split_name
+
+        if spec.minari_id is None:
+            tier_steps(spec.name, spec.tier)  # ConfigError for an unknown name or tier
+            return
+        meta = require_local(spec.minari_id, generate_hint(spec.minari_id))
+        recorded = env_of(spec.minari_id, meta)
+        wanted = split_name(spec.name)[0]
+        if recorded != wanted:
+            raise ConfigError(
+                f"dataset {spec.minari_id!r} was recorded in {recorded}, but the env needs "
+                f"{wanted} data ({spec.name})"
+            )
+
+    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
+        from hdbench.data.minari_io import local_dataset_path, read_local_metadata
+        from hdbench.families.locomotion.envs import dims, split_name
+        from hdbench.families.maze.family import _file_sha256
+
+        if spec.minari_id is not None:
+            self.check_dataset(spec)
+            dataset_id = spec.minari_id
+        else:
+            from hdbench.families.locomotion.datasets import generate_dataset
+
+            dataset_id = generate_dataset(
+                spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps, progress=progress
+            )
+        meta = read_local_metadata(dataset_id) or {}
+        digest = (meta.get("hdbench") or {}).get("content_sha256")
+        if digest is None:
+            digest = _file_sha256(local_dataset_path(dataset_id) / "data" / "main_data.hdf5")
+        obs_dim, act_dim = dims(split_name(spec.name)[0])
+        return DatasetInfo(
+            dataset_id=dataset_id, data_hash=str(digest)[:16], obs_dim=obs_dim, act_dim=act_dim
+        )
+
+    def episodes(self, info: DatasetInfo) -> list:
+        from hdbench.data.minari_io import load_episodes
+
+        # Locomotion episodes are separate resets: nothing to stitch.
+        return load_episodes(info.dataset_id, stitched=False)
+
+    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
+        from hdbench.families.locomotion.datasets import generate_dataset
+
+        return generate_dataset(name, tier=tier, seed=seed, steps=steps)
+
+    def describe_references(self, tier: str, seed: int) -> str:
+        from hdbench.families.locomotion.datasets import describe
+
+        return describe(tier, seed)
+
+    # ---- evaluation ----------------------------------------------------------------------------
+    def reference_policy(self, name: str, env: str, seed: int) -> Any:
+        from hdbench.families.locomotion.envs import dims
+
+        if name == "random":
+            return UniformRandomPolicy(dims(self._env(env).options["env"])[1], seed=seed)
+        raise ValueError(
+            f"unknown locomotion reference {name!r}; known: {', '.join(self.references)}"
+        )
+
+    def evaluate(
+        self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
+    ) -> list[dict[str, Any]]:
+        from hdbench.families.locomotion.datasets import own_references
+        from hdbench.families.locomotion.envs import D4RL_REFS, MAX_STEPS, make_env
+        from hdbench.families.locomotion.rollout import rollout
+
+        robot = self._env(env).options["env"]
+        if info.dataset_id not in self._own_refs:
+            self._own_refs[info.dataset_id] = own_references(info.dataset_id)
+        return rollout(
+            policy,
+            lambda: make_env(robot),
+            episodes,
+            seed=seed,
+            protocol=spec,
+            ref=D4RL_REFS[robot],
+            own_ref=self._own_refs[info.dataset_id],
+            max_steps=MAX_STEPS,
+        )
+
+    def draw(self, ax: Any, env: str) -> None:
+        """Locomotion plans have no map to draw under them."""
+
+    def close(self) -> None:
+        """Envs live only for one evaluation; nothing is kept."""

@@ -1,0 +1,112 @@
+"""Closed-loop evaluation of any policy on Gym-MuJoCo locomotion, all episodes in lockstep.
+
+Every step the policy is asked once for all episodes that still run (one batched call, never one
+call per episode); with `replan_every = n > 1` it is asked every n steps for an action sequence
+(`plan_actions`, L actions) and each episode executes the next action of its latest sequence
+(sooner than n steps when L < n: a sequence is never extended). An episode
+that terminates (the robot falls) stops there: no later step is taken, asked for or rewarded.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from hdbench.families.base import EvalSpec, normalized_score
+
+
+def _actions(policy: Any, obs: np.ndarray, sequences: bool) -> np.ndarray:
+    """obs: (M, obs_dim) -> (M, L, act_dim) action sequences (L = 1 for `act`)."""
+    if sequences:
+        out = np.asarray(policy.plan_actions(obs, None), dtype=np.float64)
+        if out.ndim != 3 or out.shape[0] != len(obs):
+            raise ValueError(
+                f"plan_actions() must return (M={len(obs)}, L, act_dim), got {out.shape}"
+            )
+        return out
+    out = np.asarray(policy.act(obs, None), dtype=np.float64)
+    if out.ndim != 2 or out.shape[0] != len(obs):
+        raise ValueError(f"act() must return (M={len(obs)}, act_dim), got {out.shape}")
+    return out[:, None]
+
+
+def rollout(
+    policy: Any,
+    make_env: Callable[[], Any],
+    n_episodes: int,
+    *,
+    seed: int = 0,
+    protocol: EvalSpec | None = None,
+    ref: tuple[float, float],
+    own_ref: tuple[float, float] | None = None,
+    max_steps: int = 1000,
+) -> list[dict[str, Any]]:
+    """Run `n_episodes` episodes (env seeds `seed + i`) and return one row per episode:
+    `episode`, `eval_episode_seed`, `return`, `score` (D4RL-normalised by `ref` = (min, max)),
+    `score_own` (normalised by `own_ref`, NaN without it), `terminated` (fell before the time
+    limit), `length`, and `plan_calls` (how often the policy was asked for this episode).
+
+    `make_env()` builds one env; `protocol.max_steps` overrides `max_steps` (the time limit).
+    """
+    protocol = protocol or EvalSpec(mode="closed")
+    if protocol.mode != "closed":
+        raise ValueError("locomotion is evaluated in closed loop (mode: closed)")
+    horizon = protocol.max_steps or max_steps
+    every = protocol.replan_every
+    envs = [make_env() for _ in range(n_episodes)]
+    seeds = seed + np.arange(n_episodes)
+    try:
+        obs = np.stack([e.reset(seed=int(s))[0] for e, s in zip(envs, seeds, strict=True)])
+        returns = np.zeros(n_episodes)
+        length = np.zeros(n_episodes, dtype=np.int64)
+        calls = np.zeros(n_episodes, dtype=np.int64)
+        alive = np.ones(n_episodes, dtype=bool)
+        fell = np.zeros(n_episodes, dtype=bool)
+        queue: np.ndarray | None = None  # (N, L, act_dim) latest sequence per episode
+        t0 = 0
+        for t in range(horizon):
+            rows = np.flatnonzero(alive)
+            # A new sequence every `every` steps, or sooner when the last one is used up.
+            if queue is None or t - t0 >= min(every, queue.shape[1]):
+                fresh = _actions(policy, obs[rows].astype(np.float32), every > 1)
+                if queue is None:
+                    queue = np.zeros((n_episodes, *fresh.shape[1:]))
+                queue[rows] = fresh
+                calls[rows] += 1
+                t0 = t
+            k = t - t0
+            for i in rows:
+                env = envs[i]
+                action = np.clip(queue[i, k], env.action_space.low, env.action_space.high)
+                o, r, terminated, truncated, _ = env.step(action)
+                obs[i] = o
+                returns[i] += r
+                length[i] += 1
+                if terminated:
+                    fell[i] = True
+                if terminated or truncated:
+                    alive[i] = False
+            if not alive.any():
+                break
+    finally:
+        for env in envs:
+            env.close()
+    scores = normalized_score(returns, *ref)
+    own = (
+        normalized_score(returns, *own_ref) if own_ref is not None else np.full(n_episodes, np.nan)
+    )
+    return [
+        {
+            "episode": j,
+            "eval_episode_seed": int(seeds[j]),
+            "return": float(returns[j]),
+            "score": float(scores[j]),
+            "score_own": float(own[j]),
+            "terminated": bool(fell[j]),
+            "length": int(length[j]),
+            "plan_calls": int(calls[j]),
+        }
+        for j in range(n_episodes)
+    ]

@@ -1,0 +1,519 @@
+"""The online SAC learner (stable-baselines3) whose snapshots and replay buffer make the data.
+
+A run trains SAC on one env for a tier's budget of env steps and lives in one folder
+(`runs/sac/<env>-<tier>[-n<steps>]-s<seed>/`):
+
+- `config.json`    what determines the run; a folder with another config is never reused
+- `ckpt-<steps>/`  the latest checkpoint: `model.zip` (weights, optimisers, entropy coefficient)
+                   and `replay.pkl` (SB3's replay buffer); older ones are removed
+- `policy_<steps>.npz`  the actor's weights at every checkpoint, kept forever (~0.3 MB each)
+- `curve.csv`      the training curve: steps, mean_return, std_return, wall_seconds (training
+                   seconds so far, evaluations excluded), one row per checkpoint
+- `state.json`     the checkpoint to resume from, written last at every checkpoint
+- `done.json`      the final summary; a run that has it is never trained again
+
+A killed run resumes from its last checkpoint (`learn(..., reset_num_timesteps=False)`). The
+episode it was in is lost: the env is reset (seeded from the run seed and the step), so that
+replayed episode ends early and counts as truncated, and a resumed run is not bit-identical to
+an uninterrupted one (it is deterministic given where it was killed). Two processes never train
+one run: the second waits on a file lock beside the folder, then finds it done.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import os
+import shutil
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+from filelock import FileLock, Timeout
+
+from hdbench.errors import ConfigError, HdbenchError
+from hdbench.families.locomotion.envs import (
+    ENVS,
+    Trajectory,
+    check_env,
+    make_env,
+    run_episode,
+    uniform_actor,
+)
+from hdbench.paths import project_root
+
+SAC_VERSION = "1"
+# SAC env steps (= gradient updates, SB3's train_freq 1) per tier.
+SAC_STEPS: dict[str, dict[str, int]] = {
+    "paper": {env: 1_000_000 for env in ENVS},
+    "cpu": {env: 100_000 for env in ENVS},
+    "smoke": {env: 2_000 for env in ENVS},
+}
+CHECKPOINT_EVERY = {"paper": 10_000, "cpu": 5_000, "smoke": 500}
+# Deterministic-policy episodes per checkpoint (the curve), and for the final policy and the
+# uniform random reference.
+EVAL_EPISODES = {"paper": 5, "cpu": 5, "smoke": 1}
+FINAL_EPISODES = {"paper": 10, "cpu": 10, "smoke": 2}
+# SAC settings beyond SB3's defaults (lr 3e-4, batch 256, tau 0.005, gamma 0.99, automatic
+# entropy, [256, 256] nets, learning_starts 100). smoke shrinks the nets and batch to run in
+# seconds. The replay buffer is always sized to the run, so it holds every transition.
+SB3_KWARGS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "cpu": {},
+    "smoke": {"batch_size": 64, "learning_starts": 100, "policy_kwargs": {"net_arch": [64, 64]}},
+}
+_EVAL_SEED = 1_000_003  # eval episodes reset with _EVAL_SEED + 1000 * seed + i
+_LOG_STD_MIN, _LOG_STD_MAX = -20.0, 2.0  # SB3's clamp of the actor's log std
+
+
+class CurveRow(NamedTuple):
+    """One checkpoint's evaluation: deterministic-policy return mean and std over the tier's
+    EVAL_EPISODES episodes, and training wall seconds so far."""
+
+    steps: int
+    mean_return: float
+    std_return: float
+    wall_seconds: float
+
+
+@dataclass
+class SacPolicy:
+    """SAC's squashed-Gaussian actor as numpy arrays (fast single-observation calls, and
+    sampling from a numpy Generator so data collection is seeded). `layers`: [(W (out, in),
+    b (out,)), ...] of the ReLU MLP; `mu`, `log_std`: the output heads; `low`, `high`: the env's
+    action bounds (SAC acts in [-1, 1])."""
+
+    layers: list[tuple[np.ndarray, np.ndarray]]
+    mu: tuple[np.ndarray, np.ndarray]
+    log_std: tuple[np.ndarray, np.ndarray]
+    low: np.ndarray
+    high: np.ndarray
+
+    @classmethod
+    def from_state_dict(cls, sd: dict[str, np.ndarray], low: Any, high: Any) -> SacPolicy:
+        """From an SB3 SAC actor's state dict (`latent_pi.<i>.weight`, `mu.*`, `log_std.*`)."""
+        sd = {k: np.asarray(v, dtype=np.float32) for k, v in sd.items()}
+        idx = sorted({int(k.split(".")[1]) for k in sd if k.startswith("latent_pi.")})
+        return cls(
+            layers=[(sd[f"latent_pi.{i}.weight"], sd[f"latent_pi.{i}.bias"]) for i in idx],
+            mu=(sd["mu.weight"], sd["mu.bias"]),
+            log_std=(sd["log_std.weight"], sd["log_std.bias"]),
+            low=np.asarray(low, dtype=np.float32),
+            high=np.asarray(high, dtype=np.float32),
+        )
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """The arrays in SB3's naming (ReLU layers at even indices), plus the action bounds."""
+        out = {}
+        for j, (w, b) in enumerate(self.layers):
+            out[f"latent_pi.{2 * j}.weight"], out[f"latent_pi.{2 * j}.bias"] = w, b
+        out["mu.weight"], out["mu.bias"] = self.mu
+        out["log_std.weight"], out["log_std.bias"] = self.log_std
+        return out
+
+    def act(self, obs: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
+        """obs: (obs_dim,) or (N, obs_dim) -> actions of the same leading shape, in the env's
+        bounds. rng None: the deterministic action tanh(mu); else a sample of the policy."""
+        h = np.asarray(obs, dtype=np.float32)
+        for w, b in self.layers:
+            h = np.maximum(h @ w.T + b, 0.0)
+        u = h @ self.mu[0].T + self.mu[1]
+        if rng is not None:
+            log_std = np.clip(h @ self.log_std[0].T + self.log_std[1], _LOG_STD_MIN, _LOG_STD_MAX)
+            u = u + np.exp(log_std) * rng.standard_normal(u.shape)
+        a = np.tanh(u)
+        return self.low + 0.5 * (a + 1.0) * (self.high - self.low)
+
+
+@dataclass
+class SacRun:
+    """A finished SAC run (see the module docstring). `final_return` / `random_return`: mean
+    returns of the final deterministic policy and of uniform random actions over the tier's
+    FINAL_EPISODES episodes (same reset seeds); `resumed_at`: steps it was resumed from."""
+
+    path: Path
+    env: str
+    tier: str
+    seed: int
+    steps: int
+    curve: list[CurveRow]
+    final_return: float
+    final_std: float
+    random_return: float
+    random_std: float
+    resumed_at: list[int] = field(default_factory=list)
+
+    @property
+    def medium_step(self) -> int:
+        """The snapshot whose curve return is closest to a third of `final_return` (D4RL's
+        medium: a policy at about a third of the expert's performance)."""
+        return closest_to_third(self.curve, self.final_return)
+
+    def curve_return(self, steps: int) -> float:
+        """The curve's evaluation mean at snapshot `steps`."""
+        for row in self.curve:
+            if row.steps == steps:
+                return row.mean_return
+        raise HdbenchError(f"{self.path}: no checkpoint at {steps} steps")
+
+    def snapshot(self, steps: int) -> SacPolicy:
+        """The actor as it was at checkpoint `steps` (one of the curve's steps)."""
+        return load_snapshot(self.path, steps)
+
+    def replay_until(self, step: int) -> list[Trajectory]:
+        """The first `step` transitions SAC collected, as episodes (see `replay_episodes`)."""
+        if not 0 < step <= self.steps:
+            raise HdbenchError(f"replay step must be in 1..{self.steps}, got {step}")
+        return replay_episodes(self.path / _read_json(self.path / "state.json")["checkpoint"], step)
+
+
+def closest_to_third(curve: list[CurveRow], final_return: float) -> int:
+    """Steps of the curve row whose mean return is closest to final_return / 3 (the earliest on
+    a tie)."""
+    if not curve:
+        raise HdbenchError("an empty training curve has no medium snapshot")
+    target = final_return / 3.0
+    return min(curve, key=lambda r: (abs(r.mean_return - target), r.steps)).steps
+
+
+def runs_dir() -> Path:
+    """Where SAC runs live: `<project>/runs/sac/`."""
+    return project_root() / "runs" / "sac"
+
+
+def run_name(env: str, tier: str, seed: int, steps: int | None = None) -> str:
+    """`<env>-<tier>[-n<steps>]-s<seed>`: a non-default budget is part of the name."""
+    default = SAC_STEPS[tier][env]
+    size = "" if steps is None or steps == default else f"-n{steps}"
+    return f"{env}-{tier}{size}-s{seed}"
+
+
+def _check(env: str, tier: str) -> None:
+    check_env(env)
+    if tier not in SAC_STEPS:
+        raise ConfigError(f"unknown tier {tier!r}; expected one of {', '.join(SAC_STEPS)}")
+
+
+def _config(env: str, tier: str, seed: int, steps: int) -> dict[str, Any]:
+    return {
+        "sac_version": SAC_VERSION,
+        "env": env,
+        "gym_id": ENVS[env],
+        "tier": tier,
+        "seed": seed,
+        "steps": steps,
+        "checkpoint_every": CHECKPOINT_EVERY[tier],
+        "eval_episodes": EVAL_EPISODES[tier],
+        "final_episodes": FINAL_EPISODES[tier],
+        "sb3_kwargs": SB3_KWARGS[tier],
+    }
+
+
+def train_sac(
+    env: str,
+    tier: str,
+    seed: int,
+    *,
+    steps: int | None = None,
+    progress: bool = True,
+    root: Path | None = None,
+) -> SacRun:
+    """Train (or resume, or just load) SAC on `env` for the tier's SAC_STEPS (or `steps`).
+
+    `root` is the run's folder (default `runs_dir() / run_name(...)`). A done run is returned
+    as is; one whose config.json differs from this call's raises HdbenchError. Torch's thread
+    count is the caller's business. `progress` prints one line per checkpoint to stderr.
+    """
+    _check(env, tier)
+    n_steps = SAC_STEPS[tier][env] if steps is None else int(steps)
+    if n_steps < 1:
+        raise ConfigError(f"SAC steps must be positive, got {n_steps}")
+    path = Path(root) if root is not None else runs_dir() / run_name(env, tier, seed, n_steps)
+    config = _config(env, tier, seed, n_steps)
+    if (path / "done.json").exists():
+        _check_config(path, config)
+        return load_run(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lock = FileLock(str(path.with_name(f".{path.name}.lock")))
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        _say(f"SAC {path.name}: another process is training it; waiting ({lock.lock_file})")
+        lock.acquire()
+    try:
+        if not (path / "done.json").exists():
+            _train(path, config, progress)
+        _check_config(path, config)
+    finally:
+        lock.release()
+    return load_run(path)
+
+
+def trained_steps(path: Path) -> int:
+    """Env steps of the last checkpoint of the run in `path` (0 when it has none)."""
+    state = path / "state.json"
+    return int(_read_json(state)["steps"]) if state.exists() else 0
+
+
+def load_run(path: Path) -> SacRun:
+    """A finished run from its folder (done.json and curve.csv)."""
+    done = _read_json(path / "done.json")
+    return SacRun(
+        path=path,
+        env=done["env"],
+        tier=done["tier"],
+        seed=done["seed"],
+        steps=done["steps"],
+        curve=_read_curve(path),
+        final_return=done["final_return"],
+        final_std=done["final_std"],
+        random_return=done["random_return"],
+        random_std=done["random_std"],
+        resumed_at=list(done.get("resumed_at", [])),
+    )
+
+
+def _say(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def _check_config(path: Path, config: dict[str, Any]) -> None:
+    have = _read_json(path / "config.json")
+    want = json.loads(json.dumps(config))  # tuples and lists compare as stored
+    if have != want:
+        diff = {k: (have.get(k), v) for k, v in want.items() if have.get(k) != v}
+        raise HdbenchError(f"SAC run {path} has other settings {diff}; delete it to retrain")
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    return json.loads(path.read_text())
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    os.replace(tmp, path)
+
+
+def _read_curve(path: Path) -> list[CurveRow]:
+    if not (path / "curve.csv").exists():
+        return []
+    with open(path / "curve.csv", newline="") as f:
+        return [
+            CurveRow(int(r["steps"]), *(float(r[k]) for k in CurveRow._fields[1:]))
+            for r in csv.DictReader(f)
+        ]
+
+
+def _write_curve(path: Path, curve: list[CurveRow]) -> None:
+    tmp = path / ".curve.csv.tmp"
+    with open(tmp, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CurveRow._fields)
+        for r in curve:
+            w.writerow(
+                [r.steps, f"{r.mean_return:.4f}", f"{r.std_return:.4f}", f"{r.wall_seconds:.2f}"]
+            )
+    os.replace(tmp, path / "curve.csv")
+
+
+def eval_seeds(seed: int, n: int) -> list[int]:
+    """The reset seeds of a run's evaluation episodes (the same at every checkpoint)."""
+    return [_EVAL_SEED + 1000 * seed + i for i in range(n)]
+
+
+def evaluate(env: str, act, seeds: list[int]) -> np.ndarray:
+    """Returns (len(seeds),) of `act(obs) -> action` over one episode per reset seed."""
+    e = make_env(env)
+    try:
+        return np.array([run_episode(e, act, s).ret for s in seeds])
+    finally:
+        e.close()
+
+
+def _actor(model) -> SacPolicy:
+    sd = {k: v.detach().cpu().numpy() for k, v in model.actor.state_dict().items()}
+    space = model.action_space
+    return SacPolicy.from_state_dict(sd, space.low, space.high)
+
+
+def load_snapshot(path: Path, steps: int) -> SacPolicy:
+    """The actor saved at checkpoint `steps` of the run in `path`."""
+    f = path / f"policy_{steps}.npz"
+    if not f.exists():
+        raise HdbenchError(f"{path}: no policy snapshot at {steps} steps ({f.name})")
+    with np.load(f) as z:
+        sd = {k: z[k] for k in z.files}
+    return SacPolicy.from_state_dict(sd, sd.pop("low"), sd.pop("high"))
+
+
+def _new_model(config: dict[str, Any]):
+    from stable_baselines3 import SAC
+
+    return SAC(
+        "MlpPolicy",
+        make_env(config["env"]),
+        seed=config["seed"],
+        device="cpu",
+        buffer_size=config["steps"],
+        verbose=0,
+        # A copy: SB3 adds keys to the policy_kwargs it is given.
+        **copy.deepcopy(config["sb3_kwargs"]),
+    )
+
+
+def _resume_model(path: Path, state: dict[str, Any], config: dict[str, Any]):
+    from stable_baselines3 import SAC
+
+    ckpt = path / state["checkpoint"]
+    # force_reset (SB3's default): the saved last observation belongs to an env that is gone.
+    model = SAC.load(ckpt / "model.zip", env=make_env(config["env"]), device="cpu")
+    model.load_replay_buffer(ckpt / "replay.pkl")
+    # Seeds torch, numpy and the env's next reset: a resume from a given step is reproducible.
+    model.set_random_seed(config["seed"] * 1_000_003 + state["steps"])
+    if model.num_timesteps != state["steps"]:
+        raise HdbenchError(f"{ckpt}: model at {model.num_timesteps} steps, state says {state}")
+    return model
+
+
+def _train(path: Path, config: dict[str, Any], progress: bool) -> None:
+    path.mkdir(parents=True, exist_ok=True)
+    if (path / "config.json").exists():
+        _check_config(path, config)
+    else:
+        _write_json(path / "config.json", config)
+    env, n_steps = config["env"], config["steps"]
+    state_path = path / "state.json"
+    if state_path.exists():
+        state = _read_json(state_path)
+        model = _resume_model(path, state, config)
+        state["resumed_at"] = [*state.get("resumed_at", []), state["steps"]]
+        if progress:
+            _say(f"SAC {path.name}: resuming from {state['steps']} steps")
+    else:
+        state = {"steps": 0, "checkpoint": None, "wall_seconds": 0.0, "resumed_at": []}
+        model = _new_model(config)
+    # Rows past the checkpoint were written by a process killed before its state.json.
+    curve = [r for r in _read_curve(path) if r.steps <= state["steps"]]
+    seeds = eval_seeds(config["seed"], config["eval_episodes"])
+    every = config["checkpoint_every"]
+    while model.num_timesteps < n_steps:
+        chunk = min(every - model.num_timesteps % every, n_steps - model.num_timesteps)
+        t0 = time.perf_counter()
+        model.learn(chunk, reset_num_timesteps=False)
+        dt = time.perf_counter() - t0
+        state["wall_seconds"] += dt
+        returns = evaluate(env, _actor(model).act, seeds)
+        curve.append(
+            CurveRow(
+                model.num_timesteps,
+                float(returns.mean()),
+                float(returns.std()),
+                state["wall_seconds"],
+            )
+        )
+        _checkpoint(path, model, state, curve)
+        if progress:
+            _say(
+                f"SAC {path.name}: {model.num_timesteps}/{n_steps} steps, return "
+                f"{returns.mean():.1f} ± {returns.std():.1f}, {chunk / dt:.0f} steps/s"
+            )
+    _finish(path, config, state, model, env)
+
+
+def _checkpoint(path: Path, model, state: dict[str, Any], curve: list[CurveRow]) -> None:
+    """Write checkpoint `model.num_timesteps`; state.json, written last, makes it the one a
+    resume starts from."""
+    n = model.num_timesteps
+    name = f"ckpt-{n}"
+    tmp = path / f".{name}.tmp"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    model.save(tmp / "model.zip")
+    model.save_replay_buffer(tmp / "replay.pkl")
+    shutil.rmtree(path / name, ignore_errors=True)  # a killed process's, never state's
+    os.replace(tmp, path / name)
+    actor = _actor(model)
+    snap = path / f".policy_{n}.tmp.npz"
+    np.savez(snap, **actor.state_dict(), low=actor.low, high=actor.high)
+    os.replace(snap, path / f"policy_{n}.npz")
+    _write_curve(path, curve)
+    _write_json(path / "state.json", {**state, "steps": n, "checkpoint": name})
+    state.update(steps=n, checkpoint=name)
+    for old in path.glob("ckpt-*"):
+        if old.name != name:
+            shutil.rmtree(old, ignore_errors=True)
+
+
+def _finish(path: Path, config: dict[str, Any], state: dict[str, Any], model, env: str) -> None:
+    seeds = eval_seeds(config["seed"], config["final_episodes"])
+    final = evaluate(env, _actor(model).act, seeds)
+    rng = np.random.default_rng(np.random.SeedSequence([config["seed"], 7]))
+    e = make_env(env)
+    rand = evaluate(env, uniform_actor(e, rng), seeds)
+    e.close()
+    from stable_baselines3 import __version__ as sb3_version
+
+    _write_json(
+        path / "done.json",
+        {
+            "env": env,
+            "tier": config["tier"],
+            "seed": config["seed"],
+            "steps": model.num_timesteps,
+            "final_return": float(final.mean()),
+            "final_std": float(final.std()),
+            "random_return": float(rand.mean()),
+            "random_std": float(rand.std()),
+            "final_episodes": len(seeds),
+            "wall_seconds": round(state["wall_seconds"], 2),
+            "resumed_at": state["resumed_at"],
+            "stable_baselines3": sb3_version,
+        },
+    )
+
+
+def replay_episodes(ckpt: Path, step: int) -> list[Trajectory]:
+    """The first `step` transitions of the replay buffer saved in checkpoint folder `ckpt`, cut
+    into episodes. An episode ends at SB3's `done`: terminated unless SB3 marked it a timeout;
+    or where the next transition does not continue it (the env was reset by a resume), or at
+    `step`: both truncated. Actions are mapped from SAC's [-1, 1] back to the env's bounds."""
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    buf = load_from_pkl(ckpt / "replay.pkl")
+    held = buf.buffer_size if buf.full else buf.pos
+    if step > held:
+        raise HdbenchError(f"{ckpt}: the replay buffer holds {held} transitions, not {step}")
+    obs = buf.observations[:step, 0]
+    nxt = buf.next_observations[:step, 0]
+    scaled = buf.actions[:step, 0]
+    rew = buf.rewards[:step, 0].astype(np.float64)
+    done = buf.dones[:step, 0] > 0
+    timeout = buf.timeouts[:step, 0] > 0
+    # SB3 stores next_obs as the very array that becomes the next obs, so equality is exact.
+    breaks = np.zeros(step, dtype=bool)
+    breaks[:-1] = np.any(nxt[:-1] != obs[1:], axis=1)
+    ends = done | breaks
+    ends[-1] = True
+    low, high = buf.action_space.low, buf.action_space.high
+    actions = (low + 0.5 * (scaled + 1.0) * (high - low)).astype(np.float32)
+    out, start = [], 0
+    for t in np.flatnonzero(ends):
+        terminated = bool(done[t] and not timeout[t])
+        out.append(
+            Trajectory(
+                observations=np.concatenate([obs[start : t + 1], nxt[t : t + 1]]).astype(
+                    np.float64
+                ),
+                actions=actions[start : t + 1],
+                rewards=rew[start : t + 1],
+                terminated=terminated,
+                truncated=not terminated,
+            )
+        )
+        start = t + 1
+    return out

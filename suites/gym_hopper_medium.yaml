@@ -1,0 +1,24 @@
+# Issue 12's first cpu-tier locomotion cells: every planner once on hopper-medium (data made here
+# by SAC, D4RL-style), value guided, closed loop. Table 2 / 3's full Gym suites (issue 13) reuse
+# these cells by key.
+name: gym_hopper_medium
+description: "Hopper-Medium at the cpu tier: Diffuser, SD, SD-DA, HD, HD-DA (value guided, closed loop)"
+tier: cpu
+envs: [hopper-medium]
+seeds: [0]
+baselines:
+  - {label: Diffuser, planner: diffuser}
+  - {label: SD, planner: sd, overrides: {sparse_actions: true}}
+  - {label: SD-DA, planner: sd_da}
+  - {label: HD, planner: hd}
+  - {label: HD-DA, planner: hd_da}
+references: [random]
+paper_source: "Table 2 (Gym, 5 planning seeds, 1M updates) and Table 3 (HD / SD rows)"
+paper:
+  hopper-medium: {Diffuser: "74.3 ± 1.4", HD-DA: "99.3 ± 0.3"}
+claims:
+  - {better: HD-DA, worse: Diffuser}
+  - {better: HD, worse: Diffuser}
+  - {better: HD-DA, worse: HD}
+notes:
+  - "cpu tier: 8k updates (J 4k), 8 samples per plan ranked by J, each plan's first 4 actions executed before re-planning, 10 episodes of up to 1000 steps; the data is SAC-made here at a cpu budget (see the dataset's provenance), so the behaviour policy is not D4RL's."

@@ -1,0 +1,24 @@
+# The locomotion pipeline end to end in CI: SAC -> D4RL-style hopper-medium data -> every planner
+# trained with its return model J -> closed-loop, value-guided episodes -> report. Its scores
+# mean nothing (60 updates, 40-step episodes); `hdbench run smoke_locomotion` takes ~1-2 min.
+name: smoke_locomotion
+description: "locomotion pipeline check: SAC data, five value-guided planners in closed loop (scores not meaningful)"
+tier: smoke
+envs: [hopper-medium]
+seeds: [0]
+baselines:
+  - {label: Diffuser, planner: diffuser}
+  - {label: SD, planner: sd, overrides: {sparse_actions: true}}
+  - {label: SD-DA, planner: sd_da}
+  - {label: HD, planner: hd}
+  - {label: HD-DA, planner: hd_da}
+references: [random]
+paper_source: "Table 2 / Table 3 (Gym-MuJoCo rows)"
+paper:
+  hopper-medium: {Diffuser: "74.3 ± 1.4", HD-DA: "99.3 ± 0.3"}
+claims:
+  - {better: HD-DA, worse: Diffuser}
+figures:
+  - {kind: budget}
+notes:
+  - "Smoke tier: a pipeline check; its scores are not meaningful."

@@ -1,0 +1,156 @@
+"""The locomotion family: closed-loop episodes in lockstep (one batched policy call per step),
+terminations honoured, D4RL-scale scores, and the smoke suite end to end through the runner."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hdbench.families.base import EvalSpec
+from hdbench.families.locomotion.rollout import rollout
+
+
+class _FallingEnv:
+    """A 1-d toy: obs = [position]; the reward is the action; the episode terminates once the
+    position passes `fall_at` (seeded start offsets make episodes differ)."""
+
+    class _Space:
+        low = np.array([-1.0])
+        high = np.array([1.0])
+
+    action_space = _Space()
+
+    def __init__(self, fall_at: float) -> None:
+        self.fall_at = fall_at
+        self.x = 0.0
+        self.steps_after_end = 0
+        self.done = False
+
+    def reset(self, seed: int | None = None):
+        self.x = 0.1 * (seed or 0)
+        self.done = False
+        return np.array([self.x]), {}
+
+    def step(self, action):
+        if self.done:
+            self.steps_after_end += 1
+        self.x += float(action[0])
+        terminated = self.x > self.fall_at
+        self.done = self.done or terminated
+        return np.array([self.x]), float(action[0]), terminated, False, {}
+
+    def close(self) -> None:
+        pass
+
+
+class _CountingPolicy:
+    def __init__(self, action: float = 1.0, length: int = 4) -> None:
+        self.calls: list[int] = []
+        self.seq_calls: list[int] = []
+        self.action = action
+        self.length = length
+
+    def act(self, obs, goals):
+        assert goals is None
+        self.calls.append(len(obs))
+        return np.full((len(obs), 1), self.action)
+
+    def plan_actions(self, obs, goals):
+        self.seq_calls.append(len(obs))
+        return np.full((len(obs), self.length, 1), self.action)
+
+
+def _run(policy, spec, envs, n=3, max_steps=10):
+    it = iter(envs)
+    return rollout(
+        policy, lambda: next(it), n, seed=0, protocol=spec, ref=(0.0, 10.0), max_steps=max_steps
+    )
+
+
+def test_one_batched_call_per_step_for_every_running_episode() -> None:
+    envs = [_FallingEnv(fall_at=100.0) for _ in range(3)]
+    policy = _CountingPolicy(action=0.5)
+    rows = _run(policy, EvalSpec(mode="closed"), envs)
+    assert policy.calls == [3] * 10 and policy.seq_calls == []
+    assert [r["length"] for r in rows] == [10, 10, 10]
+    assert rows[0]["return"] == pytest.approx(5.0) and rows[0]["score"] == pytest.approx(50.0)
+    assert not any(r["terminated"] for r in rows)
+
+
+def test_a_terminated_episode_stops_and_is_no_longer_asked() -> None:
+    # Starts 0.0, 0.1, 0.2 with +1 per step: each falls once x > 2.05 (steps 3, 2, 2).
+    envs = [_FallingEnv(fall_at=2.05) for _ in range(3)]
+    policy = _CountingPolicy(action=1.0)
+    rows = _run(policy, EvalSpec(mode="closed"), envs)
+    assert [r["length"] for r in rows] == [3, 2, 2]
+    assert all(r["terminated"] for r in rows)
+    assert [r["return"] for r in rows] == [3.0, 2.0, 2.0]
+    # After both later episodes fell, only the first one is asked.
+    assert policy.calls == [3, 3, 1]
+    assert all(e.steps_after_end == 0 for e in envs)
+
+
+def test_replanning_every_n_steps_executes_the_sequence() -> None:
+    envs = [_FallingEnv(fall_at=100.0) for _ in range(2)]
+    policy = _CountingPolicy(action=0.25, length=4)
+    rows = _run(policy, EvalSpec(mode="closed", replan_every=4), envs, n=2, max_steps=10)
+    assert policy.seq_calls == [2, 2, 2] and policy.calls == []  # steps 0, 4, 8
+    assert [r["plan_calls"] for r in rows] == [3, 3]
+    # A sequence shorter than the interval is never stretched: re-plan when it runs out.
+    envs = [_FallingEnv(fall_at=100.0) for _ in range(2)]
+    short = _CountingPolicy(action=0.25, length=1)
+    _run(short, EvalSpec(mode="closed", replan_every=4), envs, n=2, max_steps=5)
+    assert short.seq_calls == [2] * 5
+
+
+def test_the_family_catalogue_and_scales() -> None:
+    from hdbench import families
+
+    spec = families.env_spec("hopper-medium-replay")
+    assert spec.family == "locomotion" and spec.title == "Hopper Medium Replay"
+    family = families.create("locomotion")
+    assert family.default_eval().mode == "closed"
+    assert [s.column for s in family.scales] == ["score", "score_own"]
+
+
+def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
+    """SAC -> hopper-medium data -> every planner with its J, value guided, in closed loop."""
+    from hdbench.families.locomotion import sac
+    from hdbench.report.render import render_report
+    from hdbench.results import load_episodes
+    from hdbench.runner import Runner
+    from hdbench.suites import expand, load_suite
+    from hdbench.tracking import Tracker
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    monkeypatch.setattr(sac, "runs_dir", lambda: tmp_path / "sac")
+    loaded = load_suite("smoke_locomotion")
+    cells = expand(loaded)
+    assert {c.planner for c in cells} == {"diffuser", "sd", "sd_da", "hd", "hd_da", "random"}
+    runner = Runner(
+        loaded,
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        progress=False,
+    )
+    summary = runner.run()
+    assert len(summary.finished) == len(cells) and not summary.failed
+    eps = load_episodes(tmp_path / "results")
+    spec = cells[0].evaluation
+    assert set(eps["family"]) == {"locomotion"} and len(eps) == len(cells) * cells[0].episodes
+    assert (eps["length"] <= spec.max_steps).all() and (eps["length"] >= 1).all()
+    # Every planner was asked once per `replan_every` steps (or sooner), never per episode.
+    planners = eps[eps["kind"] == "planner"]
+    assert (planners["plan_calls"] >= np.ceil(planners["length"] / spec.replan_every)).all()
+    assert np.isfinite(eps["score"]).all() and np.isfinite(eps["score_own"]).all()
+    records = [runner.store.record(c.key) for c in cells if c.kind == "planner"]
+    # J's held-out loss (Table 4's metric) is in every planner's training report.
+    for record in records:
+        losses = [v.get("value_val_loss") for v in record["train_report"].values()]
+        assert any(loss is not None and np.isfinite(loss) for loss in losses), record["label"]
+    readme = render_report(
+        "smoke_locomotion", results_dir=tmp_path / "results", out_dir=tmp_path / "report"
+    )
+    text = readme.read_text()
+    assert "Hopper Medium" in text and "D4RL's scale" in text and "HD-DA > Diffuser" in text

@@ -1,0 +1,237 @@
+"""Locomotion datasets: a tiny SAC run (600 steps, checkpoints every 200, killed once at 200 and
+resumed) feeds a tiny dataset per level, written as local Minari datasets under tmp paths."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hdbench.data.minari_io import load_episodes, local_dataset_path, read_local_metadata
+from hdbench.errors import ConfigError, HdbenchError
+from hdbench.families.locomotion import datasets, sac
+from hdbench.families.locomotion.envs import ENVS, LEVELS, dims, make_env, split_name
+from hdbench.families.locomotion.sac import CurveRow, closest_to_third
+
+SAC_RUN, EVERY, KILL_AT, STEPS = 600, 200, 200, 300
+
+
+class Killed(Exception):
+    """Stands in for a kill right after a checkpoint."""
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """The smoke tier shrunk to a 600-step SAC run; SAC runs and datasets under tmp paths. The
+    run is killed after its checkpoint at 200 steps, then resumed by the first generation."""
+    root = tmp_path_factory.mktemp("loco")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MINARI_DATASETS_PATH", str(root / "minari"))
+        mp.setattr(sac, "runs_dir", lambda: root / "sac")
+        mp.setitem(sac.SAC_STEPS, "smoke", {env: SAC_RUN for env in ENVS})
+        mp.setitem(sac.CHECKPOINT_EVERY, "smoke", EVERY)
+        checkpoint = sac._checkpoint
+
+        def killed_checkpoint(path, model, *args):
+            checkpoint(path, model, *args)
+            if model.num_timesteps == KILL_AT:
+                raise Killed
+
+        with mp.context() as kill:
+            kill.setattr(sac, "_checkpoint", killed_checkpoint)
+            with pytest.raises(Killed):
+                sac.train_sac("hopper", "smoke", 0, progress=False)
+        run_dir = root / "sac" / sac.run_name("hopper", "smoke", 0)
+        before = sac._read_curve(run_dir)
+        ids = {
+            lvl: datasets.generate_dataset(
+                f"hopper-{lvl}",
+                tier="smoke",
+                steps=None if lvl == "medium-replay" else STEPS,
+                progress=False,
+            )
+            for lvl in LEVELS
+        }
+        yield {"root": root, "run_dir": run_dir, "before_resume": before, "ids": ids, "mp": mp}
+
+
+def test_killed_sac_run_resumes_from_its_last_checkpoint(tiny) -> None:
+    assert [r.steps for r in tiny["before_resume"]] == [200]
+    run = sac.train_sac("hopper", "smoke", 0, progress=False)  # done: loaded, not trained
+    assert run.path == tiny["run_dir"] and run.steps == SAC_RUN
+    assert run.resumed_at == [KILL_AT]  # continued from 200, not from 0
+    assert [r.steps for r in run.curve] == [200, 400, 600]
+    assert run.curve[:1] == tiny["before_resume"]  # rows before the kill kept as they were
+    assert sorted(p.name for p in run.path.glob("policy_*.npz")) == [
+        "policy_200.npz",
+        "policy_400.npz",
+        "policy_600.npz",
+    ]
+    assert [p.name for p in run.path.glob("ckpt-*")] == ["ckpt-600"]
+    # The replayed stream: every transition, and the episode the kill interrupted ends at 200.
+    episodes = run.replay_until(SAC_RUN)
+    ends = np.cumsum([len(e) for e in episodes])
+    assert ends[-1] == SAC_RUN and KILL_AT in ends
+    cut = episodes[int(np.flatnonzero(ends == KILL_AT)[0])]
+    assert cut.truncated and not cut.terminated
+    for e in episodes:
+        assert e.observations.shape == (len(e) + 1, dims("hopper")[0])
+        assert e.terminated != e.truncated
+    # A snapshot is the actor itself: its deterministic action is what the curve evaluated.
+    policy = run.snapshot(run.medium_step)
+    obs = make_env("hopper").reset(seed=0)[0]
+    assert np.all(np.abs(policy.act(obs)) <= 1.0)
+    rng = np.random.default_rng(0)
+    assert not np.allclose(policy.act(obs, rng), policy.act(obs))
+
+
+def test_levels_load_with_terminations_and_truncations_apart(tiny) -> None:
+    import minari
+
+    run = sac.load_run(tiny["run_dir"])
+    for level, dataset_id in tiny["ids"].items():
+        block = read_local_metadata(dataset_id)["hdbench"]
+        episodes = load_episodes(dataset_id, stitched=False)
+        assert len(episodes) == block["episodes"]
+        assert sum(len(e) for e in episodes) == block["steps"]
+        expected = run.medium_step if level == "medium-replay" else STEPS
+        assert block["steps"] == expected, level
+        assert block["own_final_return"] == run.final_return
+        assert block["own_random_return"] == run.random_return
+        assert (block["d4rl_ref_min"], block["d4rl_ref_max"]) == (-20.272305, 3234.3)
+        stored = list(minari.load_dataset(dataset_id).iterate_episodes())
+        n_term = 0
+        for ep in stored:
+            term, trunc = np.asarray(ep.terminations), np.asarray(ep.truncations)
+            # Exactly one flag, on the last step: a fall, or the limit / a cut.
+            assert not term[:-1].any() and not trunc[:-1].any()
+            assert term[-1] != trunc[-1]
+            n_term += int(term[-1])
+        assert n_term == block["terminated_episodes"]
+        assert np.asarray(stored[-1].truncations)[-1], "the transition budget cuts the last one"
+        assert episodes[0].observations.shape[1] == 11 and episodes[0].actions.shape[1] == 3
+    # Hopper with random actions falls within a few dozen steps.
+    assert read_local_metadata(tiny["ids"]["random"])["hdbench"]["terminated_episodes"] > 5
+
+
+def test_provenance_names_the_snapshots_and_medium_expert_is_both_halves(tiny) -> None:
+    run = sac.load_run(tiny["run_dir"])
+    block = {lvl: read_local_metadata(i)["hdbench"] for lvl, i in tiny["ids"].items()}
+    assert block["random"]["sac_snapshot_step"] is None
+    assert block["medium"]["sac_snapshot_step"] == run.medium_step
+    assert block["medium-replay"]["sac_snapshot_step"] == run.medium_step
+    assert block["expert"]["sac_snapshot_step"] == SAC_RUN
+    assert block["expert"]["policy_return"] == run.final_return
+    assert block["medium-expert"]["sac_snapshot_step"] == [run.medium_step, SAC_RUN]
+    assert block["medium"]["requested_steps"] == STEPS
+    assert block["medium-replay"]["requested_steps"] is None
+    for b in block.values():
+        assert b["complete"] and b["sac_steps"] == SAC_RUN and b["gym_id"] == "Hopper-v5"
+        assert len(b["content_sha256"]) == 64 and b["steps_per_second"] > 0
+    # medium-expert's halves are the medium and expert datasets of half its size.
+    half = STEPS // 2
+    med = datasets.collect("hopper", half, run.snapshot(run.medium_step), 0, "medium")
+    exp = datasets.collect("hopper", half, run.snapshot(SAC_RUN), 0, "expert")
+    both = load_episodes(tiny["ids"]["medium-expert"], stitched=False)
+    want = [*med, *exp]
+    assert len(both) == len(want)
+    for got, ref in zip(both, want, strict=True):
+        np.testing.assert_allclose(got.observations, ref.observations, rtol=1e-6)
+
+
+def test_same_seed_same_content_and_other_settings_refused(tiny, tmp_path) -> None:
+    mp = tiny["mp"]
+    dataset_id = tiny["ids"]["medium"]
+    first = read_local_metadata(dataset_id)["hdbench"]["content_sha256"]
+    mp.setenv("MINARI_DATASETS_PATH", str(tmp_path / "again"))
+    try:
+        again = datasets.generate_dataset("hopper-medium", "smoke", steps=STEPS, progress=False)
+        assert again == dataset_id
+        assert read_local_metadata(again)["hdbench"]["content_sha256"] == first
+        # Another seed draws other resets and action noise (from the same snapshot here).
+        policy = sac.load_run(tiny["run_dir"]).snapshot(SAC_RUN)
+        hashes = [
+            datasets.content_hash(datasets.collect("hopper", STEPS, policy, s, "medium"))
+            for s in (0, 0, 1)
+        ]
+        assert hashes[0] == hashes[1] != hashes[2]
+    finally:
+        mp.setenv("MINARI_DATASETS_PATH", str(tiny["root"] / "minari"))
+    meta_path = local_dataset_path(dataset_id) / "data" / "metadata.json"
+    stored = meta_path.read_bytes()
+    with pytest.MonkeyPatch.context() as other_sac:
+        other_sac.setitem(sac.SAC_STEPS, "smoke", {env: 2 * SAC_RUN for env in ENVS})
+        with pytest.raises(HdbenchError, match="other settings"):
+            datasets.generate_dataset("hopper-medium", "smoke", steps=STEPS, progress=False)
+    assert meta_path.read_bytes() == stored
+    assert json.loads(stored)["hdbench"]["complete"]
+
+
+def test_sac_run_with_other_settings_is_refused(tiny) -> None:
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setitem(sac.EVAL_EPISODES, "smoke", 3)
+        with pytest.raises(HdbenchError, match="other settings"):
+            sac.train_sac("hopper", "smoke", 0, progress=False)
+
+
+def test_medium_step_is_the_snapshot_closest_to_a_third_of_the_final_return() -> None:
+    curve = [
+        CurveRow(5_000, 50.0, 1.0, 10.0),
+        CurveRow(10_000, 900.0, 1.0, 20.0),
+        CurveRow(15_000, 1100.0, 1.0, 30.0),
+        CurveRow(20_000, 3000.0, 1.0, 40.0),
+    ]
+    assert closest_to_third(curve, 3000.0) == 10_000  # |900 - 1000| < |1100 - 1000|
+    assert closest_to_third(curve, 3300.0) == 15_000
+    tie = [CurveRow(1, 90.0, 0, 0), CurveRow(2, 110.0, 0, 0)]
+    assert closest_to_third(tie, 300.0) == 1  # the earlier snapshot on a tie
+    with pytest.raises(HdbenchError):
+        closest_to_third([], 1.0)
+
+
+def test_names_ids_hints_and_foreign_datasets(tiny) -> None:
+    assert split_name("hopper-medium-replay") == ("hopper", "medium-replay")
+    with pytest.raises(ConfigError, match="halfcheetah-medium-expert"):
+        split_name("ant-medium")
+    with pytest.raises(ConfigError):
+        datasets.generate_dataset("hopper-medium", tier="huge")
+    assert datasets.tier_steps("walker2d-medium-expert", "cpu") == 200_000
+    assert datasets.dataset_id_for("hopper-medium", "cpu") == "hdbench/hopper-medium-cpu-s0-v0"
+    assert datasets.dataset_id_for("hopper-random", "cpu", 2, 500) == (
+        "hdbench/hopper-random-cpu-n500-s2-v0"
+    )
+    assert datasets.generate_hint(tiny["ids"]["medium"]) == (
+        f"hdbench data generate hopper-medium --tier smoke --seed 0 --steps {STEPS}"
+    )
+    assert datasets.generate_hint("mujoco/walker2d/expert-v0") == (
+        "hdbench data generate walker2d-expert"
+    )
+    assert datasets.env_of("mujoco/x", {"env_spec": json.dumps({"id": "HalfCheetah-v5"})}) == (
+        "halfcheetah"
+    )
+    assert datasets.own_references(tiny["ids"]["random"]) == (
+        sac.load_run(tiny["run_dir"]).random_return,
+        sac.load_run(tiny["run_dir"]).final_return,
+    )
+    text = datasets.describe("smoke", 0)
+    assert "hopper" in text and "walker2d" in text and "not generated" in text
+
+
+def test_foreign_minari_dataset_references(tmp_path, monkeypatch) -> None:
+    """A Minari dataset hdbench did not make: its own ref scores, its env from the metadata."""
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path))
+    data = Path(tmp_path) / "mujoco" / "hopper" / "medium-v0" / "data"
+    data.mkdir(parents=True)
+    meta = {
+        "env_spec": json.dumps({"id": "Hopper-v5"}),
+        "ref_min_score": -1.0,
+        "ref_max_score": 9.0,
+    }
+    (data / "metadata.json").write_text(json.dumps(meta))
+    assert datasets.own_references("mujoco/hopper/medium-v0") == (-1.0, 9.0)
+    assert datasets.env_of("mujoco/hopper/medium-v0", meta) == "hopper"
+    assert (
+        datasets.generate_hint("mujoco/hopper/medium-v0") == "hdbench data generate hopper-medium"
+    )
