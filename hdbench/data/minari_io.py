@@ -5,11 +5,12 @@ dataset means (its env, its reference scores) is the env family's business.
 A missing id fails at once with DatasetNotFoundError, before minari is imported: the local path
 is checked first, and nothing is ever downloaded or retried. Hidden entries beside the datasets
 (`.<name>.lock`, `.<name>.partial-*`) belong to hdbench's dataset generation (see
-`hdbench.families.maze.datasets`); Minari ignores them.
+`hdbench.data.publish`); Minari ignores them.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from dataclasses import dataclass
@@ -51,6 +52,19 @@ def datasets_root() -> Path:
 def local_dataset_path(dataset_id: str) -> Path:
     """Where `dataset_id` lives (or would live) locally."""
     return datasets_root() / dataset_id
+
+
+def data_file_sha256(dataset_id: str) -> str:
+    """sha256 of a local dataset's data file, for datasets that carry no content hash of their
+    own (real Minari ids): a changed copy is then new data. "unknown" when it cannot be read."""
+    digest = hashlib.sha256()
+    try:
+        with open(local_dataset_path(dataset_id) / "data" / "main_data.hdf5", "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                digest.update(block)
+    except OSError:
+        return "unknown"
+    return digest.hexdigest()
 
 
 def read_local_metadata(dataset_id: str) -> dict | None:

@@ -128,9 +128,8 @@ class LocomotionFamily:
             )
 
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.data.minari_io import local_dataset_path, read_local_metadata
+        from hdbench.data.minari_io import data_file_sha256, read_local_metadata
         from hdbench.families.locomotion.envs import dims, split_name
-        from hdbench.families.maze.family import _file_sha256
 
         if spec.minari_id is not None:
             self.check_dataset(spec)
@@ -144,7 +143,7 @@ class LocomotionFamily:
         meta = read_local_metadata(dataset_id) or {}
         digest = (meta.get("hdbench") or {}).get("content_sha256")
         if digest is None:
-            digest = _file_sha256(local_dataset_path(dataset_id) / "data" / "main_data.hdf5")
+            digest = data_file_sha256(dataset_id)
         obs_dim, act_dim = dims(split_name(spec.name)[0])
         return DatasetInfo(
             dataset_id=dataset_id, data_hash=str(digest)[:16], obs_dim=obs_dim, act_dim=act_dim

@@ -7,7 +7,6 @@ evaluated open loop by default (Diffuser's maze2d protocol); a suite may ask for
 
 from __future__ import annotations
 
-import hashlib
 from typing import Any
 
 from hdbench.families.base import (
@@ -110,7 +109,7 @@ class MazeFamily:
             )
 
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.data.minari_io import local_dataset_path, read_local_metadata
+        from hdbench.data.minari_io import data_file_sha256, read_local_metadata
 
         if spec.minari_id is not None:
             self.check_dataset(spec)
@@ -125,7 +124,7 @@ class MazeFamily:
         digest = (meta.get("hdbench") or {}).get("content_sha256")
         if digest is None:
             # A real Minari dataset: hash its data file, so a changed copy is a new model key.
-            digest = _file_sha256(local_dataset_path(dataset_id) / "data" / "main_data.hdf5")
+            digest = data_file_sha256(dataset_id)
         return DatasetInfo(
             dataset_id=dataset_id,
             data_hash=str(digest)[:16],
@@ -222,14 +221,3 @@ class MazeFamily:
         for batch in self._batches.values():
             batch.close()
         self._batches.clear()
-
-
-def _file_sha256(path: Any) -> str:
-    digest = hashlib.sha256()
-    try:
-        with open(path, "rb") as f:
-            for block in iter(lambda: f.read(1 << 20), b""):
-                digest.update(block)
-    except OSError:
-        return "unknown"
-    return digest.hexdigest()
