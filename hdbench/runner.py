@@ -482,6 +482,8 @@ class Runner:
             record["mlflow_run_id"] = run.run_id
             info = self._dataset(cell)
             record.update(dataset_id=info.dataset_id, dataset_hash=info.data_hash)
+            if info.summary:
+                record["dataset_summary"] = _plain(info.summary)
             run.set_tags(
                 {"hdbench.dataset_id": info.dataset_id, "hdbench.dataset_hash": info.data_hash}
             )

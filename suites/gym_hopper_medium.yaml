@@ -1,14 +1,15 @@
-# Issue 12's first cpu-tier locomotion cells: every planner once on hopper-medium (data made here
-# by SAC, D4RL-style), value guided, closed loop. Table 2 / 3's full Gym suites (issue 13) reuse
-# these cells by key.
+# Issue 12's first cpu-tier locomotion cells: each planner the paper runs on Gym-MuJoCo once on
+# hopper-medium (data made here by SAC, D4RL-style), value guided, closed loop. SD over states
+# (with `sparse_actions`) is left out here: its plan holds one executable action, so it re-plans
+# every step, 4x the others' planning cost (the smoke suite runs it). Table 2 / 3's full Gym
+# suites (issue 13) reuse these cells by key.
 name: gym_hopper_medium
-description: "Hopper-Medium at the cpu tier: Diffuser, SD, SD-DA, HD, HD-DA (value guided, closed loop)"
+description: "Hopper-Medium at the cpu tier: Diffuser, SD-DA, HD, HD-DA (value guided, closed loop)"
 tier: cpu
 envs: [hopper-medium]
 seeds: [0]
 baselines:
   - {label: Diffuser, planner: diffuser}
-  - {label: SD, planner: sd, overrides: {sparse_actions: true}}
   - {label: SD-DA, planner: sd_da}
   - {label: HD, planner: hd}
   - {label: HD-DA, planner: hd_da}

@@ -154,3 +154,5 @@ def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
     )
     text = readme.read_text()
     assert "Hopper Medium" in text and "D4RL's scale" in text and "HD-DA > Diffuser" in text
+    # The data section: the dataset's size and behaviour policy, from the cells' records.
+    assert "## Data" in text and "hopper-medium-smoke" in text and "SAC snapshot" in text

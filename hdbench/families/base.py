@@ -8,7 +8,7 @@ reference policies, reward thresholds, normalisers) belongs to the family module
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
 import numpy as np
@@ -59,12 +59,15 @@ class DatasetSpec(_Frozen):
 
 @dataclass(frozen=True)
 class DatasetInfo:
-    """A dataset ready for training: its id, a content hash, and the env's dimensions."""
+    """A dataset ready for training: its id, a content hash, and the env's dimensions.
+    `summary`: what a report should say about the data (size, behaviour policy, its return), as
+    flat name -> number or text; the runner stores it with every cell that trains on it."""
 
     dataset_id: str
     data_hash: str
     obs_dim: int
     act_dim: int
+    summary: dict[str, Any] | None = field(default=None, compare=False, hash=False)
 
     @property
     def data_key(self) -> str:

@@ -105,6 +105,19 @@ def recipe_differences(loaded: LoadedSuite) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def data_table(sel: tables.Selection) -> pd.DataFrame:
+    """One row per dataset the finished cells trained on, with the summary its family gave
+    (`DatasetInfo.summary`, stored in each cell's record); empty when no record has one."""
+    if "dataset_summary" not in sel.records.columns:
+        return pd.DataFrame()
+    rows = {}
+    for rec in sel.records.itertuples():
+        summary = getattr(rec, "dataset_summary", None)
+        if isinstance(summary, dict) and rec.dataset_id not in rows:
+            rows[rec.dataset_id] = {"dataset": f"`{rec.dataset_id}`", **summary}
+    return pd.DataFrame([rows[k] for k in sorted(rows)])
+
+
 def _md_table(df: pd.DataFrame) -> str:
     if df.empty:
         return "_none_"
@@ -476,6 +489,17 @@ def render_report(
         ]
     if loaded.suite.notes:
         lines += ["## Notes", ""] + [f"- {note}" for note in loaded.suite.notes] + [""]
+    data = data_table(sel)
+    if not data.empty:
+        lines += [
+            "## Data",
+            "",
+            "The datasets the cells trained on, as their provenance describes them (returns are "
+            "per episode; `a / b`: medium-expert's two halves).",
+            "",
+            _md_table(data),
+            "",
+        ]
     if any(spec.kind == "budget" for spec in loaded.suite.figures):
         budget = tables.budget_table(loaded, sel.episodes)
         if not budget.empty:

@@ -26,6 +26,37 @@ from hdbench.families.base import (
 _TITLES = {"hopper": "Hopper", "walker2d": "Walker2d", "halfcheetah": "HalfCheetah"}
 
 
+def _data_summary(meta: dict, robot: str) -> dict[str, Any]:
+    """What the report says about a dataset: size, behaviour policy, its return on D4RL's scale
+    (hdbench's provenance block), or Minari's counts for a real id."""
+    from hdbench.families.base import normalized_score
+    from hdbench.families.locomotion.envs import D4RL_REFS
+
+    block = meta.get("hdbench")
+    if not block:
+        return {"transitions": meta.get("total_steps"), "episodes": meta.get("total_episodes")}
+
+    def d4rl(ret: Any) -> str:
+        values = ret if isinstance(ret, list) else [ret]
+        return " / ".join(f"{float(normalized_score(v, *D4RL_REFS[robot])):.1f}" for v in values)
+
+    def text(value: Any) -> str:
+        values = value if isinstance(value, list) else [value]
+        return " / ".join("–" if v is None else f"{v:.0f}" for v in values)
+
+    return {
+        "transitions": block.get("steps"),
+        "episodes": block.get("episodes"),
+        "fell": block.get("terminated_episodes"),
+        "behaviour": block.get("behaviour"),
+        "SAC steps": block.get("sac_steps"),
+        "snapshot step": text(block.get("sac_snapshot_step")),
+        "behaviour return": text(block.get("policy_return")),
+        "data return (D4RL)": d4rl(block.get("dataset_return")),
+        "SAC final return (D4RL)": d4rl(block.get("own_final_return")),
+    }
+
+
 class UniformRandomPolicy:
     """Uniform random actions in [-1, 1] (D4RL's random reference)."""
 
@@ -144,9 +175,14 @@ class LocomotionFamily:
         digest = (meta.get("hdbench") or {}).get("content_sha256")
         if digest is None:
             digest = data_file_sha256(dataset_id)
-        obs_dim, act_dim = dims(split_name(spec.name)[0])
+        robot = split_name(spec.name)[0]
+        obs_dim, act_dim = dims(robot)
         return DatasetInfo(
-            dataset_id=dataset_id, data_hash=str(digest)[:16], obs_dim=obs_dim, act_dim=act_dim
+            dataset_id=dataset_id,
+            data_hash=str(digest)[:16],
+            obs_dim=obs_dim,
+            act_dim=act_dim,
+            summary=_data_summary(meta, robot),
         )
 
     def episodes(self, info: DatasetInfo) -> list:
