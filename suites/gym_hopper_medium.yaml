@@ -21,5 +21,12 @@ claims:
   - {better: HD-DA, worse: Diffuser}
   - {better: HD, worse: Diffuser}
   - {better: HD-DA, worse: HD}
+# The guide scale as a sweep axis (the official grid): `hdbench sweep <suite>`. Guidance only
+# changes sampling, so every trial reuses the trained models and costs evaluations alone.
+sweep:
+  baseline: HD-DA
+  env: hopper-medium
+  space: {guide_scale: [0.1, 0.01, 0.001, 0.0001]}
+  trials: 4
 notes:
   - "cpu tier: 8k updates (J 4k), 8 samples per plan ranked by J, each plan's first 4 actions executed before re-planning, 10 episodes of up to 1000 steps; the data is SAC-made here at a cpu budget (see the dataset's provenance), so the behaviour policy is not D4RL's."

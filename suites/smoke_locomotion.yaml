@@ -20,5 +20,12 @@ claims:
   - {better: HD-DA, worse: Diffuser}
 figures:
   - {kind: budget}
+# The guide scale as a sweep axis (the official grid): `hdbench sweep <suite>`. Guidance only
+# changes sampling, so every trial reuses the trained models and costs evaluations alone.
+sweep:
+  baseline: HD-DA
+  env: hopper-medium
+  space: {guide_scale: [0.1, 0.01, 0.001, 0.0001]}
+  trials: 4
 notes:
   - "Smoke tier: a pipeline check; its scores are not meaningful."

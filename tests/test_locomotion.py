@@ -156,3 +156,31 @@ def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
     assert "Hopper Medium" in text and "D4RL's scale" in text and "HD-DA > Diffuser" in text
     # The data section: the dataset's size and behaviour policy, from the cells' records.
     assert "## Data" in text and "hopper-medium-smoke" in text and "SAC snapshot" in text
+
+
+def test_the_guide_scale_sweep_reuses_the_trained_models(tmp_path, monkeypatch) -> None:
+    """Two trials over the guide scale: one set of trained models, two evaluations."""
+    from hdbench.families.locomotion import sac
+    from hdbench.suites import load_suite
+    from hdbench.sweep import run_sweep
+    from hdbench.tracking import Tracker
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    monkeypatch.setattr(sac, "runs_dir", lambda: tmp_path / "sac")
+    loaded = load_suite("smoke_locomotion")
+    assert loaded.suite.sweep.space == {"guide_scale": [0.1, 0.01, 0.001, 0.0001]}
+    study = run_sweep(
+        loaded,
+        trials=2,
+        storage=f"sqlite:///{tmp_path / 'optuna.db'}",
+        tracker=Tracker(enabled=False),
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        progress=False,
+        sampler_seed=3,
+    )
+    done = [t for t in study.trials if t.state.name == "COMPLETE"]
+    assert len(done) >= 1 and all(np.isfinite(t.value) for t in done)
+    # HD-DA's two levels: the same model folders whatever the guide scale.
+    folders = [p for p in (tmp_path / "models").iterdir() if not p.name.startswith(".")]
+    assert len(folders) == 2
