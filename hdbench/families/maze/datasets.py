@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import re
 import time
 
@@ -23,7 +24,8 @@ from hdbench.data.minari_io import NAMESPACE, env_id, require_local
 from hdbench.data.publish import Built, generate_once
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.maze.controllers import D_GAIN, DATA_NOISE_STD, P_GAIN, WaypointExpert
-from hdbench.families.maze.env import MAZES, MazeSpec, get_maze, make_env
+from hdbench.families.maze.env import MAZES, MazeSpec, get_maze, make_env, mazes
+from hdbench.families.maze.maps import DATASET_TIERS
 from hdbench.families.maze.references import (
     REF_EPISODES,
     ReferenceScores,
@@ -32,33 +34,39 @@ from hdbench.families.maze.references import (
 
 GENERATOR_VERSION = "1"
 N_STREAMS = 4
-NAMES = ("maze2d-umaze", "maze2d-medium", "maze2d-large")
-# Steps per tier. cpu = paper: large (4M steps) generates in ~3 min here.
+# The shipped mazes' datasets; `names()` adds those of user maps files.
+NAMES = tuple(f"maze2d-{maze}" for maze in MAZES)
+# Steps per tier of the shipped mazes (their maps' `dataset_steps`). cpu = paper: large (4M
+# steps) generates in ~3 min here.
 TIER_STEPS: dict[str, dict[str, int]] = {
-    "paper": {"maze2d-umaze": 1_000_000, "maze2d-medium": 2_000_000, "maze2d-large": 4_000_000},
-    "cpu": {"maze2d-umaze": 1_000_000, "maze2d-medium": 2_000_000, "maze2d-large": 4_000_000},
-    "smoke": {"maze2d-umaze": 20_000, "maze2d-medium": 20_000, "maze2d-large": 20_000},
+    tier: {f"maze2d-{m}": spec.steps_for(tier) for m, spec in MAZES.items()}
+    for tier in DATASET_TIERS
 }
 
 
+def names() -> tuple[str, ...]:
+    """Every dataset name `generate_dataset` accepts: `maze2d-<maze>` for every known maze."""
+    return tuple(f"maze2d-{maze}" for maze in mazes())
+
+
 def _check_name(name: str, tier: str) -> None:
-    if name not in NAMES:
-        raise ConfigError(f"unknown dataset {name!r}; expected one of {', '.join(NAMES)}")
-    if tier not in TIER_STEPS:
-        raise ConfigError(f"unknown tier {tier!r}; expected one of {', '.join(TIER_STEPS)}")
+    known = names()
+    if name not in known:
+        raise ConfigError(f"unknown dataset {name!r}; expected one of {', '.join(known)}")
+    if tier not in DATASET_TIERS:
+        raise ConfigError(f"unknown tier {tier!r}; expected one of {', '.join(DATASET_TIERS)}")
 
 
 def tier_steps(name: str, tier: str) -> int:
-    """Default step count of `name` at `tier`."""
+    """Default step count of `name` at `tier` (the map's `dataset_steps`)."""
     _check_name(name, tier)
-    return TIER_STEPS[tier][name]
+    return get_maze(name).steps_for(tier)
 
 
 def dataset_id_for(name: str, tier: str = "cpu", seed: int = 0, steps: int | None = None) -> str:
     """The local Minari id, e.g. `hdbench/maze2d-umaze-cpu-s0-v0`; a non-default step count is
     part of the id so it never collides with the tier's dataset."""
-    _check_name(name, tier)
-    size = "" if steps is None or steps == TIER_STEPS[tier][name] else f"-n{steps}"
+    size = "" if steps is None or steps == tier_steps(name, tier) else f"-n{steps}"
     return f"{NAMESPACE}/{name}-{tier}{size}-s{seed}-v{GENERATOR_VERSION}"
 
 
@@ -132,6 +140,10 @@ def content_hash(streams: list[dict[str, np.ndarray]]) -> str:
 
 
 def _provenance(name: str, tier: str, seed: int, steps: int) -> dict:
+    spec = get_maze(name)
+    # A user map records itself, so data generated from an edited map under the same name is
+    # refused, not reused; the shipped mazes' provenance stays as it was before maps were data.
+    maze = {"maze": spec.describe()} if spec.custom else {}
     return {
         # The module's name when v1 data was made; kept so existing datasets still match.
         "generator": "hdbench.data.generate",
@@ -144,6 +156,7 @@ def _provenance(name: str, tier: str, seed: int, steps: int) -> dict:
         "p_gain": P_GAIN,
         "d_gain": D_GAIN,
         "noise_std": DATA_NOISE_STD,
+        **maze,
     }
 
 
@@ -156,7 +169,8 @@ def generate_dataset(
     progress: bool = True,
     ref_episodes: int = REF_EPISODES,
 ) -> str:
-    """Generate `name` (maze2d-umaze | maze2d-medium | maze2d-large) and return its Minari id.
+    """Generate `name` (maze2d-umaze | maze2d-medium | maze2d-large | maze2d-<user maze>) and
+    return its Minari id.
 
     An existing local dataset with matching provenance is returned as is; one with other settings
     raises HdbenchError (never overwritten). What an interrupted generation left is removed and
@@ -164,7 +178,7 @@ def generate_dataset(
     `hdbench.data.publish`). `ref_episodes` (100, D4RL's count) is lowered only by tests.
     """
     _check_name(name, tier)
-    n_steps = TIER_STEPS[tier][name] if steps is None else int(steps)
+    n_steps = tier_steps(name, tier) if steps is None else int(steps)
     if n_steps < N_STREAMS:
         raise ConfigError(f"steps must be at least {N_STREAMS}, got {n_steps}")
     dataset_id = dataset_id_for(name, tier, seed, n_steps)
@@ -198,13 +212,18 @@ def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
 
     make_env(spec)  # registers the gymnasium-robotics ids
     base = gym.spec(spec.env_id)
+    # The map itself (a user map differs from the id's default; D4RL's equal it), so Minari's
+    # `recover_environment` rebuilds the maze the data was recorded in.
+    kwargs = {**base.kwargs, "maze_map": [list(row) for row in spec.maze_map]}
     collect_spec = dataclasses.replace(
         base,
-        kwargs={**base.kwargs, "continuing_task": True, "reset_target": True},
+        kwargs={**kwargs, "continuing_task": True, "reset_target": True},
         max_episode_steps=None,
     )
     eval_spec = dataclasses.replace(
-        base, kwargs={**base.kwargs, "continuing_task": True, "reset_target": False}
+        base,
+        kwargs={**kwargs, "continuing_task": True, "reset_target": False},
+        max_episode_steps=spec.max_steps,
     )
     buffers = [
         EpisodeBuffer(
@@ -244,29 +263,54 @@ def generate_hint(dataset_id: str) -> str:
     m = re.match(rf"{NAMESPACE}/(maze2d-\w+)-(\w+?)(?:-n\d+)?-s(\d+)-v\d+$", dataset_id)
     if m:
         return f"hdbench data generate {m.group(1)} --tier {m.group(2)} --seed {m.group(3)}"
-    for maze in MAZES:
+    for maze in mazes():
         if maze in dataset_id.lower():
             return f"hdbench data generate maze2d-{maze}"
-    return f"hdbench data generate <{'|'.join(NAMES)}>"
+    return f"hdbench data generate <{'|'.join(names())}>"
 
 
-def reference_scores(dataset_id: str) -> ReferenceScores:
+def reference_scores(dataset_id: str, spec: MazeSpec | None = None) -> ReferenceScores:
     """The dataset's ReferenceScores. hdbench datasets store them; for others (e.g. Minari's
-    `D4RL/pointmaze/*`) they are computed here with hdbench's recipe (~10-30 s)."""
+    `D4RL/pointmaze/*`) they are computed here with hdbench's recipe (~10-30 s), in `spec` (the
+    maze being evaluated) or else the maze the data was recorded in."""
     meta = require_local(dataset_id, generate_hint(dataset_id))
     block = meta.get("hdbench")
     if block is not None:
         return ReferenceScores.from_dict(block["reference_scores"])
-    return compute_reference_scores(maze_of(dataset_id, meta))
+    return compute_reference_scores(spec or maze_of(dataset_id, meta))
+
+
+def _env_prefix(env: str) -> str:
+    return env.rsplit("-", 1)[0] + "-"
+
+
+def recorded_grid(meta: dict) -> tuple[tuple[int, ...], ...] | None:
+    """The wall grid (1 wall, 0 free) a local dataset was recorded in: its env spec's `maze_map`
+    (goal / reset markers count as free), else its env id's shipped maze; None if neither."""
+    spec = meta.get("env_spec")
+    if isinstance(spec, str):
+        spec = json.loads(spec)
+    maze_map = ((spec or {}).get("kwargs") or {}).get("maze_map")
+    if maze_map:
+        return tuple(tuple(1 if cell in (1, "1") else 0 for cell in row) for row in maze_map)
+    env = env_id(meta) or ""
+    for maze in MAZES.values():
+        if env.startswith(_env_prefix(maze.env_id)):
+            return maze.maze_map
+    return None
 
 
 def maze_of(dataset_id: str, meta: dict) -> MazeSpec:
-    """The maze a local dataset was recorded in, from its env id (PointMaze_UMaze-v3, ...)."""
+    """The maze a local dataset was recorded in: the one with its map (`recorded_grid`), a maze
+    whose env id it also has first (so a D4RL maze wins over a user copy of its map)."""
     env = env_id(meta) or ""
-    for spec in MAZES.values():
-        if env.startswith(spec.env_id.rsplit("-", 1)[0] + "-"):
-            return spec
+    grid = recorded_grid(meta)
+    known = list(mazes().values())
+    same_map = [s for s in known if s.maze_map == grid]
+    for spec in sorted(same_map, key=lambda s: not env.startswith(_env_prefix(s.env_id))):
+        return spec
     raise HdbenchError(
         f"dataset {dataset_id!r} was recorded in env {env!r}, which is no maze hdbench knows "
-        f"(expected one of {', '.join(s.env_id for s in MAZES.values())})"
+        f"(expected one of {', '.join(dict.fromkeys(s.env_id for s in known))}, with one of "
+        "their maps)"
     )

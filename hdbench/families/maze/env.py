@@ -5,109 +5,72 @@ This module and the rest of `hdbench.families.maze` are the only places that kno
 Evaluation is a continuing task with a fixed goal (the env's default `continuing_task=True,
 reset_target=False`), so a sparse return counts the steps spent near the goal: within 0.5 for
 D4RL's reward (the primary score), within the env's own 0.45 for hdbench's own scale. Maze2D
-fixes the goal cell to D4RL's evaluation cell and draws the start cell; Multi2D draws both.
-Coordinates are the env's (centred, y up), not D4RL's raw (row, col) ones.
+fixes the goal cell to the map's evaluation cell (D4RL's, for its mazes) and draws the start
+cell; Multi2D draws both (`reset_options`). Coordinates are the env's (centred, y up), not
+D4RL's raw (row, col) ones. The maps themselves are data: `maps.py` and `maps.yaml`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+
+from hdbench.families.maze.maps import ENV_VAR, MazeSpec, mazes, shipped_mazes
+
+__all__ = ["MAZES", "MazeBatch", "MazeSpec", "get_maze", "make_env", "mazes", "reset_options"]
 
 # The env's success radius, which its reward uses.
 GOAL_RADIUS = 0.45
 # D4RL maze2d's reward radius (`maze_model.py`: reward 1 when |qpos - target| <= 0.5), which its
 # published reference scores assume.
 D4RL_GOAL_RADIUS = 0.5
+# Seeds the start / goal cell draws of maps with several goals or explicit starts; a stream of
+# its own, so the env's generator (reset noise) draws what it draws for the D4RL mazes.
+_CELL_DRAW_STREAM = 0x6D617A65
 
-_U_MAZE = (
-    (1, 1, 1, 1, 1),
-    (1, 0, 0, 0, 1),
-    (1, 1, 1, 0, 1),
-    (1, 0, 0, 0, 1),
-    (1, 1, 1, 1, 1),
-)
-_MEDIUM_MAZE = (
-    (1, 1, 1, 1, 1, 1, 1, 1),
-    (1, 0, 0, 1, 1, 0, 0, 1),
-    (1, 0, 0, 1, 0, 0, 0, 1),
-    (1, 1, 0, 0, 0, 1, 1, 1),
-    (1, 0, 0, 1, 0, 0, 0, 1),
-    (1, 0, 1, 0, 0, 1, 0, 1),
-    (1, 0, 0, 0, 1, 0, 0, 1),
-    (1, 1, 1, 1, 1, 1, 1, 1),
-)
-_LARGE_MAZE = (
-    (1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1),
-    (1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 1),
-    (1, 0, 1, 1, 0, 1, 0, 1, 0, 1, 0, 1),
-    (1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1),
-    (1, 0, 1, 1, 1, 1, 0, 1, 1, 1, 0, 1),
-    (1, 0, 0, 1, 0, 1, 0, 0, 0, 0, 0, 1),
-    (1, 1, 0, 1, 0, 1, 0, 1, 0, 1, 1, 1),
-    (1, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1),
-    (1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1),
-)
-
-
-@dataclass(frozen=True)
-class MazeSpec:
-    """One maze: its gymnasium id, episode length, D4RL's evaluation goal cell (row, col), map."""
-
-    name: str
-    env_id: str
-    max_steps: int
-    goal_cell: tuple[int, int]
-    maze_map: tuple[tuple[int, ...], ...]
-    # D4RL maze2d-v1's published reference returns (min, max), for returns counted with
-    # D4RL's 0.5 radius: the primary score's normalisers (Multi2D uses the same, as Diffuser).
-    d4rl_ref: tuple[float, float]
-
-    @property
-    def rows(self) -> int:
-        return len(self.maze_map)
-
-    @property
-    def cols(self) -> int:
-        return len(self.maze_map[0])
-
-    @property
-    def free_cells(self) -> np.ndarray:
-        """(F, 2) int (row, col) of every free cell, row-major."""
-        grid = np.asarray(self.maze_map)
-        return np.argwhere(grid == 0)
-
-    def cell_to_xy(self, rowcol: np.ndarray) -> np.ndarray:
-        """rowcol: (..., 2) -> cell centres (..., 2) in env coordinates (scaling 1)."""
-        rowcol = np.asarray(rowcol, dtype=np.float64)
-        x = rowcol[..., 1] + 0.5 - self.cols / 2
-        y = self.rows / 2 - (rowcol[..., 0] + 0.5)
-        return np.stack([x, y], axis=-1)
-
-    def xy_to_cell(self, xy: np.ndarray) -> np.ndarray:
-        """xy: (..., 2) -> (..., 2) int (row, col), clipped to the grid."""
-        xy = np.asarray(xy, dtype=np.float64)
-        r = np.floor(self.rows / 2 - xy[..., 1]).astype(np.int64)
-        c = np.floor(xy[..., 0] + self.cols / 2).astype(np.int64)
-        return np.stack([np.clip(r, 0, self.rows - 1), np.clip(c, 0, self.cols - 1)], axis=-1)
-
-
-MAZES: dict[str, MazeSpec] = {
-    "umaze": MazeSpec("umaze", "PointMaze_UMaze-v3", 300, (1, 1), _U_MAZE, (23.85, 161.86)),
-    "medium": MazeSpec("medium", "PointMaze_Medium-v3", 600, (6, 6), _MEDIUM_MAZE, (13.13, 277.39)),
-    "large": MazeSpec("large", "PointMaze_Large-v3", 800, (7, 9), _LARGE_MAZE, (6.7, 273.99)),
-}
+# The shipped mazes (D4RL's U-Maze, Medium, Large from maps.yaml); `mazes()` adds user maps.
+MAZES: dict[str, MazeSpec] = shipped_mazes()
 
 
 def get_maze(name: str) -> MazeSpec:
-    """`umaze`, `maze2d-umaze`, `multi2d-umaze` (and medium / large) -> its MazeSpec."""
+    """`umaze`, `maze2d-umaze`, `multi2d-umaze` (and medium / large, or any maze of a user maps
+    file) -> its MazeSpec."""
     key = name.split("-", 1)[1] if "-" in name else name
-    if key not in MAZES:
+    known = mazes()
+    if key not in known:
         from hdbench.errors import ConfigError
 
-        raise ConfigError(f"unknown maze {name!r}; expected one of {sorted(MAZES)}")
-    return MAZES[key]
+        raise ConfigError(
+            f"unknown maze {name!r}; expected one of {sorted(known)} (user mazes: a maps file "
+            f"named by {ENV_VAR})"
+        )
+    return known[key]
+
+
+def reset_options(spec: MazeSpec, seed: int, multi_goal: bool) -> dict | None:
+    """The env's reset options for an episode seeded `seed`: None lets the env draw a cell.
+
+    One goal cell and no start cells (the D4RL mazes): Maze2D pins the goal cell, Multi2D
+    leaves both draws to the env, as before maps were data. Otherwise the cells are drawn here,
+    from `seed`: the goal among `goal_cells` (Multi2D: among every free cell but the start),
+    the start among `start_cells` (none given: the env's draw).
+    """
+    if not spec.start_cells and len(spec.goal_cells) == 1:
+        return None if multi_goal else {"goal_cell": np.asarray(spec.goal_cell)}
+    rng = np.random.default_rng([int(seed), _CELL_DRAW_STREAM])
+    start = None
+    if spec.start_cells:
+        start = spec.start_cells[rng.integers(len(spec.start_cells))]
+    if multi_goal:
+        if start is None:
+            return None
+        free = [tuple(c) for c in spec.free_cells.tolist() if tuple(c) != start]
+        goal = free[rng.integers(len(free))]
+    else:
+        goal = spec.goal_cells[rng.integers(len(spec.goal_cells))]
+    return {
+        "goal_cell": np.asarray(goal),
+        "reset_cell": None if start is None else np.asarray(start),
+    }
 
 
 def make_env(spec: MazeSpec, *, reset_target: bool = False, render_mode: str | None = None):
@@ -123,6 +86,8 @@ def make_env(spec: MazeSpec, *, reset_target: bool = False, render_mode: str | N
     gym.register_envs(gymnasium_robotics)
     env = gym.make(
         spec.env_id,
+        # The D4RL mazes' maps equal their env ids' defaults; a user map replaces the default.
+        maze_map=[list(row) for row in spec.maze_map],
         continuing_task=True,
         reset_target=reset_target,
         max_episode_steps=None,
@@ -134,9 +99,10 @@ def make_env(spec: MazeSpec, *, reset_target: bool = False, render_mode: str | N
 class MazeBatch:
     """N maze episodes stepped in lockstep (one env per episode, envs reused across resets).
 
-    `multi_goal=False` (Maze2D): goal cell fixed to `spec.goal_cell`, start cell drawn by the env.
-    `multi_goal=True` (Multi2D): goal and start cells both drawn. Episode i is reset with
-    `seeds[i]`, so the same seed always gives the same start and goal.
+    `multi_goal=False` (Maze2D): goal cell fixed to `spec.goal_cell` (or drawn among the map's
+    goal cells), start cell drawn. `multi_goal=True` (Multi2D): goal and start cells both drawn
+    (see `reset_options`). Episode i is reset with `seeds[i]`, so the same seed always gives the
+    same start and goal.
     """
 
     obs_dim = 4
@@ -157,10 +123,10 @@ class MazeBatch:
         """seeds: (N,) -> obs (N, 4) [x, y, vx, vy], goals (N, 2)."""
         if len(seeds) != self.n:
             raise ValueError(f"expected {self.n} seeds, got {len(seeds)}")
-        options = None if self.multi_goal else {"goal_cell": np.asarray(self.spec.goal_cell)}
         obs = np.empty((self.n, 4))
         goals = np.empty((self.n, 2))
         for i, (env, seed) in enumerate(zip(self._envs, seeds, strict=True)):
+            options = reset_options(self.spec, int(seed), self.multi_goal)
             o, _ = env.reset(seed=int(seed), options=options)
             obs[i] = o["observation"]
             goals[i] = o["desired_goal"]

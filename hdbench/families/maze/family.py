@@ -3,6 +3,9 @@ the maze evaluation protocol, behind the `EnvFamily` seam.
 
 Multi2D is Maze2D with a random goal per episode: same dataset, same trained models. Planners are
 evaluated open loop by default (Diffuser's maze2d protocol); a suite may ask for closed loop.
+
+The catalogue is read from the maps (`maps.py`): the shipped D4RL mazes, then every maze of the
+user maps files `HDBENCH_MAZES` names, each giving `maze2d-<name>` and `multi2d-<name>`.
 """
 
 from __future__ import annotations
@@ -18,7 +21,6 @@ from hdbench.families.base import (
     ScoreScale,
 )
 
-_TITLES = {"umaze": "U-Maze", "medium": "Medium", "large": "Large"}
 # task (the env name's prefix) -> how goals are drawn
 _TASKS = {"maze2d": "fixed", "multi2d": "random"}
 
@@ -62,12 +64,15 @@ class MazeFamily:
 
     def __init__(self) -> None:
         self._batches: dict[tuple[str, bool], Any] = {}
-        self._refs: dict[str, Any] = {}
+        self._refs: dict[tuple[str, str], Any] = {}
 
     # ---- catalogue ---------------------------------------------------------------------------
     def envs(self) -> dict[str, EnvSpec]:
+        from hdbench.families.maze.maps import mazes
+
         envs = {}
-        for maze, title in _TITLES.items():
+        for maze, spec in mazes().items():
+            title = spec.title
             for task, goals in _TASKS.items():
                 envs[f"{task}-{maze}"] = EnvSpec(
                     name=f"{task}-{maze}",
@@ -87,25 +92,27 @@ class MazeFamily:
 
     # ---- data ----------------------------------------------------------------------------------
     def dataset_names(self) -> tuple[str, ...]:
-        from hdbench.families.maze.datasets import NAMES
+        from hdbench.families.maze.datasets import names
 
-        return NAMES
+        return names()
 
     def check_dataset(self, spec: DatasetSpec) -> None:
         from hdbench.data.minari_io import require_local
-        from hdbench.families.maze.datasets import generate_hint, maze_of, tier_steps
+        from hdbench.families.maze.datasets import generate_hint, maze_of, recorded_grid, tier_steps
+        from hdbench.families.maze.env import get_maze
 
         if spec.minari_id is None:
             tier_steps(spec.name, spec.tier)  # raises ConfigError for an unknown name or tier
             return
         meta = require_local(spec.minari_id, generate_hint(spec.minari_id))
         maze = maze_of(spec.minari_id, meta)
-        if f"maze2d-{maze.name}" != spec.name:
+        # The map decides, not the maze's name: a user maze may share a D4RL maze's map.
+        if recorded_grid(meta) != get_maze(spec.name).maze_map:
             from hdbench.errors import ConfigError
 
             raise ConfigError(
-                f"dataset {spec.minari_id!r} was recorded in {maze.env_id}, but the env needs "
-                f"{spec.name} data"
+                f"dataset {spec.minari_id!r} was recorded in {maze.env_id} (the map of maze "
+                f"{maze.name!r}), but the env needs {spec.name} data"
             )
 
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
@@ -145,12 +152,12 @@ class MazeFamily:
 
     def describe_references(self, tier: str, seed: int) -> str:
         """`hdbench data refs`: each maze's reference returns beside D4RL's."""
-        from hdbench.families.maze.datasets import NAMES, dataset_id_for, reference_scores
+        from hdbench.families.maze.datasets import dataset_id_for, names, reference_scores
         from hdbench.families.maze.references import reference_table
 
         refs = {
             name.split("-", 1)[1]: reference_scores(dataset_id_for(name, tier, seed))
-            for name in NAMES
+            for name in names()
         }
         return reference_table(refs)
 
@@ -181,9 +188,9 @@ class MazeFamily:
         options = self._env(env).options
         maze = get_maze(options["maze"])
         multi = options["goals"] == "random"
-        if info.dataset_id not in self._refs:
-            self._refs[info.dataset_id] = reference_scores(info.dataset_id)
-        own_ref = self._refs[info.dataset_id].for_task(options["task"])
+        if (info.dataset_id, maze.name) not in self._refs:
+            self._refs[(info.dataset_id, maze.name)] = reference_scores(info.dataset_id, maze)
+        own_ref = self._refs[(info.dataset_id, maze.name)].for_task(options["task"])
         if (maze.name, multi) not in self._batches:
             self._batches[(maze.name, multi)] = MazeBatch(maze, min(episodes, 50), multi_goal=multi)
         return rollout(

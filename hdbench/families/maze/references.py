@@ -1,7 +1,8 @@
 """hdbench's own maze reference scores: D4RL's recipe (mean return of the noise-free expert and of
 uniform random actions over fixed-seed episodes) with the env's reward (0.45 radius), for Maze2D
 (fixed goal) and Multi2D (random goal). They normalise the secondary score (`score_own`); the
-primary score uses D4RL's published values (`MazeSpec.d4rl_ref`)."""
+primary score uses D4RL's published values (`MazeSpec.d4rl_ref`; a user maze without them has
+no primary score). A user maze's are measured on its own map, like the D4RL mazes'."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import numpy as np
 
 from hdbench.families.base import EvalSpec
 from hdbench.families.maze.controllers import ExpertPolicy, RandomPolicy
-from hdbench.families.maze.env import MAZES, MazeBatch, MazeSpec
+from hdbench.families.maze.env import MazeBatch, MazeSpec, get_maze
 from hdbench.families.maze.rollout import rollout
 
 # Reference episodes use seeds REF_SEED + i, and the same chunking, so they are reproducible.
@@ -73,19 +74,25 @@ def compute_reference_scores(spec: MazeSpec, n_episodes: int = REF_EPISODES) -> 
 
 
 def reference_table(refs: dict[str, ReferenceScores]) -> str:
-    """Ours beside D4RL's maze2d v1 values, as text."""
+    """Ours beside D4RL's maze2d v1 values (`-` for a maze without them), as text."""
+    width = max([8] + [len(name) + 2 for name in refs])
     lines = [
         "hdbench's reference returns (mean over episodes; min = uniform random, max = noise-free "
         "expert; the env's 0.45 goal radius): the own-scale score's normalisers.",
         "D4RL v1 columns: D4RL's published values (0.5 radius), the primary score's normalisers.",
-        f"{'maze':<8}{'steps':>6}{'maze2d min':>12}{'maze2d max':>12}"
+        f"{'maze':<{width}}{'steps':>6}{'maze2d min':>12}{'maze2d max':>12}"
         f"{'multi2d min':>13}{'multi2d max':>13}{'D4RL min':>10}{'D4RL max':>10}",
     ]
     for name, r in refs.items():
-        spec = MAZES[name]
-        lines.append(
-            f"{name:<8}{spec.max_steps:>6}{r.maze2d_min:>12.2f}{r.maze2d_max:>12.2f}"
-            f"{r.multi2d_min:>13.2f}{r.multi2d_max:>13.2f}"
+        spec = get_maze(name)
+        # A user maze without D4RL reference returns has no D4RL-scale score.
+        d4rl = (
             f"{spec.d4rl_ref[0]:>10.2f}{spec.d4rl_ref[1]:>10.2f}"
+            if spec.d4rl_ref is not None
+            else f"{'-':>10}{'-':>10}"
+        )
+        lines.append(
+            f"{name:<{width}}{spec.max_steps:>6}{r.maze2d_min:>12.2f}{r.maze2d_max:>12.2f}"
+            f"{r.multi2d_min:>13.2f}{r.multi2d_max:>13.2f}{d4rl}"
         )
     return "\n".join(lines)
