@@ -38,8 +38,20 @@ def _cmd_data_info(args: argparse.Namespace) -> int:
 
 def _cmd_data_refs(args: argparse.Namespace) -> int:
     from hdbench import families
+    from hdbench.errors import ConfigError
 
-    print(families.create(args.family).describe_references(args.tier, args.seed))
+    family = families.create(args.family)
+    print(family.describe_references(args.tier, args.seed))
+    if args.csv is not None:
+        rows = getattr(family, "level_rows", None)
+        if rows is None:
+            raise ConfigError(f"--csv: family {args.family!r} has no per-dataset table")
+        import pandas as pd
+
+        table = pd.DataFrame(rows(args.tier, args.seed))
+        args.csv.parent.mkdir(parents=True, exist_ok=True)
+        table.to_csv(args.csv, index=False)
+        print(f"wrote {len(table)} datasets to {args.csv}")
     return 0
 
 
@@ -189,23 +201,32 @@ def _cmd_ui(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from hdbench.errors import ConfigError
     from hdbench.suites import load_suite
-    from hdbench.sweep import run_sweep
+    from hdbench.sweep import METRIC, default_storage, run_sweep, study_name
     from hdbench.tracking import Tracker
 
     loaded = load_suite(args.suite)
     _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)
     executor = _executor(args)
+    if loaded.suite.sweep is None:
+        raise ConfigError(f"{loaded.path}: no `sweep:` section; add baseline, env, space")
+    storage = args.storage or default_storage()
+    pruner = loaded.suite.sweep.pruner
+    # Said first, so the study can be watched while the trials run.
+    print(
+        f"Optuna study {study_name(loaded)!r} in {storage} (objective {METRIC}, maximised; "
+        f"pruner {pruner})"
+    )
+    dashboard = f"optuna-dashboard {storage}"
+    print(f"browse it with: {dashboard}   (installed into .venv by `make dashboard`)")
     if executor.name == "ray":
         import optuna
 
-        from hdbench.errors import ConfigError
         from hdbench.executors.ray_executor import sweep_on_ray
         from hdbench.runner import Runner, default_results_dir
-        from hdbench.sweep import default_storage
 
-        storage = args.storage or default_storage()
         # The settings every worker's trials use (results dir, model store, MLflow).
         runner = Runner(
             loaded,
@@ -214,25 +235,28 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             force=args.force,
             reeval=args.reeval,
         )
-        if loaded.suite.sweep is None:
-            raise ConfigError(f"{loaded.path}: no `sweep:` section; add baseline, env, space")
         trials = args.trials or loaded.suite.sweep.trials
         sweep_on_ray(
             executor, loaded, trials=trials, workers=args.workers, storage=storage, runner=runner
         )
-        study = optuna.load_study(study_name=f"{loaded.name}-sweep", storage=storage)
+        study = optuna.load_study(study_name=study_name(loaded), storage=storage)
     else:
         study = run_sweep(
             loaded,
             trials=args.trials,
-            storage=args.storage,
+            storage=storage,
             tracker=tracker,
             force=args.force,
             reeval=args.reeval,
         )
     done = [t for t in study.trials if t.value is not None]
+    pruned = sum(t.state.name == "PRUNED" for t in study.trials)
     if done:
-        print(f"best of {len(done)} trials: {study.best_value:.1f} with {study.best_params}")
+        print(
+            f"best of {len(done)} completed trials ({pruned} pruned): {study.best_value:.1f} "
+            f"with {study.best_params}"
+        )
+    print(f"study: {storage}; browse it with: {dashboard}")
     return 0
 
 
@@ -385,8 +409,11 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     sweep = sub.add_parser(
         "sweep",
         help="Optuna search over a suite's `sweep:` space",
-        description="Each trial is one cached, resumable cell under results/<suite>-sweep/; the "
-        "study is kept in optuna.db (browse it with `optuna-dashboard sqlite:///optuna.db`).",
+        description="Each trial is one cached, resumable cell under results/<suite>-sweep/; its "
+        "score at each evaluation checkpoint goes to Optuna as soon as it is evaluated, and a "
+        "trial below the median of earlier ones stops there (the suite's `sweep: pruner`). The "
+        "study is kept in optuna.db in the project (its path and the `optuna-dashboard` "
+        "command to browse it are printed).",
     )
     sweep.add_argument("suite", help="suite name or path (needs a `sweep:` section)")
     sweep.add_argument("--trials", type=int, default=None, help="default: the suite's")
@@ -464,6 +491,13 @@ def build_parser() -> argparse.ArgumentParser:
     refs.add_argument("--family", default="maze2d")
     refs.add_argument("--tier", default="cpu")
     refs.add_argument("--seed", type=int, default=0)
+    refs.add_argument(
+        "--csv",
+        type=Path,
+        default=None,
+        help="also write one row per generated dataset (locomotion: size, falls, returns on "
+        "D4RL's scale) to this CSV, e.g. results/datasets/locomotion-cpu-s0.csv",
+    )
     refs.set_defaults(func=_cmd_data_refs)
 
     results = sub.add_parser(

@@ -41,7 +41,9 @@ EPISODE_COLUMNS = [
     "return",
     "score",
 ]
-CELL_STATUSES = ("running", "finished", "failed")
+# `pruned`: a sweep stopped the cell at an evaluation checkpoint (no episodes stored); like a
+# failed or running cell it is computed again by any later run, never read as a result.
+CELL_STATUSES = ("running", "finished", "failed", "pruned")
 
 
 def _atomic_write(path: Path, text: str) -> None:

@@ -27,6 +27,15 @@ creation are race-safe on their side.
 
 Dependencies are injected (no global state): `families` maps a family name to its `EnvFamily`
 (default: the registry's), `planner_factory` builds planners (tests pass fakes for both).
+
+Early stopping. `on_evaluated(cell, updates, episodes) -> bool` (the sweep's pruner) is called
+as soon as each evaluation checkpoint of a cell is evaluated; True stops the cell there: nothing
+more is trained or evaluated, its record says `pruned` with `pruned_at` (the updates reached) and
+no episodes are stored, so every later run computes it again like any unfinished cell (training
+resumes from its checkpoints). With a callback a planner cell trains in stages, to each
+evaluation step in turn, evaluating in between; component keys leave out the budget and
+training resumes exactly, so the stages are the same run as one fit to the full budget. Without
+a callback a cell trains to its full budget, then evaluates every checkpoint.
 """
 
 from __future__ import annotations
@@ -59,6 +68,8 @@ from hdbench.suites import Cell, LoadedSuite, expand
 from hdbench.tracking import CellRun, NullRun, Tracker, git_commit
 
 PlannerFactory = Callable[[PlannerConfig, int, int], Any]
+# (cell, updates, that checkpoint's episode rows) -> True to stop the cell there (pruned).
+EvaluatedCallback = Callable[[Cell, int, pd.DataFrame], bool]
 
 
 class RecordingPolicy:
@@ -89,6 +100,14 @@ class CellFailed(RuntimeError):
     """A cell's training or evaluation produced something unusable (e.g. a non-finite loss)."""
 
 
+class CellPruned(Exception):
+    """`on_evaluated` stopped a cell after the checkpoint at `updates` (not an error)."""
+
+    def __init__(self, updates: int) -> None:
+        super().__init__(f"pruned at {updates} updates")
+        self.updates = updates
+
+
 @dataclass
 class RunSummary:
     """What a run did, by cell key (`removed_models`: model folders, by path)."""
@@ -98,6 +117,7 @@ class RunSummary:
     skipped: list[str] = field(default_factory=list)  # already finished
     concurrent: list[str] = field(default_factory=list)  # finished by another process meanwhile
     failed: list[str] = field(default_factory=list)
+    pruned: list[str] = field(default_factory=list)  # stopped early by `on_evaluated`
     reused: list[str] = field(default_factory=list)
     not_run: list[str] = field(default_factory=list)  # reuse_only: nothing to copy
     trained: list[str] = field(default_factory=list)  # train_only: models trained, no result
@@ -111,6 +131,8 @@ class RunSummary:
         if self.concurrent:
             text += f", {len(self.concurrent)} finished by another process meanwhile"
         text += f", {len(self.reused)} copied from other suites, {len(self.failed)} failed"
+        if self.pruned:
+            text += f", {len(self.pruned)} pruned (stopped early, not finished)"
         if self.removed_models:
             text += f", {len(self.removed_models)} model folders retrained from scratch (--force)"
         if self.trained:
@@ -153,6 +175,9 @@ class Runner:
       train_only  train (or resume) the models of every unfinished planner cell and stop there:
                   no evaluation, no result, no MLflow run (the training is fetched later by a
                   plain run, whose cells then only evaluate). Excludes `reeval`.
+      on_evaluated  called after each evaluation checkpoint of a cell; True stops the cell
+                  there, recorded `pruned` (see the module docstring). Planner cells then train
+                  in stages, one per evaluation step.
     """
 
     def __init__(
@@ -174,6 +199,7 @@ class Runner:
         progress: bool = True,
         log_checkpoints: bool = True,
         echo: Callable[[str], None] = print,
+        on_evaluated: EvaluatedCallback | None = None,
     ) -> None:
         if force and reeval:
             raise ConfigError(
@@ -204,6 +230,7 @@ class Runner:
         self.progress = progress
         self.log_checkpoints = log_checkpoints
         self.echo = echo
+        self.on_evaluated = on_evaluated
         self._datasets: dict[tuple[str, DatasetSpec], DatasetInfo] = {}
         # Model folders this runner retrained under `force` (never removed twice in one run).
         self._retrained: set[str] = set()
@@ -375,7 +402,10 @@ class Runner:
         record = self.run_cell(cell, train=not reeval, previous=previous if reeval else None)
         # Keep the tidy CSVs current, so a long run killed later still leaves them whole.
         self.store.consolidate()
-        if record["status"] != "finished":
+        if record["status"] == "pruned":
+            summary.pruned.append(cell.key)
+            self.echo(f"{self._name(cell)} pruned at {record['pruned_at']} updates")
+        elif record["status"] != "finished":
             summary.failed.append(cell.key)
             self.echo(f"{self._name(cell)} failed: {record['error']}")
         else:
@@ -502,6 +532,18 @@ class Runner:
             if run is not None:
                 run.end("KILLED")
             raise
+        except CellPruned as stop:
+            # No episodes stored (removed above): a pruned cell never reads as finished, and the
+            # next run without a pruner computes it whole.
+            record.update(
+                status="pruned",
+                pruned_at=stop.updates,
+                finished=time.strftime("%Y-%m-%dT%H:%M:%S"),
+            )
+            self.store.write_record(record)
+            if run is not None:
+                run.set_tags({"hdbench.pruned_at": stop.updates})
+                run.end("KILLED")
         except Exception as err:  # noqa: BLE001 - a failing cell must not stop the suite
             record.update(
                 status="failed",
@@ -521,7 +563,10 @@ class Runner:
         family = self.family(cell.family)
         if cell.kind == "reference":
             policy = family.reference_policy(cell.planner, cell.env, cell.eval_seed)
-            return [self._evaluate(cell, info, policy, 0, run)]
+            frame = self._evaluate(cell, info, policy, 0, run)
+            if self.on_evaluated is not None and self.on_evaluated(cell, 0, frame):
+                raise CellPruned(0)
+            return [frame]
 
         assert cell.config is not None
         planner = self.planner_factory(cell.config, info.obs_dim, info.act_dim)
@@ -531,18 +576,17 @@ class Runner:
         # Held through evaluation too: no other process trains, resumes or removes these
         # folders while this cell reads its snapshots.
         with self._model_locks(keys.values()):
-            if train:
-                self._train(cell, info, planner, keys, run, record)
-            frames = []
-            t0 = time.perf_counter()
-            for step in cell.eval_steps:
-                planner.load(self.model_root, info.data_key, step)
-                # Paired evaluation: the same noise at every evaluation, shared by planners
-                # that share a component (see DiffusionPlanner.reseed).
-                if hasattr(planner, "reseed"):
-                    planner.reseed()
-                frames.append(self._evaluate(cell, info, planner, step, run))
-            record["eval_seconds"] = round(time.perf_counter() - t0, 3)
+            if self.on_evaluated is not None:
+                frames = self._train_in_stages(cell, info, planner, keys, run, record, train)
+            else:
+                if train:
+                    self._train(cell, info, planner, keys, run, record)
+                frames = []
+                t0 = time.perf_counter()
+                for step in cell.eval_steps:
+                    self._load_for_evaluation(planner, info, step)
+                    frames.append(self._evaluate(cell, info, planner, step, run))
+                record["eval_seconds"] = round(time.perf_counter() - t0, 3)
             if self.log_checkpoints:
                 files = planner.checkpoint_files(
                     self.model_root, info.data_key, cell.config.train_steps
@@ -550,6 +594,63 @@ class Runner:
                 for name, paths in files.items():
                     for path in paths:
                         run.log_artifact(path, f"checkpoints/{name}")
+        return frames
+
+    def _load_for_evaluation(self, planner: Any, info: DatasetInfo, step: int) -> None:
+        planner.load(self.model_root, info.data_key, step)
+        # Paired evaluation: the same noise at every evaluation, shared by planners that share
+        # a component (see DiffusionPlanner.reseed).
+        if hasattr(planner, "reseed"):
+            planner.reseed()
+
+    def _train_in_stages(
+        self,
+        cell: Cell,
+        info: DatasetInfo,
+        planner: Any,
+        keys: Mapping[str, str],
+        run: CellRun,
+        record: dict[str, Any],
+        train: bool,
+    ) -> list[pd.DataFrame]:
+        """Train to each evaluation step in turn and evaluate it there, asking `on_evaluated`
+        after each; raises CellPruned when it says stop. The caller holds the model locks."""
+        assert cell.config is not None and self.on_evaluated is not None
+        frames: list[pd.DataFrame] = []
+        train_seconds = eval_seconds = 0.0
+        first_report: dict[str, Any] = {}
+        for step in cell.eval_steps:
+            if train:
+                # A planner whose budget is this stage's step: it trains on (resuming) to
+                # there. Evaluation uses `planner`, the cell's own config, as without stages.
+                stage = planner
+                if step != cell.config.train_steps:
+                    config = cell.config.model_copy(update={"train_steps": step})
+                    stage = self.planner_factory(config, info.obs_dim, info.act_dim)
+                    if stage.component_keys(info.data_key) != dict(keys):
+                        raise CellFailed(
+                            f"planner {cell.planner!r}: its component keys depend on the budget, "
+                            "so it cannot be trained in stages (needed by on_evaluated)"
+                        )
+                self._train(cell, info, stage, keys, run, record)
+                train_seconds += record["train_seconds"]
+                first_report = first_report or record["train_report"]
+            t0 = time.perf_counter()
+            self._load_for_evaluation(planner, info, step)
+            frames.append(self._evaluate(cell, info, planner, step, run))
+            eval_seconds += time.perf_counter() - t0
+            if train:
+                # The record describes the whole training: its time over every stage, and
+                # where the first stage resumed from.
+                record["train_seconds"] = round(train_seconds, 3)
+                for comp, numbers in record["train_report"].items():
+                    if "resumed_from" in numbers and comp in first_report:
+                        numbers["resumed_from"] = first_report[comp]["resumed_from"]
+            record["eval_seconds"] = round(eval_seconds, 3)
+            # The cell's MLflow run shows this checkpoint's scores while the next stage trains.
+            run.flush()
+            if self.on_evaluated(cell, step, frames[-1]):
+                raise CellPruned(step)
         return frames
 
     def _train(
@@ -578,7 +679,10 @@ class Runner:
         record["train_report"] = {k: _plain(v) for k, v in report.components.items()}
         for comp, numbers in record["train_report"].items():
             loss = numbers.get("final_loss")
-            if loss is not None and not math.isfinite(float(loss)):
+            # A component trained before (another cell, another process) reports NaN when no
+            # timing of that run is kept: nothing was trained now, so there is no loss to judge.
+            trained_now = float(numbers.get("resumed_from", 0)) < float(numbers.get("updates", 1))
+            if trained_now and loss is not None and not math.isfinite(float(loss)):
                 raise CellFailed(f"component {comp!r} ended training with loss {loss}")
 
     def _evaluate(

@@ -3,16 +3,28 @@
 Each trial is one runner cell (the sweep's baseline with the trial's overrides, on the sweep's env
 and seed), so trials are cached, resumable and recorded like any cell, under
 `results/<suite>-sweep/`. The Optuna study lives in `sqlite:///<project root>/optuna.db` (resumed
-with `load_if_exists`); each trial is logged to MLflow by us, as a run nested under one sweep run
-(optuna-integration's MLflowCallback is deprecated). A trial whose K does not fit the horizon is
-pruned, not failed.
+with `load_if_exists`), its one objective named `score_mean`; each trial is logged to MLflow by
+us, as a run nested under one sweep run (optuna-integration's MLflowCallback is deprecated),
+holding its params, its score at every evaluation checkpoint (`score_mean` by updates) and, when
+it completes, `final_score`. A trial whose K does not fit the horizon is pruned, not failed.
+
+Pruning (`sweep.pruner`, default `median`). The trial's score at each evaluation checkpoint is
+reported to Optuna as soon as it is evaluated (`trial.report(score_mean, step=updates)`; the
+runner's `on_evaluated` callback, which makes the cell train checkpoint by checkpoint), and
+`trial.should_prune()` decides whether it trains on. A pruned trial's cell stops there, recorded
+`pruned` (never finished: any later run computes it again, resuming its models), and Optuna
+records the trial PRUNED with `pruned_at` (updates) among its user attributes. With `pruner: none`
+trials train as plain cells and their curves are reported once they finish.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import pandas as pd
 
 from hdbench import families as family_registry
 from hdbench.errors import ConfigError
@@ -21,12 +33,33 @@ from hdbench.paths import project_root
 from hdbench.results import ResultStore
 from hdbench.runner import PlannerFactory, Runner, default_results_dir
 from hdbench.stats import mean_se
-from hdbench.suites import Baseline, LoadedSuite, expand
-from hdbench.tracking import Tracker
+from hdbench.suites import Baseline, Cell, LoadedSuite, expand
+from hdbench.suites.schema import SweepSpec
+from hdbench.tracking import CellRun, Tracker
+
+if TYPE_CHECKING:  # optuna is imported when a sweep runs, not with this module
+    import optuna
+
+# The study's objective, as the dashboard names it: a trial's mean normalised score.
+METRIC = "score_mean"
 
 
 def default_storage(root: Path | None = None) -> str:
     return f"sqlite:///{(root or project_root()).resolve() / 'optuna.db'}"
+
+
+def study_name(loaded: LoadedSuite) -> str:
+    return f"{loaded.name}-sweep"
+
+
+def make_pruner(spec: SweepSpec) -> optuna.pruners.BasePruner:
+    """The Optuna pruner the sweep's `pruner` names. Its warm-up is left to the objective,
+    which knows each trial's budget (`prune_warmup` is a fraction of it, steps are updates)."""
+    import optuna
+
+    if spec.pruner == "none":
+        return optuna.pruners.NopPruner()
+    return optuna.pruners.MedianPruner(n_startup_trials=spec.prune_startup_trials, n_warmup_steps=0)
 
 
 def _trial_suite(loaded: LoadedSuite, overrides: dict[str, Any]) -> LoadedSuite:
@@ -70,10 +103,12 @@ def run_sweep(
     force: bool = False,
     reeval: bool = False,
     sampler_seed: int | None = None,
-):
-    """Run (or continue) the suite's sweep; returns the optuna Study. Objective: mean normalised
-    score at the full budget over the cell's evaluation episodes (maximised). `force` retrains
-    and re-evaluates each trial's cell, `reeval` re-evaluates it (the runner's meanings)."""
+) -> optuna.Study:
+    """Run (or continue) the suite's sweep; returns the optuna Study. Objective (`score_mean`):
+    mean normalised score at the full budget over the cell's evaluation episodes (maximised);
+    the score at every evaluation checkpoint is reported on the way, for the suite's pruner
+    (module docstring). `force` retrains and re-evaluates each trial's cell, `reeval`
+    re-evaluates it (the runner's meanings)."""
     import optuna
 
     spec = loaded.suite.sweep
@@ -108,6 +143,24 @@ def run_sweep(
             trial.set_user_attr("pruned_because", str(err))
             raise optuna.TrialPruned(str(err)) from None
         cell = cells[0]
+        trial.set_user_attr("cell_key", cell.key)
+        child = tracker.start_child(
+            sweep_run,
+            run_name=f"trial {trial.number}",
+            tags={"hdbench.role": "trial", "hdbench.cell_key": cell.key},
+        )
+        child.log_params({**overrides, "trial": trial.number})
+        curve: dict[int, float] = {}
+
+        def on_evaluated(evaluated: Cell, updates: int, episodes: pd.DataFrame) -> bool:
+            _report(trial, child, curve, updates, episodes)
+            budget = evaluated.config.train_steps if evaluated.config is not None else 0
+            # Judged only past the warm-up, and never at the full budget: nothing is left to
+            # save there, and the finished result is worth keeping.
+            if updates < spec.prune_warmup * budget or updates >= budget:
+                return False
+            return trial.should_prune()
+
         runner = Runner(
             trial_loaded,
             results_dir=results_dir,
@@ -118,34 +171,41 @@ def run_sweep(
             progress=progress,
             force=force,
             reeval=reeval,
+            # Without a pruner the cell runs as a plain cell, in one fit to its budget.
+            on_evaluated=None if spec.pruner == "none" else on_evaluated,
         )
         runner.run()  # the trial suite is this one cell: skipped if finished, else run
         record = store.record(cell.key)
-        child = tracker.start_child(
-            sweep_run,
-            run_name=f"trial {trial.number}",
-            tags={
-                "hdbench.role": "trial",
-                "hdbench.cell_key": cell.key,
-                "hdbench.cell_run_id": record.get("mlflow_run_id", ""),
-            },
-        )
-        child.log_params({**overrides, "trial": trial.number})
+        assert record is not None  # run() leaves a record for every cell it computes
+        child.set_tags({"hdbench.cell_run_id": record.get("mlflow_run_id", "")})
+        if record["status"] == "pruned":
+            at = int(record["pruned_at"])
+            trial.set_user_attr("pruned_at", at)
+            child.set_tags({"hdbench.trial_state": "PRUNED", "hdbench.pruned_at": at})
+            child.end("KILLED")
+            raise optuna.TrialPruned(f"pruned at {at} updates: {curve.get(at, float('nan')):.1f}")
         if record["status"] != "finished":
-            child.set_tags({"hdbench.error": record["error"][:5000]})
+            child.set_tags(
+                {"hdbench.trial_state": "FAILED", "hdbench.error": record["error"][:5000]}
+            )
             child.end("FAILED")
             raise RuntimeError(f"trial {trial.number} failed: {record['error']}")
         eps = store.episodes(cell.key)
-        final = eps[eps["updates"] == eps["updates"].max()]
-        value, se = mean_se(final["score"])
-        child.log_metric("score_mean", value, int(final["updates"].iloc[0]))
-        child.log_metric("score_se", se, int(final["updates"].iloc[0]))
+        # A cell finished earlier (cached, copied, or with `pruner: none`) reported nothing yet:
+        # its whole curve goes to Optuna now, so later trials are compared with it.
+        for updates, episodes in eps.groupby("updates", sort=True):
+            if int(updates) not in curve:
+                _report(trial, child, curve, int(updates), episodes)
+        last = int(eps["updates"].max())
+        value = curve[last]
+        child.log_metric("final_score", value, last)
+        child.set_tags({"hdbench.trial_state": "COMPLETE"})
         child.end("FINISHED")
         sweep_run.log_metric("trial_score", value, trial.number)
         return value
 
     study = optuna.create_study(
-        study_name=f"{loaded.name}-sweep",
+        study_name=study_name(loaded),
         storage=storage or default_storage(),
         load_if_exists=True,
         direction="maximize",
@@ -153,7 +213,13 @@ def run_sweep(
         sampler=optuna.samplers.TPESampler(
             seed=spec.seed if sampler_seed is None else sampler_seed
         ),
+        pruner=make_pruner(spec),
     )
+    # The objective's name for the dashboard; Optuna flags the call experimental, which is no
+    # news to a user running a sweep.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        study.set_metric_names([METRIC])
     try:
         study.optimize(objective, n_trials=trials or spec.trials, catch=(RuntimeError,))
     finally:
@@ -165,3 +231,20 @@ def run_sweep(
         sweep_run.log_params({f"best.{k}": v for k, v in study.best_params.items()})
     sweep_run.end("FINISHED")
     return study
+
+
+def _report(
+    trial: optuna.Trial,
+    child: CellRun,
+    curve: dict[int, float],
+    updates: int,
+    episodes: pd.DataFrame,
+) -> None:
+    """One checkpoint's score to Optuna (intermediate value at step `updates`) and to the
+    trial's MLflow run (the score curve), sent at once so both show a running trial."""
+    value, se = mean_se(episodes["score"])
+    curve[updates] = value
+    trial.report(value, step=updates)
+    child.log_metric(METRIC, value, updates)
+    child.log_metric("score_se", se, updates)
+    child.flush()

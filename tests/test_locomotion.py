@@ -184,3 +184,25 @@ def test_the_guide_scale_sweep_reuses_the_trained_models(tmp_path, monkeypatch) 
     # HD-DA's two levels: the same model folders whatever the guide scale.
     folders = [p for p in (tmp_path / "models").iterdir() if not p.name.startswith(".")]
     assert len(folders) == 2
+
+
+def test_the_committed_cpu_tier_data_has_d4rls_level_ordering() -> None:
+    """The cpu-tier datasets made here (`hdbench data refs --family locomotion --tier cpu --csv
+    results/datasets/locomotion-cpu-s0.csv`): per env, mean episode return random < medium <
+    medium-expert < expert, medium-replay below expert, medium-expert twice medium's size."""
+    from pathlib import Path
+
+    import pandas as pd
+
+    path = Path(__file__).resolve().parent.parent / "results/datasets/locomotion-cpu-s0.csv"
+    if not path.exists():
+        pytest.skip("no committed cpu-tier locomotion dataset table")
+    table = pd.read_csv(path)
+    assert not table.empty
+    for env, rows in table.groupby("env"):
+        r = rows.set_index("level")["data_score_d4rl"]
+        n = rows.set_index("level")["transitions"]
+        assert r["random"] < r["medium"] < r["medium-expert"] < r["expert"], env
+        if "medium-replay" in r:
+            assert r["medium-replay"] < r["expert"], env
+        assert n["medium-expert"] == 2 * n["medium"], env

@@ -131,6 +131,18 @@ def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
     runs = mlflow.search_runs([exp.experiment_id])
     sweep_id = runs.loc[runs["tags.hdbench.role"] == "sweep", "run_id"].iloc[0]
     trials = runs[runs["tags.hdbench.role"] == "trial"]
-    assert len(trials) == sum(t.state.name == "COMPLETE" for t in study.trials)
+    # A run per trial that got as far as a cell (the K=7 ones never did).
+    assert len(trials) == sum("pruned_because" not in t.user_attrs for t in study.trials)
     assert set(trials["tags.mlflow.parentRunId"]) == {sweep_id}
     assert trials["metrics.score_mean"].notna().all()
+    # Each holds its params, its score curve (one point per evaluation checkpoint) and, once
+    # complete, the final score Optuna got.
+    client = mlflow.MlflowClient(uri)
+    values = {t.number: t.value for t in study.trials if t.state.name == "COMPLETE"}
+    for _, row in trials.iterrows():
+        assert row["params.K"] in ("8", "15")
+        curve = client.get_metric_history(row["run_id"], "score_mean")
+        assert sorted(m.step for m in curve) == [20, 40]
+        if row["tags.hdbench.trial_state"] == "COMPLETE":
+            assert row["metrics.final_score"] == pytest.approx(values[int(row["params.trial"])])
+            assert row["status"] == "FINISHED"

@@ -165,6 +165,14 @@ class SweepSpec(_Strict):
     space: dict[str, list[int | float | str]]
     trials: int = Field(8, ge=1)
     seed: int = 0
+    # Early stopping: `median` stops a trial at an evaluation checkpoint where its score is below
+    # the median of earlier trials' scores there (Optuna's MedianPruner); `none` trains every
+    # trial to its full budget. No trial is pruned before `prune_startup_trials` trials have
+    # completed (the median of fewer is noise), nor before it has trained `prune_warmup` of its
+    # budget (early diffusion checkpoints rank configs poorly), nor at its full budget.
+    pruner: Literal["median", "none"] = "median"
+    prune_startup_trials: int = Field(3, ge=0)
+    prune_warmup: float = Field(0.25, ge=0.0, le=1.0)
 
     @field_validator("space")
     @classmethod

@@ -34,7 +34,13 @@ from typing import Any
 
 import numpy as np
 
-from hdbench.data.minari_io import NAMESPACE, env_id, local_dataset_path, require_local
+from hdbench.data.minari_io import (
+    NAMESPACE,
+    env_id,
+    local_dataset_path,
+    read_local_metadata,
+    require_local,
+)
 from hdbench.data.publish import Built, generate_once, say
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.locomotion import sac
@@ -341,3 +347,42 @@ def describe(tier: str, seed: int) -> str:
                 status = f"training ({done}/{sac.SAC_STEPS[tier][env]} steps)"
             lines.append(f"{env:<12} {status:>27} {lo:>9.1f} {hi:>9.1f} {'':>10}  {made}")
     return "\n".join(lines)
+
+
+def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
+    """One row per generated dataset of `tier` and `seed` (default sizes), from its provenance:
+    env, level, transitions, episodes, falls, the behaviour policy's evaluation return, the
+    data's mean episode return, both on D4RL's scale, and the SAC run's final return. For
+    `hdbench data refs --csv` (the committed record of what the cpu-tier data holds)."""
+    rows = []
+    for env in ENVS:
+        lo, hi = D4RL_REFS[env]
+        for level in LEVELS:
+            block = (read_local_metadata(dataset_id_for(f"{env}-{level}", tier, seed)) or {}).get(
+                "hdbench"
+            )
+            if not block or not block.get("complete"):
+                continue
+            data_return = float(np.mean(np.atleast_1d(block["dataset_return"])))
+            policy = np.atleast_1d(np.asarray(block["policy_return"], dtype=float))
+            rows.append(
+                {
+                    "env": env,
+                    "level": level,
+                    "dataset_id": dataset_id_for(f"{env}-{level}", tier, seed),
+                    "transitions": int(block["steps"]),
+                    "episodes": int(block["episodes"]),
+                    "terminated_episodes": int(block["terminated_episodes"]),
+                    "sac_steps": int(block["sac_steps"]),
+                    "behaviour_return": " / ".join(f"{p:.1f}" for p in policy),
+                    "data_return": round(data_return, 2),
+                    "data_score_d4rl": round(100.0 * (data_return - lo) / (hi - lo), 2),
+                    "sac_final_return": round(float(block["own_final_return"]), 2),
+                    "sac_final_score_d4rl": round(
+                        100.0 * (float(block["own_final_return"]) - lo) / (hi - lo), 2
+                    ),
+                    "d4rl_ref_min": lo,
+                    "d4rl_ref_max": hi,
+                }
+            )
+    return rows

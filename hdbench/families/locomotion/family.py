@@ -201,6 +201,12 @@ class LocomotionFamily:
 
         return describe(tier, seed)
 
+    def level_rows(self, tier: str, seed: int) -> list[dict[str, Any]]:
+        """`hdbench data refs --csv`: one row per generated dataset (see datasets.level_rows)."""
+        from hdbench.families.locomotion.datasets import level_rows
+
+        return level_rows(tier, seed)
+
     # ---- evaluation ----------------------------------------------------------------------------
     def reference_policy(self, name: str, env: str, seed: int) -> Any:
         from hdbench.families.locomotion.envs import dims

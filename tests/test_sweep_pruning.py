@@ -1,0 +1,330 @@
+"""Sweeps that prune: each checkpoint's score goes to Optuna as soon as it is evaluated, a trial
+below the median stops training there, and its cell stays unfinished for every later run.
+
+All with the fakes (no torch training): the fake planner logs each fit to `updates_log.txt` in
+its model folder, so a test sees how far each model was trained and in how many fits.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import optuna
+import pandas as pd
+import pytest
+
+from hdbench.errors import ConfigError
+from hdbench.results import load_cell_records, load_episodes
+from hdbench.runner import Runner
+from hdbench.suites import Cell, expand, load_suite
+from hdbench.sweep import _trial_suite, run_sweep, study_name
+from hdbench.tracking import Tracker
+from tests.fixtures.fakes import FakeBackend, fake_factory, fake_key
+
+FIXTURES = Path(__file__).parent / "fixtures"
+# K = 8 scores far below the others, so the median pruner has a clear loser.
+PENALTY = {8: 50.0}
+
+
+class KScoredBackend(FakeBackend):
+    """The fake family with scores that depend on the planner's K."""
+
+    def evaluate(self, policy, env, info, episodes, seed, spec) -> list[dict]:
+        rows = super().evaluate(policy, env, info, episodes, seed, spec)
+        config = getattr(getattr(policy, "policy", policy), "config", None)
+        penalty = PENALTY.get(config.K, 0.0) if config is not None else 0.0
+        return [{**row, "score": row["score"] - penalty} for row in rows]
+
+
+def _sweep_suite(tmp_path: Path, extra: str = "") -> Path:
+    suite = tmp_path / "sw.yaml"
+    suite.write_text(
+        (FIXTURES / "fake_suite.yaml").read_text()
+        + "sweep:\n  baseline: HD\n  env: maze2d-umaze\n  space: {K: [8, 10, 12, 15]}\n"
+        + "  trials: 4\n"
+        + extra
+    )
+    return suite
+
+
+def _sweep(tmp_path: Path, suite: Path, order: list[int]) -> optuna.Study:
+    """Run the sweep with its trials' K in `order` (enqueued in the study it resumes)."""
+    loaded = load_suite(suite)
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    study = optuna.create_study(
+        study_name=study_name(loaded), storage=storage, direction="maximize"
+    )
+    for k in order:
+        study.enqueue_trial({"K": k})
+    return run_sweep(
+        loaded,
+        trials=len(order),
+        storage=storage,
+        tracker=Tracker(enabled=False),
+        families={"maze2d": KScoredBackend()},
+        planner_factory=fake_factory,
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        progress=False,
+    )
+
+
+def _model_dir(tmp_path: Path, cell: Cell) -> Path:
+    """The fake model folder of a planner cell (FakeBackend's data key: dataset id @ hash)."""
+    assert cell.config is not None
+    data_key = f"fake/{cell.dataset.name}-{cell.dataset.tier}@abc123"
+    return tmp_path / "models" / fake_key(cell.config, data_key)
+
+
+def _fits(tmp_path: Path, cell: Cell) -> list[tuple[int, int]]:
+    """(resumed from, trained to) of every fit of the cell's model."""
+    log = _model_dir(tmp_path, cell) / "updates_log.txt"
+    if not log.exists():
+        return []
+    return [tuple(int(x) for x in line.split()) for line in log.read_text().splitlines()]
+
+
+def _cell(suite: Path, k: int) -> Cell:
+    return expand(_trial_suite(load_suite(suite), {"K": k}))[0]
+
+
+def test_a_trial_below_the_median_is_pruned_at_its_first_checkpoint(tmp_path):
+    suite = _sweep_suite(tmp_path)
+    study = _sweep(tmp_path, suite, [15, 12, 10, 8])
+    by_k = {t.params["K"]: t for t in study.trials}
+    assert study.metric_names == ["score_mean"]
+    # Three startup trials complete, with their whole curve reported step by step...
+    for k in (15, 12, 10):
+        assert by_k[k].state.name == "COMPLETE", k
+        assert sorted(by_k[k].intermediate_values) == [20, 40]
+        assert by_k[k].value == by_k[k].intermediate_values[40]
+        # ...trained in two stages, one per evaluation checkpoint.
+        assert _fits(tmp_path, _cell(suite, k)) == [(0, 20), (20, 40)]
+    # K = 8 scores 50 below them at 20 updates: pruned there, never trained past it.
+    pruned = by_k[8]
+    assert pruned.state.name == "PRUNED"
+    assert list(pruned.intermediate_values) == [20]
+    assert pruned.user_attrs["pruned_at"] == 20
+    cell = _cell(suite, 8)
+    assert _fits(tmp_path, cell) == [(0, 20)]
+    folder = _model_dir(tmp_path, cell)
+    assert json.loads((folder / "latest.json").read_text())["step"] == 20
+    assert not (folder / "ema_00000040.json").exists()
+
+
+def test_a_pruned_cell_is_never_reused_as_finished(tmp_path):
+    suite = _sweep_suite(tmp_path)
+    _sweep(tmp_path, suite, [15, 12, 10, 8])
+    cell = _cell(suite, 8)
+    results = tmp_path / "results"
+    record = json.loads((results / "cells" / f"{cell.key}.json").read_text())
+    assert (record["status"], record["pruned_at"]) == ("pruned", 20)
+    # No episodes stored: nothing reads the pruned cell's partial curve as a result.
+    assert not (results / "episodes" / f"{cell.key}.csv").exists()
+    assert cell.key not in set(load_episodes(results)["cell_key"])
+
+    # A plain run of the same trial suite computes the cell, resuming its model at 20 updates.
+    runner = Runner(
+        _trial_suite(load_suite(suite), {"K": 8}),
+        results_dir=results,
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        families={"maze2d": KScoredBackend()},
+        planner_factory=fake_factory,
+        progress=False,
+        echo=lambda _: None,
+    )
+    summary = runner.run()
+    assert summary.finished == [cell.key] and not summary.skipped
+    assert runner.store.record(cell.key)["status"] == "finished"
+    assert sorted(set(runner.store.episodes(cell.key)["updates"])) == [20, 40]
+    assert _fits(tmp_path, cell) == [(0, 20), (20, 40)]
+
+
+def test_a_pruned_trial_has_its_mlflow_run_with_the_curve_so_far(tmp_path):
+    import mlflow
+
+    suite = _sweep_suite(tmp_path)
+    loaded = load_suite(suite)
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    study = optuna.create_study(
+        study_name=study_name(loaded), storage=storage, direction="maximize"
+    )
+    for k in (15, 12, 10, 8):
+        study.enqueue_trial({"K": k})
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    run_sweep(
+        loaded,
+        trials=4,
+        storage=storage,
+        tracker=Tracker(uri),
+        families={"maze2d": KScoredBackend()},
+        planner_factory=fake_factory,
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        progress=False,
+    )
+    client = mlflow.MlflowClient(uri)
+    exp = client.get_experiment_by_name("fake-sweep")
+    runs = {
+        r.data.params["K"]: r
+        for r in client.search_runs([exp.experiment_id], "tags.`hdbench.role` = 'trial'")
+    }
+    assert sorted(runs) == ["10", "12", "15", "8"]
+    pruned = runs["8"]
+    assert pruned.info.status == "KILLED"
+    assert pruned.data.tags["hdbench.trial_state"] == "PRUNED"
+    assert pruned.data.tags["hdbench.pruned_at"] == "20"
+    assert [m.step for m in client.get_metric_history(pruned.info.run_id, "score_mean")] == [20]
+    assert "final_score" not in pruned.data.metrics
+    # Its cell's run stopped there too, and says so.
+    cell_run = client.get_run(pruned.data.tags["hdbench.cell_run_id"])
+    assert cell_run.info.status == "KILLED" and cell_run.data.tags["hdbench.pruned_at"] == "20"
+    done = runs["15"]
+    assert done.info.status == "FINISHED"
+    assert sorted(m.step for m in client.get_metric_history(done.info.run_id, "score_mean")) == [
+        20,
+        40,
+    ]
+    assert done.data.metrics["final_score"] == done.data.metrics["score_mean"]
+
+
+def test_a_cached_trial_reports_its_curve_and_counts_for_the_median(tmp_path):
+    # The same K three times: one computed cell, then two trials that find it finished. Their
+    # curves still reach Optuna, so they are the startup trials K = 8 is compared with.
+    suite = _sweep_suite(tmp_path)
+    study = _sweep(tmp_path, suite, [15, 15, 15, 8])
+    assert [t.state.name for t in study.trials] == ["COMPLETE"] * 3 + ["PRUNED"]
+    assert all(sorted(t.intermediate_values) == [20, 40] for t in study.trials[:3])
+    assert _fits(tmp_path, _cell(suite, 15)) == [(0, 20), (20, 40)]
+
+
+def test_no_pruner_trains_plain_cells_and_still_reports_curves(tmp_path):
+    suite = _sweep_suite(tmp_path, "  pruner: none\n")
+    study = _sweep(tmp_path, suite, [15, 12, 10, 8])
+    assert [t.state.name for t in study.trials] == ["COMPLETE"] * 4
+    assert all(sorted(t.intermediate_values) == [20, 40] for t in study.trials)
+    # One fit to the full budget, as a plain run does.
+    assert _fits(tmp_path, _cell(suite, 8)) == [(0, 40)]
+
+
+def test_the_pruner_settings_are_checked(tmp_path):
+    with pytest.raises(ConfigError, match="pruner"):
+        load_suite(_sweep_suite(tmp_path, "  pruner: hyperband\n"))
+    spec = load_suite(_sweep_suite(tmp_path)).suite.sweep
+    assert (spec.pruner, spec.prune_startup_trials, spec.prune_warmup) == ("median", 3, 0.25)
+
+
+def test_no_trial_is_pruned_before_its_warmup_or_at_its_full_budget(tmp_path):
+    # Half the budget is the first checkpoint: a warm-up of 0.6 keeps K = 8 from being judged
+    # there, and at the full budget it has nothing left to save, so it completes.
+    suite = _sweep_suite(tmp_path, "  prune_warmup: 0.6\n")
+    study = _sweep(tmp_path, suite, [15, 12, 10, 8])
+    last = study.trials[-1]
+    assert last.state.name == "COMPLETE" and sorted(last.intermediate_values) == [20, 40]
+    assert last.value < min(t.value for t in study.trials[:3])
+    assert _fits(tmp_path, _cell(suite, 8)) == [(0, 20), (20, 40)]
+
+
+# --- the runner's paths -----------------------------------------------------------------------
+
+# The fake suite run by the runner without a callback, as before the callback existed: digests of
+# its episodes and of its records' key fields (timings, dates and the commit left out). If the
+# fakes change on purpose, print the new digests with _digests and update these.
+PLAIN_EPISODES = "28ec22874d9b67a71205fdc823ccc28b773f8722794a5e1831600ec4f5e6adf4"
+PLAIN_RECORDS = "f35eeeef35a4ae48ed8bce5406c4da0a33c8701b5b7eb90fe3bdcea56aca47ec"
+EPISODE_FIELDS = ["cell_key", "label", "env", "seed", "updates", "episode", "return", "score"]
+RECORD_FIELDS = ("key", "status", "error", "eval_steps", "train_keys", "train_report")
+
+
+def _run_fake_suite(tmp_path: Path, on_evaluated=None) -> Runner:
+    runner = Runner(
+        load_suite(FIXTURES / "fake_suite.yaml"),
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        families={"maze2d": FakeBackend()},
+        planner_factory=fake_factory,
+        progress=False,
+        echo=lambda _: None,
+        on_evaluated=on_evaluated,
+    )
+    summary = runner.run()
+    assert len(summary.finished) == 12 and not summary.failed and not summary.pruned
+    return runner
+
+
+def _digests(root: Path) -> tuple[str, str]:
+    eps = load_episodes(root).sort_values(["cell_key", "updates", "episode"], kind="stable")
+    eps_digest = hashlib.sha256(eps[[*EPISODE_FIELDS, "reached"]].to_csv(index=False).encode())
+    records = sorted(load_cell_records(root), key=lambda r: r["key"])
+    fields = [{k: r.get(k) for k in RECORD_FIELDS} for r in records]
+    rec_digest = hashlib.sha256(json.dumps(fields, sort_keys=True).encode())
+    return eps_digest.hexdigest(), rec_digest.hexdigest()
+
+
+def test_the_plain_path_is_unchanged(tmp_path):
+    runner = _run_fake_suite(tmp_path)
+    assert _digests(runner.store.root) == (PLAIN_EPISODES, PLAIN_RECORDS)
+    # Trained in one fit to the full budget; the second env's cell (same dataset) finds it done.
+    cell = next(c for c in runner.cells() if c.kind == "planner")
+    assert _fits(tmp_path, cell) == [(0, 40), (40, 40)]
+
+
+def test_staged_training_gives_the_plain_results(tmp_path):
+    """With a callback that never stops, every cell trains in stages and is evaluated at each
+    checkpoint as soon as training reaches it; the results are the plain path's."""
+    calls: list[tuple[str, int, int, int | None]] = []
+
+    def on_evaluated(cell: Cell, updates: int, episodes: pd.DataFrame) -> bool:
+        trained = None
+        if cell.config is not None:
+            state = _model_dir(tmp_path, cell) / "latest.json"
+            trained = json.loads(state.read_text())["step"]
+        calls.append((cell.key, updates, len(episodes), trained))
+        assert set(episodes["updates"]) == {updates}
+        return False
+
+    runner = _run_fake_suite(tmp_path, on_evaluated)
+    assert _digests(runner.store.root) == (PLAIN_EPISODES, PLAIN_RECORDS)
+    cells = runner.cells()
+    expected = [(c.key, step, c.episodes) for c in cells for step in c.eval_steps]
+    assert [c[:3] for c in calls] == expected
+    # A model is never trained past the checkpoint being judged, except where it is shared
+    # with a cell that already trained it further (the second env's cells reuse the first's).
+    first_env = {c.key for c in cells if c.env == cells[0].env and c.kind == "planner"}
+    assert all(trained == updates for key, updates, _, trained in calls if key in first_env)
+    # A fit per stage; the second env's cell finds each stage done (no update twice).
+    planner = next(c for c in cells if c.kind == "planner")
+    assert _fits(tmp_path, planner) == [(0, 20), (20, 40), (40, 20), (40, 40)]
+
+
+def test_the_sweep_command_prints_the_study_and_how_to_browse_it(tmp_path, monkeypatch, capsys):
+    import hdbench.sweep
+    from hdbench.cli import main
+
+    real = hdbench.sweep.run_sweep
+
+    def with_fakes(loaded, **kwargs):
+        return real(
+            loaded,
+            **kwargs,
+            families={"maze2d": KScoredBackend()},
+            planner_factory=fake_factory,
+            results_dir=tmp_path / "results",
+            model_root=tmp_path / "models",
+            progress=False,
+        )
+
+    monkeypatch.setattr(hdbench.sweep, "run_sweep", with_fakes)
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    suite = _sweep_suite(tmp_path)
+    assert main(["sweep", str(suite), "--storage", storage, "--no-mlflow", "--trials", "2"]) == 0
+    out = capsys.readouterr().out
+    assert f"Optuna study 'fake-sweep' in {storage} (objective score_mean" in out
+    assert f"optuna-dashboard {storage}" in out
+    assert "best of 2 completed trials (0 pruned)" in out
+    study = optuna.load_study(study_name="fake-sweep", storage=storage)
+    assert study.metric_names == ["score_mean"] and len(study.trials) == 2
