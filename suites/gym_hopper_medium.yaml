@@ -29,4 +29,6 @@ sweep:
   space: {guide_scale: [0.1, 0.01, 0.001, 0.0001]}
   trials: 4
 notes:
+  - "Caveat: the cpu-tier data is far weaker than D4RL's: its medium snapshot and final SAC policy sit well below D4RL's medium and expert returns (Data table; results/datasets/locomotion-cpu-s0.csv), so these cells test the pipeline and the ordering of planners on this data, not the paper's numbers."
+  - "Finding: every planner scores close to the data's own mean return and every episode falls before the time limit: at 8k updates with 8 guided samples, value guidance does not lift any planner clearly above the behaviour policy. HD-DA > HD holds (dense actions help the high level, as Table 4 says); HD-DA vs Diffuser is inconclusive, HD < Diffuser."
   - "cpu tier: 8k updates (J 4k), 8 samples per plan ranked by J, each plan's first 4 actions executed before re-planning, 10 episodes of up to 1000 steps; the data is SAC-made here at a cpu budget (see the dataset's provenance), so the behaviour policy is not D4RL's."

@@ -50,6 +50,7 @@ paper:
     locomotion:
       # Diffuser's official locomotion config (jannerm/diffuser config/locomotion.py) and the
       # paper's K 4 for MuJoCo. HD's low level sees K + 1 = 5 steps.
+      description: "official locomotion hyperparameters (H 32, T 20, 1M updates, J 200k, 64 guided samples per plan, re-planning every step)"
       eval: {mode: closed, replan_every: 1}
       episodes: 15
       eval_checkpoints: [1.0]
@@ -148,6 +149,7 @@ cpu:
       # plan's first 4 actions executed before re-planning (HD-DA's low-level segment holds K = 4
       # actions), for every planner alike. Issue 13 measures these cuts against the official
       # setting.
+      description: "2-core CPU budget: official architecture (H 32, T 20, K 4), 8k updates (J 4k), 8 guided samples per plan ranked by J, 4 actions executed per plan"
       eval: {mode: closed, replan_every: 4}
       episodes: 10
       eval_checkpoints: [1.0]
@@ -214,6 +216,7 @@ smoke:
           flat: {horizon: 384}
           hierarchical: {horizon: 390}
     locomotion:
+      description: "pipeline check only: 60 updates, T 4, H 8, 40-step episodes; scores are not meaningful"
       eval: {mode: closed, replan_every: 4, max_steps: 40}
       episodes: 3
       eval_checkpoints: [1.0]

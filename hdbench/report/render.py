@@ -54,10 +54,15 @@ def score_scales(loaded: LoadedSuite) -> list[ScoreScale]:
     return list(out.values()) or list(DEFAULT_SCALES)
 
 
+def _tier_text(loaded: LoadedSuite) -> str:
+    """The tier's description for this suite (a family's own where all its envs share one)."""
+    return loaded.tier.describe([families.env_spec(e).family for e in loaded.suite.envs])
+
+
 def caption(loaded: LoadedSuite, sel: tables.Selection, scale: ScoreScale | None = None) -> str:
     """Tier, budget, episodes, seeds, the scale, paper source and the command, from the suite,
     its families and the results."""
-    suite, tier = loaded.suite, loaded.tier
+    suite = loaded.suite
     scale = scale or score_scales(loaded)[0]
     planner_cells = [c for c in sel.cells if c.kind == "planner"]
     episodes = sorted({c.episodes for c in sel.cells})
@@ -66,7 +71,7 @@ def caption(loaded: LoadedSuite, sel: tables.Selection, scale: ScoreScale | None
         f"{suite.description or suite.name}. Scale: {scale.title} ({scale.description}). "
         f"Ours: normalised score, mean ± s.e. over "
         f"{'/'.join(map(str, episodes))} evaluation episodes per cell, pooled over training "
-        f"seed(s) {', '.join(map(str, suite.seeds))}; tier `{suite.tier}` ({tier.description})"
+        f"seed(s) {', '.join(map(str, suite.seeds))}; tier `{suite.tier}` ({_tier_text(loaded)})"
     )
     if planner_cells:
         text += f"; budget: {budget_summary(planner_cells)}"
@@ -150,7 +155,8 @@ def _compact(df: pd.DataFrame) -> pd.DataFrame:
 def training_cost(sel: tables.Selection) -> pd.DataFrame:
     """Per planner cell and component: updates, where the last run resumed from (= updates when
     the model was trained by another cell, e.g. Multi2D reusing Maze2D's), seconds per 100
-    updates, final loss, the cell's wall time."""
+    updates, final loss, J's updates and held-out loss where it has a J, the cell's wall
+    time."""
     rec = sel.records
     if rec.empty or "train_seconds" not in rec:
         return pd.DataFrame()
@@ -161,20 +167,24 @@ def training_cost(sel: tables.Selection) -> pd.DataFrame:
         for comp in comps:
             if pd.isna(r.get(f"train.{comp}.updates")):
                 continue
-            rows.append(
-                {
-                    "baseline": r["label"],
-                    "env": r["env"],
-                    "seed": r["seed"],
-                    "component": comp,
-                    "updates": r.get(f"train.{comp}.updates"),
-                    "resumed from": r.get(f"train.{comp}.resumed_from"),
-                    "s / 100 updates": r.get(f"train.{comp}.sec_per_100_updates"),
-                    "final loss": r.get(f"train.{comp}.final_loss"),
-                    "cell train s": r.get("train_seconds"),
-                    "cell eval s": r.get("eval_seconds"),
-                }
-            )
+            row = {
+                "baseline": r["label"],
+                "env": r["env"],
+                "seed": r["seed"],
+                "component": comp,
+                "updates": r.get(f"train.{comp}.updates"),
+                "resumed from": r.get(f"train.{comp}.resumed_from"),
+                "s / 100 updates": r.get(f"train.{comp}.sec_per_100_updates"),
+                "final loss": r.get(f"train.{comp}.final_loss"),
+            }
+            if pd.notna(r.get(f"train.{comp}.value_updates")):
+                # The return model J (reward tasks): its budget and its loss on held-out
+                # windows, in return units (the paper's Table 4 metric).
+                row["J updates"] = r.get(f"train.{comp}.value_updates")
+                row["J held-out loss"] = r.get(f"train.{comp}.value_val_loss")
+            row["cell train s"] = r.get("train_seconds")
+            row["cell eval s"] = r.get("eval_seconds")
+            rows.append(row)
     return pd.DataFrame(rows)
 
 
@@ -330,7 +340,7 @@ def summary_block(
         episodes = "no episodes evaluated yet"
     done = len(sel.cells) - len(sel.missing)
     ran = (
-        f"{suite.description or suite.name}; tier `{suite.tier}` ({loaded.tier.description}); "
+        f"{suite.description or suite.name}; tier `{suite.tier}` ({_tier_text(loaded)}); "
         f"envs {', '.join(f'`{e}`' for e in suite.envs)}; planners {', '.join(planners) or 'none'}"
         + (f"; references {', '.join(refs)}" if refs else "")
         + f"; training seeds {', '.join(map(str, suite.seeds))}; {episodes}; "

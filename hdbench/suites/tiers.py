@@ -46,10 +46,11 @@ class GroupTier(_Strict):
 
 
 class FamilyTier(_Strict):
-    """One family's settings at a tier. `episodes`, `eval_checkpoints` and `save_plans` replace
-    the tier's own for this family's envs (closed-loop locomotion episodes cost ~1000 policy
-    calls each, a maze episode one)."""
+    """One family's settings at a tier. `description`, `episodes`, `eval_checkpoints` and
+    `save_plans` replace the tier's own for this family's envs (closed-loop locomotion episodes
+    cost ~1000 policy calls each, a maze episode one)."""
 
+    description: str | None = None
     eval: EvalOverride | None = None
     episodes: int | None = Field(None, ge=1)
     eval_checkpoints: list[float] | None = Field(None, min_length=1)
@@ -74,10 +75,16 @@ class TierSpec(_Strict):
     families: dict[str, FamilyTier] = Field(default_factory=dict)
 
     def for_family(self, family: str, key: str) -> Any:
-        """`episodes`, `eval_checkpoints` or `save_plans` for one family's envs: the family's
-        own value at this tier where it sets one, else the tier's."""
+        """`description`, `episodes`, `eval_checkpoints` or `save_plans` for one family's envs:
+        the family's own value at this tier where it sets one, else the tier's."""
         own = getattr(self.families.get(family, FamilyTier()), key)
         return getattr(self, key) if own is None else own
+
+    def describe(self, family_names: list[str]) -> str:
+        """The tier's description for a suite over these families: a family's own when the
+        suite's envs are all of that one family and it has one, else the tier's."""
+        names = set(family_names)
+        return self.for_family(names.pop(), "description") if len(names) == 1 else self.description
 
     def planner_layers(self, family: str, group: str, structure: str) -> list[dict[str, Any]]:
         """The planner settings that apply to one (family, group, structure), in order."""
