@@ -679,10 +679,7 @@ class Runner:
         record["train_report"] = {k: _plain(v) for k, v in report.components.items()}
         for comp, numbers in record["train_report"].items():
             loss = numbers.get("final_loss")
-            # A component trained before (another cell, another process) reports NaN when no
-            # timing of that run is kept: nothing was trained now, so there is no loss to judge.
-            trained_now = float(numbers.get("resumed_from", 0)) < float(numbers.get("updates", 1))
-            if trained_now and loss is not None and not math.isfinite(float(loss)):
+            if loss is not None and not math.isfinite(float(loss)):
                 raise CellFailed(f"component {comp!r} ended training with loss {loss}")
 
     def _evaluate(

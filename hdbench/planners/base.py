@@ -187,7 +187,15 @@ class DiffusionPlanner:
             ckpt = Path(model_root) / keys[name]
             result = component.fit(flat, ckpt, log, snapshot_steps)
             timing_file = ckpt / "timing.json"
-            if math.isfinite(result.get("sec_per_100_updates", float("nan"))):
+            # Kept whenever this fit trained (its rate may be NaN: a run of <= 5 updates is not
+            # timed), so a later cell reusing the model reads this run's final loss, not NaN.
+            trained_now = result.get("resumed_from", 0.0) < result.get("updates", 0.0)
+            timed = math.isfinite(result.get("sec_per_100_updates", float("nan")))
+            if trained_now or timed:
+                if not timed and timing_file.exists():
+                    # Too few updates to time: keep the rate an earlier run measured.
+                    old = json.loads(timing_file.read_text()).get("sec_per_100_updates")
+                    result = {**result, "sec_per_100_updates": old}
                 timing_file.write_text(json.dumps(result))
             elif timing_file.exists():
                 # Trained in an earlier process: keep the timing measured then, with whatever
