@@ -67,6 +67,14 @@ def data_file_sha256(dataset_id: str) -> str:
     return digest.hexdigest()
 
 
+def dataset_digest(dataset_id: str, meta: dict | None = None) -> str:
+    """What identifies a local dataset's content: the content hash hdbench's provenance block
+    stores, or for a real Minari dataset (no block) its data file's sha256."""
+    meta = read_local_metadata(dataset_id) if meta is None else meta
+    digest = ((meta or {}).get("hdbench") or {}).get("content_sha256")
+    return str(digest) if digest is not None else data_file_sha256(dataset_id)
+
+
 def read_local_metadata(dataset_id: str) -> dict | None:
     """The dataset's metadata.json as a dict, or None when there is no local copy."""
     meta = local_dataset_path(dataset_id) / "data" / "metadata.json"

@@ -159,7 +159,7 @@ class LocomotionFamily:
             )
 
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.data.minari_io import data_file_sha256, read_local_metadata
+        from hdbench.data.minari_io import dataset_digest, read_local_metadata
         from hdbench.families.locomotion.envs import dims, split_name
 
         if spec.minari_id is not None:
@@ -172,9 +172,9 @@ class LocomotionFamily:
                 spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps, progress=progress
             )
         meta = read_local_metadata(dataset_id) or {}
-        digest = (meta.get("hdbench") or {}).get("content_sha256")
-        if digest is None:
-            digest = data_file_sha256(dataset_id)
+        # A real Minari dataset has no content hash: its data file's, so a changed copy is a
+        # new model key.
+        digest = dataset_digest(dataset_id, meta)
         robot = split_name(spec.name)[0]
         obs_dim, act_dim = dims(robot)
         return DatasetInfo(

@@ -116,7 +116,7 @@ class MazeFamily:
             )
 
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.data.minari_io import data_file_sha256, read_local_metadata
+        from hdbench.data.minari_io import dataset_digest, read_local_metadata
 
         if spec.minari_id is not None:
             self.check_dataset(spec)
@@ -128,10 +128,9 @@ class MazeFamily:
                 spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps, progress=progress
             )
         meta = read_local_metadata(dataset_id) or {}
-        digest = (meta.get("hdbench") or {}).get("content_sha256")
-        if digest is None:
-            # A real Minari dataset: hash its data file, so a changed copy is a new model key.
-            digest = data_file_sha256(dataset_id)
+        # A real Minari dataset has no content hash: its data file's, so a changed copy is a
+        # new model key.
+        digest = dataset_digest(dataset_id, meta)
         return DatasetInfo(
             dataset_id=dataset_id,
             data_hash=str(digest)[:16],
