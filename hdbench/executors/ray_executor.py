@@ -354,6 +354,11 @@ def sweep_on_ray(
     Storage: an RDB URL (PostgreSQL, MySQL) on a cluster; sqlite only on one machine."""
     if workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {workers}")
+    import optuna
+
+    # Create the storage's tables here, once: workers that each create a fresh sqlite file's
+    # tables at the same moment can collide (a UNIQUE constraint error inside Optuna).
+    optuna.storages.RDBStorage(_absolute_uri(storage))
     task = executor._task(runner, uuid.uuid4().hex[:12])
     shares = [trials // workers + (i < trials % workers) for i in range(workers)]
     with executor._cluster() as ray:
