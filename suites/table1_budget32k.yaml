@@ -29,6 +29,9 @@ claims:
   - {better: HD, worse: SD}
 figures:
   - {kind: budget}
+  # Time to score (D4RL's scale), the same thresholds as table1_maze2d: 100 is D4RL's reference
+  # expert return, 120 about the paper's Diffuser level (single-task average 119.5).
+  - {kind: time_to_score, score: [100, 120]}
 notes:
   - "Caveat: 32k updates is still 1.6% of the paper's 2M; the budget table and curve show the trend, not convergence."
   - "Run resumably, two processes side by side: `hdbench run table1_budget32k --seeds 0 --threads 1` beside `--seeds 1` (or split by `--only`); every model resumes from its last 1k checkpoint."

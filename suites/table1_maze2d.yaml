@@ -45,6 +45,9 @@ floors:
 figures:
   - {kind: budget}
   - {kind: plans}
+  # Time to score (D4RL's scale): 100 is D4RL's reference expert return, 120 about the paper's
+  # Diffuser level on these mazes (113.9 / 121.5 / 123.0, single-task average 119.5).
+  - {kind: time_to_score, score: [100, 120]}
 notes:
   - "Caveat: every planner has 8k updates against the paper's 2M (table1_budget32k continues them to 32k), and the committed run so far has training seed 0 only. The primary table is on D4RL's scale (reward within 0.5 of the goal, D4RL's published maze2d-v1 normalisers), the paper's own, so its column is comparable; the simulator port (gymnasium-robotics PointMaze) and the start distribution differ from D4RL's."
   - "Scales: the first table uses D4RL's maze2d-v1 reward and reference returns (Multi2D normalised with Maze2D's, as Diffuser reports it); the second, the same episodes on hdbench's own scale (the env's 0.45 radius; noise-free waypoint expert = 100, uniform random = 0, both measured here). D4RL's reference maximum is far below what a noise-free expert earns on the continuing task, so on D4RL's scale the Expert row scores well above 100, as the paper's planners do."

@@ -42,7 +42,7 @@ def test_every_committed_cell_is_a_current_cell(suite):
 def test_committed_reports_re_render_unchanged(suite, tmp_path):
     readme = render_report(suite, out_dir=tmp_path)
     committed = ROOT / "reports" / suite
-    for name in ("table.csv", "claims.csv", "floors.csv", "table.tex"):
+    for name in ("table.csv", "claims.csv", "floors.csv", "table.tex", "time_to_score.csv"):
         if (committed / name).is_file():
             assert (tmp_path / name).read_text() == (committed / name).read_text(), name
     assert readme.read_text() == (committed / "README.md").read_text()

@@ -21,6 +21,7 @@ from hdbench.paths import project_root
 from hdbench.report import claims as claims_mod
 from hdbench.report import floors as floors_mod
 from hdbench.report import plan_stats, plots, tables
+from hdbench.report import time_to_score as tts
 from hdbench.results import load_cells, load_episodes
 from hdbench.suites import Cell, LoadedSuite, load_suite, resolve_config
 
@@ -383,6 +384,20 @@ def summary_block(
     return lines
 
 
+def _time_to_score(
+    loaded: LoadedSuite, sel: tables.Selection, scale: ScoreScale, out_dir: Path
+) -> list[str]:
+    """The `Time to score` section's lines, writing `time_to_score.csv` beside them, for suites
+    whose figures ask for it; otherwise no lines, and a CSV left by an earlier render goes."""
+    path = out_dir / "time_to_score.csv"
+    if not tts.thresholds(loaded):
+        path.unlink(missing_ok=True)
+        return []
+    lines, table = tts.section(loaded, sel, scale.title, _rel(loaded.path))
+    table.to_csv(path, index=False)
+    return lines
+
+
 def render_report(
     suite: str | Path, results_dir: Path | None = None, out_dir: Path | None = None
 ) -> Path:
@@ -523,6 +538,8 @@ def render_report(
                 _md_table(budget),
                 "",
             ]
+    tts_lines = _time_to_score(loaded, sel, scales[0], out_dir)
+    lines += tts_lines
     if figures:
         lines += ["## Figures", ""]
         for title, path in figures:
@@ -588,8 +605,10 @@ def render_report(
         ]
     else:
         lines += ["Training cost (this machine):", "", _md_table(cost), ""]
-    files = "`table.tex`, `table.csv`, `claims.csv`" + (
-        ", `floors.csv`" if not floors.empty else ""
+    files = (
+        "`table.tex`, `table.csv`, `claims.csv`"
+        + (", `floors.csv`" if not floors.empty else "")
+        + (", `time_to_score.csv`" if tts_lines else "")
     )
     lines += [f"Files: {files}, figures as PNG.", ""]
     readme = out_dir / "README.md"

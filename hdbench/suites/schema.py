@@ -8,6 +8,7 @@ adds the file.
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import Any, Literal
@@ -117,19 +118,55 @@ class Row(_Strict):
 
 
 class Figure(_Strict):
-    """A figure to render: `budget` (score vs updates), `plans` (saved plans drawn over the env)
-    or `param` (score vs a config field such as `kernel_size` or `K`, one line per planner)."""
+    """A figure or report section to render: `budget` (score vs updates), `plans` (saved plans
+    drawn over the env), `param` (score vs a config field such as `kernel_size` or `K`, one line
+    per planner) or `time_to_score` (per planner and env, the first evaluation checkpoint whose
+    mean score reaches each `score` threshold, and the training seconds to get there)."""
 
-    kind: Literal["budget", "plans", "param"]
+    kind: Literal["budget", "plans", "param", "time_to_score"]
     field: str | None = None
     # param figures: the baselines along the x axis; other planner columns become flat lines.
     labels: list[str] | None = None
+    # time_to_score: thresholds on the suite's primary scale (mazes: D4RL's), stated in the
+    # suite file so a reader sees which score was used; `score: 100` or `score: [100, 120]`.
+    score: list[float] | None = None
+
+    @field_validator("score", mode="before")
+    @classmethod
+    def _score_list(cls, value: Any) -> Any:
+        # One threshold may be written bare; a bool is not a score (YAML `yes` would read as 1).
+        values = value if isinstance(value, list | tuple) else [value]
+        if value is not None and any(isinstance(v, bool) for v in values):
+            raise ValueError("`score` thresholds are numbers, e.g. `score: 100` or [100, 120]")
+        return None if value is None else list(values)
 
     @model_validator(mode="after")
     def _field_for_param(self) -> Figure:
         if self.kind == "param" and self.field not in PlannerConfig.model_fields:
             raise ValueError(
                 f"a param figure needs `field`, one of: {', '.join(PlannerConfig.model_fields)}"
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _score_for_time_to_score(self) -> Figure:
+        if self.kind != "time_to_score":
+            if self.score is not None:
+                raise ValueError(
+                    f"`score` is a key of time_to_score figures only, not of {self.kind!r} ones"
+                )
+            return self
+        if not self.score or not all(math.isfinite(s) for s in self.score):
+            raise ValueError(
+                "a time_to_score figure needs `score`: one or more finite thresholds on the "
+                "suite's primary scale, e.g. `score: 100` or `score: [100, 120]`"
+            )
+        if len(set(self.score)) < len(self.score):
+            raise ValueError(f"time_to_score `score` lists a threshold twice: {self.score}")
+        if self.field is not None or self.labels is not None:
+            raise ValueError(
+                "a time_to_score figure takes `score` only (every planner column gets a row); "
+                "remove `field` / `labels`"
             )
         return self
 
