@@ -120,6 +120,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         reuse_only=args.reuse_only,
         train_only=args.train_only,
         tracker=tracker,
+        parallel_components=args.parallel_levels,
     )
     summary = _executor(args).run(runner)
     print(f"{loaded.name}: {summary}; results in {runner.store.root}")
@@ -381,6 +382,12 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="train (resumably) the models of unfinished cells and evaluate nothing; a later "
         "run without it evaluates them",
+    )
+    run.add_argument(
+        "--parallel-levels",
+        action="store_true",
+        help="train HD's two levels at the same time, one process each, splitting --threads "
+        "between them (give it the cores of both: e.g. --threads 2 on a 2-core machine)",
     )
     _add_executor_flags(run, "cell")
     run.set_defaults(func=_cmd_run)

@@ -178,6 +178,10 @@ class Runner:
       on_evaluated  called after each evaluation checkpoint of a cell; True stops the cell
                   there, recorded `pruned` (see the module docstring). Planner cells then train
                   in stages, one per evaluation step.
+      parallel_components  train a planner's independent components (HD's two levels) at
+                  the same time, one process each, sharing this process's torch threads; the
+                  cell's `train_seconds` is then the wall-clock of the slowest, while each
+                  model's measured rate (and so the cost table's compute) counts its own.
     """
 
     def __init__(
@@ -200,6 +204,7 @@ class Runner:
         log_checkpoints: bool = True,
         echo: Callable[[str], None] = print,
         on_evaluated: EvaluatedCallback | None = None,
+        parallel_components: bool = False,
     ) -> None:
         if force and reeval:
             raise ConfigError(
@@ -231,6 +236,8 @@ class Runner:
         self.log_checkpoints = log_checkpoints
         self.echo = echo
         self.on_evaluated = on_evaluated
+        # HD's two levels train at once, one process each (sharing this process's threads).
+        self.parallel_components = parallel_components
         self._datasets: dict[tuple[str, DatasetSpec], DatasetInfo] = {}
         # Model folders this runner retrained under `force` (never removed twice in one run).
         self._retrained: set[str] = set()
@@ -668,12 +675,15 @@ class Runner:
         episodes = self.family(cell.family).episodes(info)
         t0 = time.perf_counter()
         # Snapshots at every evaluation step, so the budget curve reloads exactly those weights.
+        # Only asked when wanted: a custom planner's fit need not know the flag.
+        extra = {"parallel": True} if self.parallel_components else {}
         report = planner.fit(
             episodes,
             self.model_root,
             log=run.log_metric,
             data_key=info.data_key,
             snapshot_steps=tuple(cell.eval_steps),
+            **extra,
         )
         record["train_seconds"] = round(time.perf_counter() - t0, 3)
         record["train_report"] = {k: _plain(v) for k, v in report.components.items()}

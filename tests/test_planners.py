@@ -301,3 +301,56 @@ def test_reseeded_sd_and_hd_draw_the_same_subgoals(umaze_episodes, tmp_path: Pat
     np.testing.assert_array_equal(sd.subgoals(starts, goals), subgoals)
     # Without the reseed the noise has moved on.
     assert not np.array_equal(sd.subgoals(starts, goals), subgoals)
+
+
+def test_parallel_levels_train_the_same_weights_as_one_after_another(
+    umaze_episodes, tmp_path: Path
+) -> None:
+    # HD's levels (each with a J) trained in two spawned processes at once must end where
+    # training them in turn ends, and their metrics must still reach the caller's logger.
+    config = PlannerConfig(
+        planner="hd",
+        horizon=20,
+        K=5,
+        value_train_steps=3,
+        value_val_fraction=0.2,
+        **{**TINY, "train_steps": 8, "checkpoint_every": 4},
+    )
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # the workers' share below, so both runs reduce alike
+    try:
+        serial = planners.build(config, 4, 2).fit(umaze_episodes, tmp_path / "a", data_key="k")
+        torch.set_num_threads(2)
+        logged: list[tuple[str, float, int]] = []
+        planner = planners.build(config, 4, 2)
+        par = planner.fit(
+            umaze_episodes,
+            tmp_path / "b",
+            log=lambda k, v, s: logged.append((k, v, s)),
+            data_key="k",
+            parallel=True,
+        )
+    finally:
+        torch.set_num_threads(threads)
+    keys = planner.component_keys("k")
+    for name in ("high", "low"):
+        for path in ("latest.pt", "ema_00000008.pt", "value/latest.pt"):
+            a = torch.load(tmp_path / "a" / keys[name] / path, weights_only=True)
+            b = torch.load(tmp_path / "b" / keys[name] / path, weights_only=True)
+            a, b = (x.get("model", x) for x in (a, b))
+            assert a.keys() == b.keys()
+            assert all(torch.equal(a[k], b[k]) for k in a), (name, path)
+        report = par.components[name]
+        assert report["updates"] == 8 and report["resumed_from"] == 0
+        assert np.isfinite(report["sec_per_100_updates"])
+        assert report["value_val_loss"] == pytest.approx(serial.components[name]["value_val_loss"])
+        assert {k for k, _, _ in logged} >= {f"{name}/loss", f"{name}/value_loss"}
+    # The planner holds the trained weights: it plans at once.
+    starts, goals = _starts_goals(2)
+    assert planner.plan(starts, goals).shape[0] == 2
+    # Nothing left to train: no worker starts, the stored rates are read back.
+    again = planners.build(config, 4, 2).fit(
+        umaze_episodes, tmp_path / "b", data_key="k", parallel=True
+    )
+    assert again.components["low"]["resumed_from"] == 8
+    assert again.components["low"]["sec_per_100_updates"] == report["sec_per_100_updates"]

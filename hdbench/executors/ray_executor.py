@@ -56,6 +56,7 @@ class CellTask:
     reeval: bool
     reuse_only: bool
     train_only: bool
+    parallel_components: bool
     log_checkpoints: bool
     planner_factory: Callable[..., Any]
     families: Mapping[str, Any]
@@ -108,6 +109,7 @@ def run_cell_task(loaded: LoadedSuite, cell: Cell, task: CellTask) -> RunSummary
         reeval=task.reeval,
         reuse_only=task.reuse_only,
         train_only=task.train_only,
+        parallel_components=task.parallel_components,
         progress=False,
         log_checkpoints=task.log_checkpoints,
         echo=lambda msg: print(msg, flush=True),
@@ -183,6 +185,7 @@ class RayExecutor:
             reeval=runner.reeval,
             reuse_only=runner.reuse_only,
             train_only=runner.train_only,
+            parallel_components=runner.parallel_components,
             log_checkpoints=runner.log_checkpoints,
             planner_factory=factory,
             # The families the driver's Runner was given (tests: fakes); empty: the registry's,

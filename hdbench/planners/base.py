@@ -173,43 +173,65 @@ class DiffusionPlanner:
         log: MetricLogger = no_log,
         data_key: str | None = None,
         snapshot_steps: tuple[int, ...] = (),
+        parallel: bool = False,
     ) -> TrainReport:
         """Train every component (each resumes from its own checkpoints) and load the result.
 
-        The components are independent (HD's two levels could train in parallel); here they
-        train one after another. Each reports its own seconds per 100 updates.
+        The components are independent (HD's two levels share no weights or gradients), so
+        with `parallel` the ones that still need training train at the same time, one process
+        each, and the fit's wall-clock is about the slowest one's rather than their sum. Each
+        worker gets an equal share of this process's torch threads (at least one); the weights
+        are the same as when trained one after another (seeded per component). Their metrics
+        reach `log` when they finish. Each component reports its own seconds per 100 updates,
+        measured while the others ran beside it.
         """
         flat = windows.FlatData.from_episodes(episodes, terminal_pad=self.terminal_pad)
         self.data_key = data_key or data_key_of(flat)
         keys = self.component_keys(self.data_key)
+        ckpts = {name: Path(model_root) / keys[name] for name in self.components}
+        trained_apart: dict[str, dict[str, float]] = {}
+        if parallel:
+            todo = [n for n, c in self.components.items() if c.needs_training(ckpts[n])]
+            if len(todo) > 1:
+                trained_apart = _fit_in_processes(
+                    {n: self.components[n] for n in todo}, flat, ckpts, log, snapshot_steps
+                )
         report = TrainReport()
         for name, component in self.components.items():
-            ckpt = Path(model_root) / keys[name]
+            ckpt = ckpts[name]
+            # After a worker trained it, this only loads its weights (and J's) from `ckpt`.
             result = component.fit(flat, ckpt, log, snapshot_steps)
-            timing_file = ckpt / "timing.json"
-            # Kept whenever this fit trained (its rate may be NaN: a run of <= 5 updates is not
-            # timed), so a later cell reusing the model reads this run's final loss, not NaN.
-            trained_now = result.get("resumed_from", 0.0) < result.get("updates", 0.0)
-            timed = math.isfinite(result.get("sec_per_100_updates", float("nan")))
-            if trained_now or timed:
-                if not timed and timing_file.exists():
-                    # Too few updates to time: keep the rate an earlier run measured.
-                    old = json.loads(timing_file.read_text()).get("sec_per_100_updates")
-                    result = {**result, "sec_per_100_updates": old}
-                timing_file.write_text(json.dumps(result))
-            elif timing_file.exists():
-                # Trained in an earlier process: keep the timing measured then, with whatever
-                # J's fit reported now (trained now, or its stored validation loss).
-                fresh_value = {k: v for k, v in result.items() if k.startswith("value_")}
-                result = {
-                    **json.loads(timing_file.read_text()),
-                    **fresh_value,
-                    "resumed_from": result["resumed_from"],
-                }
-                if math.isfinite(fresh_value.get("value_sec_per_100_updates", float("nan"))):
-                    timing_file.write_text(json.dumps(result))
-            report.components[name] = result
+            if name in trained_apart:
+                result = {**trained_apart[name], **_value_numbers(result, trained_apart[name])}
+            report.components[name] = self._keep_timing(ckpt / "timing.json", result)
         return report
+
+    @staticmethod
+    def _keep_timing(timing_file: Path, result: dict[str, float]) -> dict[str, float]:
+        """Store this fit's rates beside the model, or read back those of the fit that trained
+        it; -> the component's report."""
+        # Kept whenever this fit trained (its rate may be NaN: a run of <= 5 updates is not
+        # timed), so a later cell reusing the model reads this run's final loss, not NaN.
+        trained_now = result.get("resumed_from", 0.0) < result.get("updates", 0.0)
+        timed = math.isfinite(result.get("sec_per_100_updates", float("nan")))
+        if trained_now or timed:
+            if not timed and timing_file.exists():
+                # Too few updates to time: keep the rate an earlier run measured.
+                old = json.loads(timing_file.read_text()).get("sec_per_100_updates")
+                result = {**result, "sec_per_100_updates": old}
+            timing_file.write_text(json.dumps(result))
+        elif timing_file.exists():
+            # Trained in an earlier process: keep the timing measured then, with whatever
+            # J's fit reported now (trained now, or its stored validation loss).
+            fresh_value = {k: v for k, v in result.items() if k.startswith("value_")}
+            result = {
+                **json.loads(timing_file.read_text()),
+                **fresh_value,
+                "resumed_from": result["resumed_from"],
+            }
+            if math.isfinite(fresh_value.get("value_sec_per_100_updates", float("nan"))):
+                timing_file.write_text(json.dumps(result))
+        return result
 
     def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:
         """Load every component's EMA weights at `step` (default: `config.train_steps`)."""
@@ -266,3 +288,58 @@ class DiffusionPlanner:
     def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         """The first action of a fresh plan from each observation: (N, act_dim)."""
         return self.plan_actions(obs, goals)[:, 0]
+
+
+def _value_numbers(loaded: dict[str, float], trained: dict[str, float]) -> dict[str, float]:
+    """J's numbers a loading fit reads back that the worker's report may lack (its held-out
+    loss, stored beside J)."""
+    return {k: v for k, v in loaded.items() if k.startswith("value_") and k not in trained}
+
+
+def _fit_worker(
+    spec: ComponentSpec,
+    name: str,
+    flat: windows.FlatData,
+    ckpt: Path,
+    snapshot_steps: tuple[int, ...],
+    threads: int,
+) -> tuple[dict[str, float], list[tuple[str, float, int]]]:
+    """One component's fit in a worker process -> (its report, the metrics it logged)."""
+    torch.set_num_threads(threads)
+    logged: list[tuple[str, float, int]] = []
+    component = Component(spec, name, "cpu")
+    result = component.fit(
+        flat, ckpt, lambda k, v, step: logged.append((k, v, step)), snapshot_steps
+    )
+    return result, logged
+
+
+def _fit_in_processes(
+    components: dict[str, Component],
+    flat: windows.FlatData,
+    ckpts: dict[str, Path],
+    log: MetricLogger,
+    snapshot_steps: tuple[int, ...],
+) -> dict[str, dict[str, float]]:
+    """Fit each component in its own (spawned) process at once -> name -> its report."""
+    from concurrent.futures import ProcessPoolExecutor
+    from multiprocessing import get_context
+
+    devices = {c.device for c in components.values()}
+    if devices != {"cpu"}:
+        # One accelerator is already shared by the levels' kernels; processes add nothing.
+        raise ValueError(f"parallel component training runs on the CPU only, got {devices}")
+    threads = max(1, torch.get_num_threads() // len(components))
+    # Spawned, not forked: a forked child inherits torch's thread pools in an undefined state.
+    with ProcessPoolExecutor(len(components), mp_context=get_context("spawn")) as pool:
+        futures = {
+            name: pool.submit(_fit_worker, c.spec, name, flat, ckpts[name], snapshot_steps, threads)
+            for name, c in components.items()
+        }
+        results = {name: future.result() for name, future in futures.items()}
+    out = {}
+    for name, (result, logged) in results.items():
+        for key, value, step in logged:
+            log(key, value, step)
+        out[name] = result
+    return out

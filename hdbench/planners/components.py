@@ -239,6 +239,14 @@ class Component:
         )
 
     # ---- training -----------------------------------------------------------------------------
+    def needs_training(self, ckpt_dir: Path) -> bool:
+        """Whether `fit` would train (rather than only load) the diffusion model or J."""
+        s = self.spec
+        ckpt_dir = Path(ckpt_dir)
+        if completed_steps(ckpt_dir) < s.train.steps:
+            return True
+        return bool(s.value_steps) and completed_steps(ckpt_dir / "value") < s.value_steps
+
     def fit(
         self,
         flat: windows.FlatData,

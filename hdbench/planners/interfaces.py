@@ -66,7 +66,11 @@ class TrainablePlanner(Policy, Protocol):
         log: MetricLogger = no_log,
         data_key: str | None = None,
         snapshot_steps: tuple[int, ...] = (),
-    ) -> TrainReport: ...
+        parallel: bool = False,
+    ) -> TrainReport:
+        """Train (resuming) and load the result; with `parallel`, independent components
+        (HD's two levels) may train at the same time in separate processes."""
+        ...
 
     def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:
         """Load the EMA weights at `step` (default: the configured budget); returns the step."""
