@@ -1,41 +1,49 @@
-"""Rebuild the paper's Table 6 (wall-clock, HD vs Diffuser on Maze2D U / M / L) on this machine.
+"""Rebuild the paper's Table 6 (wall-clock, HD vs Diffuser) on this machine, per tier's recipe.
 
-For each maze, hdbench's own planners are built with the paper's shapes (Appendix, "Wall-clock
-time H value"): Diffuser H 128 / 256 / 384 with T 64 / 256 / 256; HD's high level spans 120 / 255 /
-390 steps with K = 15 (8 / 17 / 26 subgoals, same T as Diffuser), its low level 16 steps with the
-official HD code's T = 128. Then it measures
+The planners are hdbench's own, built from `suites/tiers.yaml` (`--tier paper`: the official
+shapes: Diffuser H 128 / 256 / 384 with T 64 / 256 / 256, HD's high level over 120 / 255 / 390
+steps with K 15 and the same T, its low level on 16 steps with T 128; Hopper H 32, T 20, K 4.
+`--tier cpu`: the recipe this machine trains, e.g. T 64 and an HD low level with T 32). Then:
 
-  training  seconds per 100 updates of each component, through the real training path
+  training  seconds per 100 updates of each component through the real training path
             (`Planner.fit` -> `Component.fit` -> `Trainer`: batch gather, normalisation, autocast,
-            backward, Adam, EMA) on a tiny synthetic episode. The Trainer leaves its first 5
-            updates out of the timing (warm-up); `--train-updates` more are timed.
-  planning  seconds per `plan` call for one start/goal (open loop: Diffuser's whole H-step plan;
-            HD's subgoals plus all low-level segments in one batch) with random-init weights,
-            via `planner.plan_timing`, after one warm-up call; median of `--repeats` calls.
+            backward, Adam, EMA) on a synthetic episode; the Trainer leaves its first 5 updates
+            out (warm-up), `--train-updates` more are timed. With `--parallel-levels` HD's two
+            levels train at once, one process each with half the threads, and HD's wall-clock
+            is the slower level's; without it they train in turn and it is their sum.
+  planning  seconds per plan for one start (and goal) with random-init weights, median of
+            `--repeats` rounds after a warm-up call; in each round every planner and sampler
+            plans once, so a slow spell of the machine falls on all alike. On the mazes the
+            open-loop plan (Diffuser's whole H steps; HD's subgoals plus all low-level segments
+            in one batch), on Hopper one closed-loop plan (`plan_actions`, the tier's samples
+            per plan and guidance).
 
-The paper measured on one NVIDIA RTX 8000 GPU; its numbers are read from the paper's tex and
-printed in columns labelled "paper". The paper trains HD's two levels in parallel; we train them
-one after another and print each level and their sum.
+Each run prints a table and writes a results file (`--out`, default
+results/table6_wallclock/<tier>[-parallel][-<N>threads].json) that
+`hdbench report table6_wallclock` renders beside the paper's values
+(hdbench/report/paper/table6_wallclock.yaml) and the scores each recipe reaches.
 
 Usage:
-  .venv/bin/python bench/wallclock.py                          # U/M/L, paper shapes (~2-4 min)
-  .venv/bin/python bench/wallclock.py --mazes umaze --repeats 1 --train-updates 1   # quick check
-  .venv/bin/python bench/wallclock.py --T 32 --low-T 32 --bf16  # a cheaper CPU recipe
-Flags: --mazes, --repeats, --train-updates, --T (every model), --low-T (HD low level only),
---low-dim-mults, --grad-accumulate (paper recipe: 2), --bf16, --sample-steps (DDIM), --threads,
---device, --paper.
+  .venv/bin/python bench/wallclock.py --tier paper --parallel-levels   # the paper's shapes
+  .venv/bin/python bench/wallclock.py --tier cpu --parallel-levels --sample-steps 0 16 8
+  .venv/bin/python bench/wallclock.py --tier paper --envs umaze --repeats 1 --train-updates 1
+Flags: --tier, --envs, --repeats, --train-updates, --threads, --parallel-levels,
+--sample-steps (0 = DDPM, N = DDIM over N steps; several allowed), --set KEY=VALUE (a
+PlannerConfig field for both planners), --device, --out, --no-train, --no-plan.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
-import re
+import platform
+import shlex
 import statistics
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from datetime import datetime, timezone
 from pathlib import Path
 
 # The Trainer's progress bars would interleave with the table; tqdm reads this at import time.
@@ -43,6 +51,7 @@ os.environ.setdefault("TQDM_DISABLE", "1")
 
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
+import yaml  # noqa: E402
 
 from hdbench.data.minari_io import Episode  # noqa: E402
 from hdbench.families.maze.controllers import goal_observation  # noqa: E402
@@ -50,154 +59,184 @@ from hdbench.families.maze.env import get_maze  # noqa: E402
 from hdbench.models.normalize import LimitsNormalizer  # noqa: E402
 from hdbench.planners import build  # noqa: E402
 from hdbench.planners.config import PlannerConfig  # noqa: E402
+from hdbench.suites.tiers import load_tiers  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-PAPER_NAME = "hierarchical-diffuser-iclr2024.tex"
-PAPER_CANDIDATES = [
-    REPO / "shared" / "paper" / PAPER_NAME,
-    REPO.parent / "shared" / "paper" / PAPER_NAME,
-    Path("/work/shared/paper") / PAPER_NAME,
-]
-MAZE_LABELS = {"umaze": "U-Maze", "medium": "Medium", "large": "Large"}
-# Paper shapes. Diffuser: (H, T) from jannerm/diffuser config/maze2d.py. HD: high-level span in
-# dense steps (Appendix "Wall-clock time H value"), high T as Diffuser's.
-SHAPES = {
-    "umaze": {"diffuser": (128, 64), "hd": (120, 64)},
-    "medium": {"diffuser": (256, 256), "hd": (255, 256)},
-    "large": {"diffuser": (384, 256), "hd": (390, 256)},
+LABELS = {"umaze": "U-Maze", "medium": "Medium", "large": "Large", "hopper": "Hopper"}
+# env -> (family, tier group, obs_dim, act_dim). Hopper is the paper's Hopper-Medium-Expert.
+ENVS = {
+    "umaze": ("maze2d", "umaze", 4, 2),
+    "medium": ("maze2d", "medium", 4, 2),
+    "large": ("maze2d", "large", 4, 2),
+    "hopper": ("locomotion", "hopper-medium-expert", 11, 3),
 }
-K = 15
-OBS_DIM, ACT_DIM = 4, 2
+PLANNERS = {"Diffuser": ("diffuser", "flat"), "HD": ("hd", "hierarchical")}
 MAX_SPEED = 5.23  # PointMaze clips |v| at about this (the generated data's range)
+WARMUP_UPDATES = 5  # hdbench.models.trainer.Trainer leaves its first 5 updates out of timing
 
 
-# ---- the paper's numbers ---------------------------------------------------------------------
-@dataclass
-class PaperRow:
-    train: dict[str, float]  # maze -> s / 100 updates
-    plan: dict[str, float]  # maze -> s / plan
-
-
-def read_paper_table6(path: Path | None) -> dict[str, PaperRow] | None:
-    """{'HD': PaperRow, 'Diffuser': PaperRow} from the tex's wall-clock table, or None."""
-    candidates = [path] if path else PAPER_CANDIDATES
-    tex_path = next((p for p in candidates if p is not None and p.is_file()), None)
-    if tex_path is None:
-        return None
-    tex = tex_path.read_text(encoding="utf-8", errors="replace")
-    label = tex.find(r"\label{wall-clock}")
-    begin = tex.rfind(r"\begin{tabular}", 0, label)
-    end = tex.find(r"\end{tabular}", begin)
-    if label < 0 or begin < 0 or end < 0:
-        return None
-    rows: dict[str, PaperRow] = {}
-    for line in tex[begin:end].splitlines():
-        cells = [c.strip() for c in line.replace(r"\\", "").split("&")]
-        name = cells[0]
-        if name not in ("HD", "Diffuser") or len(cells) < 9:
-            continue
-        # A cell may be "\multicolumn{1}{r}{\textbf{8.0}}": its value is the last number in it.
-        values = [float(re.findall(r"\d+(?:\.\d+)?", c)[-1]) for c in cells[1:9]]
-        mazes = ("umaze", "medium", "large")  # then MuJoCo (Hopper), not rebuilt here
-        rows[name] = PaperRow(
-            train=dict(zip(mazes, values[0:3], strict=True)),
-            plan=dict(zip(mazes, values[4:7], strict=True)),
-        )
-    return rows if {"HD", "Diffuser"} <= rows.keys() else None
+# ---- recipes ---------------------------------------------------------------------------------
+def recipe(
+    args, env: str, label: str, train_steps: int, sample_steps: int | None = None
+) -> PlannerConfig:
+    """The tier's config for (env, planner) as `tiers.yaml` resolves it for a suite, with the
+    run's overrides, a short training budget and no checkpoints; `sample_steps` plans with
+    DDIM over that many timesteps (None: DDPM over all T, as trained)."""
+    family, group, _, _ = ENVS[env]
+    planner, structure = PLANNERS[label]
+    tier = getattr(load_tiers(REPO / "suites" / "tiers.yaml"), args.tier)
+    values: dict = {}
+    for layer in tier.planner_layers(family, group, structure):
+        values.update(layer)
+    values.update(args.set)
+    values.update(
+        planner=planner,
+        train_steps=train_steps,
+        checkpoint_every=10**9,
+        value_train_steps=values.get("value_train_steps", 0) and 1,
+        ema_tracked=[],
+        ema_every=1,
+        sample_steps=sample_steps,
+    )
+    return PlannerConfig.model_validate(values)
 
 
 # ---- inputs ----------------------------------------------------------------------------------
-def synthetic_episode(maze: str, length: int, seed: int = 0) -> Episode:
-    """One random-walk episode inside the maze's bounds (content is irrelevant for timing)."""
-    spec = get_maze(maze)
+def synthetic_episode(env: str, length: int, seed: int = 0) -> Episode:
+    """One random episode (inside the maze's bounds for mazes); content is irrelevant for
+    timing."""
+    _, _, obs_dim, act_dim = ENVS[env]
     rng = np.random.default_rng(seed)
-    half = np.array([spec.cols / 2, spec.rows / 2])
-    pos = np.clip(np.cumsum(rng.normal(0, 0.05, (length + 1, 2)), axis=0), -half, half)
-    vel = rng.uniform(-MAX_SPEED, MAX_SPEED, (length + 1, 2))
+    obs = rng.normal(0, 1, (length + 1, obs_dim))
+    if ENVS[env][0] == "maze2d":
+        spec = get_maze(env)
+        half = np.array([spec.cols / 2, spec.rows / 2])
+        pos = np.clip(np.cumsum(rng.normal(0, 0.05, (length + 1, 2)), axis=0), -half, half)
+        obs = np.concatenate([pos, rng.uniform(-MAX_SPEED, MAX_SPEED, (length + 1, 2))], axis=1)
     return Episode(
-        observations=np.concatenate([pos, vel], axis=1).astype(np.float32),
-        actions=rng.uniform(-1, 1, (length, ACT_DIM)).astype(np.float32),
-        rewards=np.zeros(length, dtype=np.float32),
+        observations=obs.astype(np.float32),
+        actions=rng.uniform(-1, 1, (length, act_dim)).astype(np.float32),
+        rewards=rng.uniform(0, 1, length).astype(np.float32),
     )
 
 
-def start_and_goal(maze: str) -> tuple[np.ndarray, np.ndarray]:
-    """(1, 4) start at rest in the free cell farthest from D4RL's goal cell; (1, 4) goal at rest."""
-    spec = get_maze(maze)
+def start_and_goal(env: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """Mazes: (1, 4) start at rest in the free cell farthest from D4RL's goal cell and (1, 4)
+    goal at rest; Hopper: (1, 11) observation, no goal."""
+    _, _, obs_dim, _ = ENVS[env]
+    if ENVS[env][0] != "maze2d":
+        return np.zeros((1, obs_dim), dtype=np.float32), None
+    spec = get_maze(env)
     cells = spec.free_cells
     far = cells[np.abs(cells - np.asarray(spec.goal_cell)).sum(axis=1).argmax()]
-    start = np.zeros((1, OBS_DIM), dtype=np.float32)
+    start = np.zeros((1, obs_dim), dtype=np.float32)
     start[0, :2] = spec.cell_to_xy(far)
     return start, goal_observation(spec.cell_to_xy(np.asarray(spec.goal_cell))[None])
 
 
-def maze_normalizer(maze: str, feature_dim: int) -> LimitsNormalizer:
-    """Limits for [x, y, vx, vy, actions...] of a maze (what `fit` would find on its data)."""
-    spec = get_maze(maze)
-    obs_hi = np.array([spec.cols / 2, spec.rows / 2, MAX_SPEED, MAX_SPEED], dtype=np.float32)
-    n_act = feature_dim - OBS_DIM
-    hi = np.concatenate([obs_hi, np.ones(n_act, dtype=np.float32)])
+def unit_normalizer(env: str, feature_dim: int) -> LimitsNormalizer:
+    """Limits a fit would find on the data: the maze's bounds, +-1 for actions, +-3 else."""
+    _, _, obs_dim, _ = ENVS[env]
+    hi = np.full(feature_dim, 3.0, dtype=np.float32)
+    hi[obs_dim:] = 1.0
+    if ENVS[env][0] == "maze2d":
+        spec = get_maze(env)
+        hi[:obs_dim] = [spec.cols / 2, spec.rows / 2, MAX_SPEED, MAX_SPEED]
     return LimitsNormalizer(-hi, hi)
 
 
 # ---- measurements ----------------------------------------------------------------------------
-def planner_config(args, maze: str, kind: str, train_steps: int) -> PlannerConfig:
-    horizon, T = SHAPES[maze][kind]
-    if args.T is not None:
-        T = args.T
-    low_T = args.low_T if args.low_T is not None else (args.T if args.T is not None else 128)
-    return PlannerConfig(
-        planner=kind,
-        horizon=horizon,
-        K=K,
-        n_diffusion_steps=T,
-        low_n_diffusion_steps=low_T,
-        dim=32,
-        dim_mults=(1, 4, 8),
-        low_dim_mults=tuple(args.low_dim_mults),
-        kernel_size=5,
-        batch_size=32,
-        grad_accumulate=args.grad_accumulate,
-        train_steps=train_steps,
-        checkpoint_every=10**9,
-        bf16=args.bf16,
-        sample_steps=args.sample_steps,
-    )
-
-
-WARMUP_UPDATES = 5  # hdbench.models.trainer.Trainer leaves its first 5 updates out of timing
-
-
-def time_training(args, maze: str, kind: str) -> dict[str, float]:
+def time_training(args, env: str, label: str) -> dict[str, float]:
     """Component name -> seconds per 100 updates, measured by hdbench's own Trainer."""
-    config = planner_config(args, maze, kind, WARMUP_UPDATES + args.train_updates)
-    planner = build(config, obs_dim=OBS_DIM, act_dim=ACT_DIM, device=args.device)
+    config = recipe(args, env, label, WARMUP_UPDATES + args.train_updates)
+    config = config.model_copy(update={"value_train_steps": 0, "guide_scale": 0.0})
+    _, _, obs_dim, act_dim = ENVS[env]
+    planner = build(config, obs_dim=obs_dim, act_dim=act_dim, device=args.device)
     span = max(c.spec.span for c in planner.components.values())
-    episode = synthetic_episode(maze, span + 64)
+    episode = synthetic_episode(env, span + 64)
+    parallel = args.parallel_levels and len(planner.components) > 1
     with tempfile.TemporaryDirectory(prefix="hdbench-wallclock-") as root:
-        report = planner.fit([episode], Path(root))
+        report = planner.fit([episode], Path(root), parallel=parallel)
     return {name: r["sec_per_100_updates"] for name, r in report.components.items()}
 
 
-def time_planning(args, maze: str, kind: str) -> tuple[float, dict[str, str]]:
-    """(median seconds per plan for one start/goal, component shapes) with random-init weights."""
-    config = planner_config(args, maze, kind, 1)
-    planner = build(config, obs_dim=OBS_DIM, act_dim=ACT_DIM, device=args.device)
+def planning_setup(args, env: str, label: str, sample_steps: int | None):
+    """(a plan call for one start, component shapes) with random-init weights."""
+    config = recipe(args, env, label, 1, sample_steps)
+    _, _, obs_dim, act_dim = ENVS[env]
+    planner = build(config, obs_dim=obs_dim, act_dim=act_dim, device=args.device)
     shapes = {}
     for name, component in planner.components.items():
-        component.normalizer = maze_normalizer(maze, component.spec.feature_dim)
+        component.normalizer = unit_normalizer(env, component.spec.feature_dim)
         component.diffusion.eval()
+        if config.guide_scale:
+            # Guided sampling and ranking by J, as the tier plans (random-init J).
+            component.value_net = component._build_value_net().eval()
         s = component.spec
-        shapes[name] = f"{s.length}x{s.feature_dim} T{s.n_diffusion_steps}"
-    if "high" in planner.components and "low" in planner.components:
+        steps = component.sample_steps or s.n_diffusion_steps
+        sampler = f"DDIM {steps}" if component.sample_steps else f"DDPM {steps}"
+        shapes[name] = f"{s.length}x{s.feature_dim} {sampler}"
+    if config.n_samples > 1:
+        shapes = {k: f"{v}, {config.n_samples} samples" for k, v in shapes.items()}
+    if "low" in planner.components:
         n_segments = planner.components["high"].spec.length - 1
         shapes["low"] += f" ({n_segments} segments in one batch)"
-    starts, goals = start_and_goal(maze)
-    timings = planner.plan_timing(starts, goals, batch_sizes=(1,) * args.repeats)
-    return statistics.median(t.seconds for t in timings), shapes
+    start, goal = start_and_goal(env)
+    if ENVS[env][0] == "maze2d":
+        return (lambda: planner.plan(start, goal)), shapes
+    return (lambda: planner.plan_actions(start, None)), shapes
 
 
-# ---- report ----------------------------------------------------------------------------------
+def time_planning(args, env: str) -> list[dict]:
+    """Median seconds per plan of every (planner, sampler) on `env`. The calls take turns, one
+    of each per round, so a slow spell of a shared machine falls on all of them alike and
+    the ratios between them hold even when absolute seconds drift."""
+    setups = {}
+    for label in PLANNERS:
+        for steps in args.sample_steps:
+            if steps and recipe(args, env, label, 1).guide_scale:
+                continue  # guided sampling is DDPM only (PlannerConfig)
+            setups[(label, steps or None)] = planning_setup(args, env, label, steps or None)
+    seconds: dict[tuple, list[float]] = {key: [] for key in setups}
+    for call, _ in setups.values():
+        call()  # warm-up
+    for _ in range(args.repeats):
+        for key, (call, _) in setups.items():
+            tick = time.perf_counter()
+            call()
+            seconds[key].append(time.perf_counter() - tick)
+    return [
+        {
+            "env": env,
+            "planner": label,
+            "sample_steps": steps,
+            "plan_s": statistics.median(seconds[(label, steps)]),
+            "plan_s_all": [round(x, 4) for x in seconds[(label, steps)]],
+            "shapes": setups[(label, steps)][1],
+        }
+        for label, steps in setups
+    ]
+
+
+def machine() -> dict[str, str | int]:
+    """What the timings ran on: CPU model, cores, torch, threads."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count() or 1,
+        "torch": torch.__version__,
+        "threads": torch.get_num_threads(),
+    }
+
+
+# ---- output ----------------------------------------------------------------------------------
 def _f(x: float | None, digits: int = 2) -> str:
     return "n/a" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
 
@@ -208,138 +247,158 @@ def _ratio(a: float | None, b: float | None) -> str:
     return f"{a / b:.1f}x"
 
 
+def hd_train_wall(train: dict[str, float], parallel: bool) -> float:
+    """HD's training wall-clock per 100 updates: the slower level when they train at once,
+    their sum in turn."""
+    return max(train.values()) if parallel else sum(train.values())
+
+
+def variant_name(args) -> str:
+    """The results file's name: the tier, then what differs from its recipe."""
+    parts = [args.tier]
+    if args.parallel_levels:
+        parts.append("parallel")
+    if args.threads != 2:
+        parts.append(f"{args.threads}threads")
+    parts += [f"{k}{v}".replace(" ", "") for k, v in sorted(args.set.items())]
+    if args.device != "cpu":
+        parts.append(args.device.replace(":", ""))
+    return "-".join(parts)
+
+
+def _parse_set(text: str) -> tuple[str, object]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"--set wants KEY=VALUE, got {text!r}")
+    key, value = text.split("=", 1)
+    if key not in PlannerConfig.model_fields:
+        raise argparse.ArgumentTypeError(f"--set: {key!r} is not a PlannerConfig field")
+    return key, yaml.safe_load(value)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(
         description="Rebuild the paper's Table 6 (wall-clock, HD vs Diffuser) here.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=__doc__,
     )
-    parser.add_argument("--mazes", nargs="+", choices=list(SHAPES), default=list(SHAPES))
-    parser.add_argument("--repeats", type=int, default=3, help="timed plan calls (median)")
+    parser.add_argument("--tier", choices=["paper", "cpu", "smoke"], default="paper")
+    parser.add_argument("--envs", nargs="+", choices=list(ENVS), default=list(ENVS))
+    parser.add_argument(
+        "--repeats", type=int, default=5, help="timed rounds of plan calls (median)"
+    )
     parser.add_argument(
         "--train-updates", type=int, default=5, help="timed updates per component after warm-up"
     )
-    parser.add_argument("--T", type=int, default=None, help="diffusion steps for every model")
+    parser.add_argument("--threads", type=int, default=2)
     parser.add_argument(
-        "--low-T",
-        type=int,
-        default=None,
-        help="HD low level's T (default: --T if given, else 128 as in the official HD code)",
+        "--parallel-levels",
+        action="store_true",
+        help="train HD's two levels at once, one process each with half the threads",
     )
-    parser.add_argument(
-        "--low-dim-mults",
-        type=lambda s: [int(m) for m in s.split(",")],
-        default=[1, 4, 8],
-        help="HD low level's U-Net, e.g. 1,2,4 (default 1,4,8 as the official HD code)",
-    )
-    parser.add_argument(
-        "--grad-accumulate", type=int, default=2, help="batches per update (paper recipe: 2)"
-    )
-    parser.add_argument("--bf16", action="store_true", help="bf16 autocast in training")
     parser.add_argument(
         "--sample-steps",
         type=int,
-        default=None,
-        help="plan with DDIM over this many timesteps (default: DDPM over all T)",
+        nargs="+",
+        default=[0],
+        metavar="N",
+        help="samplers to time planning with, for both planners: 0 = DDPM over all T (as "
+        "trained), N = DDIM over N timesteps (default: 0)",
     )
-    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument(
+        "--set",
+        type=_parse_set,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a PlannerConfig field for both planners (repeatable)",
+    )
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--no-train", action="store_true", help="skip the training timings")
     parser.add_argument("--no-plan", action="store_true", help="skip the planning timings")
-    parser.add_argument("--paper", type=Path, default=None, help="path to the paper's .tex")
+    parser.add_argument("--out", type=Path, default=None, help="results file (JSON)")
     args = parser.parse_args(argv)
-    if args.repeats < 1 or args.train_updates < 1:
-        parser.error("--repeats and --train-updates must be >= 1")
+    args.set = dict(args.set)
+    if args.repeats < 1 or args.train_updates < 1 or min(args.sample_steps) < 0:
+        parser.error("--repeats and --train-updates must be >= 1, --sample-steps >= 0")
+    out = args.out or REPO / "results" / "table6_wallclock" / f"{variant_name(args)}.json"
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
 
-    paper = read_paper_table6(args.paper)
     load_before = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    train: dict[str, dict[str, dict[str, float]]] = {}
-    plan: dict[str, dict[str, float]] = {}
-    shapes: dict[str, dict[str, dict[str, str]]] = {}
+    train_rows, plan_rows = [], []
     t_start = time.perf_counter()
-    for maze in args.mazes:
-        train[maze], plan[maze], shapes[maze] = {}, {}, {}
-        for kind in ("diffuser", "hd"):
-            if not args.no_train:
-                train[maze][kind] = time_training(args, maze, kind)
-            if not args.no_plan:
-                plan[maze][kind], shapes[maze][kind] = time_planning(args, maze, kind)
-            print(f"[{time.perf_counter() - t_start:6.1f}s] {maze} {kind} done", file=sys.stderr)
+    for env in args.envs:
+        for label in [] if args.no_train else PLANNERS:
+            rates = time_training(args, env, label)
+            train_rows.append({"env": env, "planner": label, "s_per_100_updates": rates})
+        if not args.no_plan:
+            plan_rows += time_planning(args, env)
+        print(f"[{time.perf_counter() - t_start:6.1f}s] {env} done", file=sys.stderr)
+    result = {
+        "command": "python bench/wallclock.py " + shlex.join(argv or sys.argv[1:]),
+        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "tier": args.tier,
+        "variant": variant_name(args),
+        "device": args.device,
+        "machine": machine(),
+        "load_before": round(load_before, 2),
+        "train_updates_timed": args.train_updates,
+        "plan_repeats": args.repeats,
+        "parallel_levels": bool(args.parallel_levels),
+        "overrides": args.set,
+        "train": train_rows,
+        "plan": plan_rows,
+    }
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=1) + "\n")
+    print_tables(result)
+    print(f"\nWritten {out} ({time.perf_counter() - t_start:.0f} s).")
 
-    device = args.device if args.device != "cpu" else f"cpu, {args.threads} threads"
+
+def print_tables(result: dict) -> None:
+    m = result["machine"]
     print(
-        f"# Table 6 rebuilt: hdbench planners on {device}, torch {torch.__version__}"
-        f"{', bf16 autocast' if args.bf16 else ', fp32'}"
+        f"# Table 6 rebuilt, tier {result['tier']} ({result['variant']}): {m['cpu']}, "
+        f"{m['threads']} threads, torch {m['torch']}"
     )
-    cores = os.cpu_count() or 1
-    if load_before >= 0.5:
+    if result["load_before"] >= 0.5:
         print(
-            f"(warning: load average {load_before:.1f} on {cores} cores before the run: other "
-            "jobs were running, so CPU timings are inflated, small models the most)"
+            f"(warning: load average {result['load_before']:.1f} on {m['cores']} cores before "
+            "the run: other jobs were running, so CPU timings are inflated)"
         )
-    if args.bf16 and args.device != "cpu":
-        print("(note: hdbench's Trainer autocasts on 'cpu' only, so --bf16 has no effect here)")
-    print()
-    print(
-        f"Training: batch 32 x {args.grad_accumulate} accumulated per update, "
-        f"{args.train_updates} timed updates after {WARMUP_UPDATES} warm-up. "
-        f"Planning: one start/goal, random-init weights, median of {args.repeats} after a warm-up"
-        + (f", DDIM over {args.sample_steps} steps." if args.sample_steps else ", DDPM.")
-    )
-    if paper is None:
-        print("Paper values: not found (pass --paper PATH to the tex); shown as n/a.")
-    else:
-        print("Columns marked *paper* are the paper's Table 6 (one NVIDIA RTX 8000 GPU).")
-    print()
-
-    def paper_value(row: str, table: str, maze: str) -> float | None:
-        return None if paper is None else getattr(paper[row], table)[maze]
-
-    if not args.no_train:
-        print("## Training: seconds per 100 updates")
-        print()
-        print(
-            "| maze | Diffuser | HD high | HD low | HD high+low | Diffuser / HD "
-            "| *paper* Diffuser | *paper* HD | *paper* Diffuser / HD |"
-        )
-        print("|---|---|---|---|---|---|---|---|---|")
-        for maze in args.mazes:
-            d = train[maze]["diffuser"]["dense"]
-            hi, lo = train[maze]["hd"]["high"], train[maze]["hd"]["low"]
-            hd = hi + lo
-            pd_, ph = paper_value("Diffuser", "train", maze), paper_value("HD", "train", maze)
+    if result["train"]:
+        parallel = result["parallel_levels"]
+        train = {(r["env"], r["planner"]): r["s_per_100_updates"] for r in result["train"]}
+        how = "at once (max)" if parallel else "in turn (sum)"
+        print("\n## Training: seconds per 100 updates\n")
+        print(f"| env | Diffuser | HD high | HD low | HD levels {how} | Diffuser / HD |")
+        print("|---|---|---|---|---|---|")
+        for env in dict.fromkeys(r["env"] for r in result["train"]):
+            d, hd = train[(env, "Diffuser")]["dense"], train[(env, "HD")]
+            wall = hd_train_wall(hd, parallel)
             print(
-                f"| {MAZE_LABELS[maze]} | {_f(d, 1)} | {_f(hi, 1)} | {_f(lo, 1)} | {_f(hd, 1)} "
-                f"| {_ratio(d, hd)} | {_f(pd_, 1)} | {_f(ph, 1)} | {_ratio(pd_, ph)} |"
+                f"| {LABELS[env]} | {_f(d, 1)} | {_f(hd['high'], 1)} | {_f(hd['low'], 1)} "
+                f"| {_f(wall, 1)} | {_ratio(d, wall)} |"
             )
-        print()
-        print(
-            "HD high+low: the levels trained one after another (the paper trains them in "
-            "parallel, where max(high, low) is the comparable figure)."
-        )
-        print()
-    if not args.no_plan:
-        print("## Planning: seconds per plan (batch 1)")
-        print()
-        print(
-            "| maze | Diffuser | HD | Diffuser / HD | *paper* Diffuser | *paper* HD "
-            "| *paper* Diffuser / HD | shapes (points x features, T) |"
-        )
-        print("|---|---|---|---|---|---|---|---|")
-        for maze in args.mazes:
-            d, h = plan[maze]["diffuser"], plan[maze]["hd"]
-            pd_, ph = paper_value("Diffuser", "plan", maze), paper_value("HD", "plan", maze)
-            s = shapes[maze]
-            hd_shapes = f"HD high {s['hd']['high']}, low {s['hd']['low']}"
-            shape_text = f"Diffuser {s['diffuser']['dense']}; {hd_shapes}"
+    if result["plan"]:
+        plan = {(r["env"], r["planner"], r["sample_steps"]): r for r in result["plan"]}
+        print("\n## Planning: seconds per plan (batch 1)\n")
+        print("| env | sampler | Diffuser | HD | Diffuser / HD | shapes |")
+        print("|---|---|---|---|---|---|")
+        for env, _, steps in dict.fromkeys((e, None, n) for e, _, n in plan):
+            d, h = plan.get((env, "Diffuser", steps)), plan.get((env, "HD", steps))
+            if d is None or h is None:
+                continue
+            shapes = "; ".join(
+                f"{label} {name} {text}"
+                for label, r in (("Diffuser", d), ("HD", h))
+                for name, text in r["shapes"].items()
+            )
+            sampler = f"DDIM {steps}" if steps else "DDPM"
             print(
-                f"| {MAZE_LABELS[maze]} | {_f(d)} | {_f(h)} | {_ratio(d, h)} | {_f(pd_, 1)} "
-                f"| {_f(ph, 1)} | {_ratio(pd_, ph)} | {shape_text} |"
+                f"| {LABELS[env]} | {sampler} | {_f(d['plan_s'])} | {_f(h['plan_s'])} "
+                f"| {_ratio(d['plan_s'], h['plan_s'])} | {shapes} |"
             )
-        print()
-    print(f"Total {time.perf_counter() - t_start:.0f} s.")
 
 
 if __name__ == "__main__":

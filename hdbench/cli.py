@@ -156,14 +156,22 @@ def _executor(args: argparse.Namespace):
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from hdbench.report.render import render_report
+    from hdbench.report import wallclock
 
-    readme = render_report(args.suite, results_dir=args.results_dir, out_dir=args.out)
-    print(f"report: {readme}")
-    if not args.no_mlflow:
+    if args.suite == wallclock.NAME:
+        # Not a suite: the wall-clock benchmark's results (bench/wallclock.py).
+        root = args.results_dir.parent if args.results_dir else None
+        readme = wallclock.render(results_root=root, out_dir=args.out)
+        name = wallclock.NAME
+    else:
+        from hdbench.report.render import render_report
         from hdbench.suites import load_suite
 
-        _log_report(readme, load_suite(args.suite).name)
+        readme = render_report(args.suite, results_dir=args.results_dir, out_dir=args.out)
+        name = load_suite(args.suite).name
+    print(f"report: {readme}")
+    if not args.no_mlflow:
+        _log_report(readme, name)
     return 0
 
 
@@ -398,7 +406,11 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         description="Render the suite's report from its results alone (nothing is run): tables "
         "beside the paper's values, claims with bootstrap intervals, floors, figures, cost.",
     )
-    report.add_argument("suite", help="suite name or path")
+    report.add_argument(
+        "suite",
+        help="suite name or path, or table6_wallclock (bench/wallclock.py's results, rendered "
+        "beside the paper's Table 6)",
+    )
     report.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
     report.add_argument("--out", type=Path, default=None, help="default reports/<suite>")
     report.add_argument("--no-mlflow", action="store_true", help="do not log the report to MLflow")

@@ -224,7 +224,9 @@ def test_ddim_planning_shares_the_models_and_holds_the_pins(umaze_episodes, tmp_
     ddpm = planners.build(PlannerConfig(planner="hd", horizon=120, K=15, **TINY), 4, 2)
     ddpm.fit(umaze_episodes, tmp_path, data_key="k")
     fast = planners.build(
-        PlannerConfig(planner="hd", horizon=120, K=15, sample_steps=2, **TINY), 4, 2
+        PlannerConfig(planner="hd", horizon=120, K=15, sample_steps=2, low_sample_steps=3, **TINY),
+        4,
+        2,
     )
     # Sampling only: the same trained models, loaded from the same folders.
     assert fast.component_keys("k") == ddpm.component_keys("k")
@@ -240,13 +242,16 @@ def test_ddim_planning_shares_the_models_and_holds_the_pins(umaze_episodes, tmp_
 
         component.diffusion.sample_ddim = counted
     subgoals, full = fast.plan_full(starts, goals)
-    assert calls == [2, 2]  # high level, then all low-level segments in one batch
+    # The high level with its 2 steps, then all low-level segments in one batch with 3.
+    assert calls == [2, 3]
     np.testing.assert_array_equal(full[:, ::15, :4], subgoals)
     np.testing.assert_array_equal(subgoals[:, -1], goals)
     with pytest.raises(ConfigError, match="sample_steps"):
         planners.build(
             PlannerConfig(planner="hd", horizon=120, sample_steps=2, guide_scale=0.1, **TINY), 4, 2
         )
+    with pytest.raises(ConfigError, match="low_sample_steps: 3 without sample_steps"):
+        planners.build(PlannerConfig(planner="hd", horizon=120, low_sample_steps=3, **TINY), 4, 2)
 
 
 def test_tracked_averages_share_one_run_and_the_pick_loads_its_own(

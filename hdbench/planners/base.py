@@ -104,8 +104,9 @@ class DiffusionPlanner:
         self.components: dict[str, Component] = {
             name: Component(spec, name, device) for name, spec in self.specs().items()
         }
-        for component in self.components.values():
-            component.sample_steps = config.sample_steps
+        for name, component in self.components.items():
+            low = name == "low" and config.low_sample_steps is not None
+            component.sample_steps = config.low_sample_steps if low else config.sample_steps
         self.generator = torch.Generator(device=device).manual_seed(config.seed)
         self.data_key: str | None = None
 

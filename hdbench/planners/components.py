@@ -487,11 +487,17 @@ class Component:
         cond = Conditioning.at_steps(
             batch, s.length, s.feature_dim, steps, values, slice(0, s.obs_dim)
         )
-        if self.sample_steps is not None and guidance is None:
-            steps_ddim = min(self.sample_steps, s.n_diffusion_steps)
-            x = self.diffusion.sample_ddim(cond, batch, steps_ddim, generator=generator)
-        else:
+        if guidance is not None:
             x = self.diffusion.sample(cond, batch, guidance=guidance, generator=generator)
+        else:
+            # No gradient anywhere: inference mode drops autograd's per-op bookkeeping
+            # (measured 2-5% per network call at batch 1 on the CPU).
+            with torch.inference_mode():
+                if self.sample_steps is not None:
+                    steps_ddim = min(self.sample_steps, s.n_diffusion_steps)
+                    x = self.diffusion.sample_ddim(cond, batch, steps_ddim, generator=generator)
+                else:
+                    x = self.diffusion.sample(cond, batch, generator=generator)
         out = norm.unnormalize(x.float().cpu().numpy())
         for step in steps:
             # Pins are held exactly in normalised space; restore the caller's values bit for bit.

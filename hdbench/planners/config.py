@@ -81,6 +81,8 @@ class PlannerConfig(BaseModel):
     # Plan with deterministic DDIM over this many of the training timesteps (each component's T
     # caps it); None samples DDPM over all T, as trained. Sampling only: models are shared.
     sample_steps: int | None = Field(None, ge=1)
+    # HD's low level only: DDIM over this many of its timesteps (None: as `sample_steps`).
+    low_sample_steps: int | None = Field(None, ge=1)
 
 
 def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
@@ -119,6 +121,11 @@ def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
             )
     if config.n_samples < 1:
         raise ConfigError(f"key n_samples: {config.n_samples}; allowed: integers >= 1")
+    if config.low_sample_steps is not None and config.sample_steps is None:
+        raise ConfigError(
+            f"key low_sample_steps: {config.low_sample_steps} without sample_steps; allowed: "
+            "set sample_steps too (DDIM for the high level), or leave low_sample_steps unset"
+        )
     if config.sample_steps is not None and config.guide_scale:
         raise ConfigError(
             f"key sample_steps: {config.sample_steps} with guide_scale {config.guide_scale}; "

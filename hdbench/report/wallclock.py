@@ -1,0 +1,287 @@
+"""The Table 6 report (wall-clock, HD vs Diffuser): rendered from the results files that
+`bench/wallclock.py` writes, beside the paper's values and the score each recipe reaches.
+
+Inputs, all inside the project:
+  results/table6_wallclock/*.json   one file per benchmark run (a tier's recipe on one machine)
+  hdbench/report/paper/table6_wallclock.yaml   the paper's Table 6 (one RTX 8000 GPU)
+  results/table6_latency/           D4RL-scale scores of the cpu tier's models per sampler
+  suites/table1_maze2d.yaml         the paper's Table 1 scores (its recipe, 2M updates)
+Absolute seconds compare only on the same hardware, so the headline is the ratio Diffuser / HD
+measured within one run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from importlib import resources
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from hdbench.paths import project_root
+from hdbench.results import load_cells, load_episodes
+from hdbench.stats import mean_se
+
+NAME = "table6_wallclock"
+SCORE_SUITE = "table6_latency"
+PAPER_SCORE_SUITE = "table1_maze2d"
+ENV_LABELS = {"umaze": "U-Maze", "medium": "Medium", "large": "Large", "hopper": "Hopper"}
+# Maze benchmark env -> the suites' env name (Hopper's scores are not part of this report).
+SCORE_ENVS = {"umaze": "maze2d-umaze", "medium": "maze2d-medium", "large": "maze2d-large"}
+PLANNER_KEYS = {"Diffuser": "diffuser", "HD": "hd"}
+
+
+def paper_values() -> dict:
+    """The paper's Table 6: {'train_s_per_100_updates' | 'plan_s': {planner: {env: s}}, ...}."""
+    text = resources.files("hdbench.report").joinpath("paper/table6_wallclock.yaml").read_text()
+    return yaml.safe_load(text)
+
+
+def load_runs(results_dir: Path) -> list[dict]:
+    """Every benchmark run's results, by file name."""
+    runs = []
+    for path in sorted(Path(results_dir).glob("*.json")):
+        run = json.loads(path.read_text())
+        run["file"] = path.name
+        runs.append(run)
+    return runs
+
+
+def hd_train_wall(rates: dict[str, float], parallel: bool) -> float:
+    """HD's training wall-clock per 100 updates: the slower level when the levels trained at
+    once, their sum when in turn."""
+    return max(rates.values()) if parallel else sum(rates.values())
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b and math.isfinite(a) and math.isfinite(b) else math.nan
+
+
+def train_table(runs: list[dict], paper: dict) -> pd.DataFrame:
+    """One row per (run, env): seconds per 100 updates of Diffuser and of each HD level, HD's
+    wall-clock, the ratio, and the paper's values beside them."""
+    rows = []
+    for run in runs:
+        rates = {(r["env"], r["planner"]): r["s_per_100_updates"] for r in run["train"]}
+        for env in dict.fromkeys(r["env"] for r in run["train"]):
+            d = rates[(env, "Diffuser")]["dense"]
+            hd = rates[(env, "HD")]
+            wall = hd_train_wall(hd, run["parallel_levels"])
+            pd_ = paper["train_s_per_100_updates"]["Diffuser"].get(env, math.nan)
+            ph = paper["train_s_per_100_updates"]["HD"].get(env, math.nan)
+            rows.append(
+                {
+                    "run": run["variant"],
+                    "env": ENV_LABELS[env],
+                    "Diffuser": d,
+                    "HD high": hd["high"],
+                    "HD low": hd["low"],
+                    "HD levels": "at once" if run["parallel_levels"] else "in turn",
+                    "HD": wall,
+                    "Diffuser / HD": _ratio(d, wall),
+                    "paper Diffuser": pd_,
+                    "paper HD": ph,
+                    "paper Diffuser / HD": _ratio(pd_, ph),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def latency_scores(results_root: Path) -> pd.DataFrame:
+    """Finished cells of the latency suite: tier, env, planner, sample_steps (None = DDPM),
+    label, mean and s.e. of the D4RL-scale score at the cell's final evaluation."""
+    root = Path(results_root) / SCORE_SUITE
+    cells = load_cells(root)
+    episodes = load_episodes(root)
+    cols = ["tier", "env", "planner", "sample_steps", "label", "score", "se", "episodes"]
+    if cells.empty or episodes.empty:
+        return pd.DataFrame(columns=cols)
+    rows = []
+    for _, cell in cells[cells["status"] == "finished"].iterrows():
+        eps = episodes[episodes["cell_key"] == cell["key"]]
+        if eps.empty or cell["kind"] != "planner":
+            continue
+        final = eps[eps["updates"] == eps["updates"].max()]["score"]
+        mean, se = mean_se(final)
+        steps = cell.get("cfg_sample_steps")
+        rows.append(
+            {
+                "tier": cell["tier"],
+                "env": cell["env"],
+                "planner": cell["planner"],
+                "sample_steps": None if pd.isna(steps) else int(steps),
+                "label": cell["label"],
+                "score": mean,
+                "se": se,
+                "episodes": len(final),
+            }
+        )
+    return pd.DataFrame(rows, columns=cols)
+
+
+def paper_scores(suites_dir: Path) -> dict[tuple[str, str], str]:
+    """(suite env, planner label) -> the paper's Table 1 score text, e.g. '123.0 ± 6.4'."""
+    path = Path(suites_dir) / f"{PAPER_SCORE_SUITE}.yaml"
+    if not path.is_file():
+        return {}
+    paper = yaml.safe_load(path.read_text()).get("paper") or {}
+    return {(env, label): str(v) for env, cols in paper.items() for label, v in cols.items()}
+
+
+def _score_text(
+    run: dict, env: str, planner: str, steps: int | None, ours: pd.DataFrame, paper: dict
+) -> str:
+    """The score the run's recipe reaches on `env`: ours from the latency suite for the cpu
+    tier, the paper's Table 1 for its own recipe (DDPM), else n/a."""
+    suite_env = SCORE_ENVS.get(env)
+    if suite_env is None:
+        return "n/a"
+    if run["tier"] == "paper":
+        text = paper.get((suite_env, planner)) if steps is None else None
+        return f"{text} (paper, 2M updates)" if text else "n/a"
+    hit = ours[
+        (ours["tier"] == run["tier"])
+        & (ours["env"] == suite_env)
+        & (ours["planner"] == PLANNER_KEYS[planner])
+        & (ours["sample_steps"].apply(lambda s: (None if pd.isna(s) else int(s)) == steps))
+    ]
+    if hit.empty:
+        return "not evaluated"
+    row = hit.iloc[0]
+    return f"{row['score']:.1f} ± {row['se']:.1f}"
+
+
+def plan_table(
+    runs: list[dict], paper: dict, ours: pd.DataFrame, paper_score: dict
+) -> pd.DataFrame:
+    """One row per (run, env, sampler): seconds per plan of Diffuser and HD with that sampler,
+    their ratio, HD's ratio to Diffuser as trained (DDPM), each one's score, the paper's
+    seconds."""
+    rows = []
+    for run in runs:
+        plan = {(r["env"], r["planner"], r["sample_steps"]): r["plan_s"] for r in run["plan"]}
+        for env, steps in dict.fromkeys((r["env"], r["sample_steps"]) for r in run["plan"]):
+            d = plan.get((env, "Diffuser", steps), math.nan)
+            h = plan.get((env, "HD", steps), math.nan)
+            d_ddpm = plan.get((env, "Diffuser", None), math.nan)
+            pd_ = paper["plan_s"]["Diffuser"].get(env, math.nan)
+            ph = paper["plan_s"]["HD"].get(env, math.nan)
+            rows.append(
+                {
+                    "run": run["variant"],
+                    "env": ENV_LABELS[env],
+                    "sampler": f"DDIM {steps}" if steps else "DDPM",
+                    "Diffuser s": d,
+                    "HD s": h,
+                    "Diffuser / HD": _ratio(d, h),
+                    "Diffuser DDPM / HD": _ratio(d_ddpm, h),
+                    "Diffuser score": _score_text(run, env, "Diffuser", steps, ours, paper_score),
+                    "HD score": _score_text(run, env, "HD", steps, ours, paper_score),
+                    "paper Diffuser s": pd_ if steps is None else math.nan,
+                    "paper HD s": ph if steps is None else math.nan,
+                    "paper Diffuser / HD": _ratio(pd_, ph) if steps is None else math.nan,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _md(df: pd.DataFrame) -> str:
+    if df.empty:
+        return "_none_"
+    lines = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
+    for _, r in df.iterrows():
+        cells = []
+        for c in df.columns:
+            v = r[c]
+            if isinstance(v, float):
+                if math.isnan(v):
+                    v = "–"
+                elif "/" in c:
+                    v = f"{v:.1f}x"
+                else:
+                    v = f"{v:.3g}"
+            cells.append(str(v))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _runs_text(runs: list[dict]) -> list[str]:
+    lines = [
+        "| run | machine | threads | date | load before | command |",
+        "|---|---|---|---|---|---|",
+    ]
+    for run in runs:
+        m = run["machine"]
+        device = m["cpu"] if run["device"] == "cpu" else run["device"]
+        lines.append(
+            f"| {run['variant']} | {device} ({m['cores']} cores), torch {m['torch']} "
+            f"| {m['threads']} | {run['date'][:10]} | {run['load_before']} | `{run['command']}` |"
+        )
+    return lines
+
+
+def render(
+    results_root: Path | None = None, out_dir: Path | None = None, suites_dir: Path | None = None
+) -> Path:
+    """reports/table6_wallclock/README.md and its CSVs from the results files; -> README."""
+    root = project_root()
+    results_root = Path(results_root or root / "results")
+    out_dir = Path(out_dir or root / "reports" / NAME)
+    runs = load_runs(results_root / NAME)
+    if not runs:
+        raise FileNotFoundError(
+            f"no benchmark results in {results_root / NAME}: run `python bench/wallclock.py`"
+        )
+    paper = paper_values()
+    ours = latency_scores(results_root)
+    paper_score = paper_scores(Path(suites_dir or root / "suites"))
+    train = train_table(runs, paper)
+    plan = plan_table(runs, paper, ours, paper_score)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    train.to_csv(out_dir / "train.csv", index=False)
+    plan.to_csv(out_dir / "plan.csv", index=False)
+    lines = [
+        "# Table 6: wall-clock, Hierarchical Diffuser vs Diffuser",
+        "",
+        f"Rendered by `hdbench report {NAME}` from `results/{NAME}/*.json` (each written by "
+        "`bench/wallclock.py`, its command below), the paper's values "
+        "(`hdbench/report/paper/table6_wallclock.yaml`: "
+        f"{paper['source']}, on {paper['hardware']}) and the scores of "
+        f"`results/{SCORE_SUITE}` (cpu tier) or the paper's Table 1 (its own recipe).",
+        "",
+        "Absolute seconds compare only on the same hardware: the paper measured on a GPU, we on "
+        "the CPU named below. The comparable figures are the ratios Diffuser / HD, each measured "
+        "within one run.",
+        "",
+        "## Runs",
+        "",
+        *_runs_text(runs),
+        "",
+        "## Training: seconds per 100 updates",
+        "",
+        "Each component through hdbench's real training path on a synthetic episode, the first "
+        "5 updates left out. `HD` is HD's wall-clock: the slower level when the levels train "
+        "at once (one process each, the threads split; `hdbench run --parallel-levels`), their "
+        "sum when in turn.",
+        "",
+        _md(train),
+        "",
+        "## Planning: seconds per plan (batch 1) and the score each recipe reaches",
+        "",
+        "One start and goal (Hopper: one closed-loop plan with the tier's samples and guidance), "
+        "random-init weights, median of the run's repeats after a warm-up. `Diffuser / HD` "
+        "compares the two planners with the same sampler; `Diffuser DDPM / HD` compares HD with "
+        "Diffuser as trained and evaluated in Table 1 (DDPM over all its T). Scores: D4RL "
+        "scale, mean ± s.e. over 100 episodes, from the trained models (cpu tier: 8k updates, "
+        "training seed 0, the same episodes for every column).",
+        "",
+        _md(plan),
+        "",
+        "Files: `train.csv`, `plan.csv`.",
+        "",
+    ]
+    readme = out_dir / "README.md"
+    readme.write_text("\n".join(lines))
+    return readme

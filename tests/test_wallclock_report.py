@@ -1,0 +1,88 @@
+"""The Table 6 report: HD's training wall-clock (max of levels at once, sum in turn), the
+ratios, the paper's values and the scores each recipe reaches, from results files alone."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from hdbench.report import wallclock
+
+
+def _run(tmp: Path, name: str, parallel: bool, tier: str = "cpu") -> None:
+    folder = tmp / "results" / wallclock.NAME
+    folder.mkdir(parents=True, exist_ok=True)
+    result = {
+        "command": f"python bench/wallclock.py --tier {tier}",
+        "date": "2026-12-13T00:00:00+00:00",
+        "tier": tier,
+        "variant": name,
+        "device": "cpu",
+        "machine": {"cpu": "Test CPU", "cores": 2, "torch": "x", "threads": 2},
+        "load_before": 0.1,
+        "parallel_levels": parallel,
+        "train": [
+            {"env": "large", "planner": "Diffuser", "s_per_100_updates": {"dense": 60.0}},
+            {"env": "large", "planner": "HD", "s_per_100_updates": {"high": 10.0, "low": 5.0}},
+        ],
+        "plan": [
+            {"env": "large", "planner": "Diffuser", "sample_steps": None, "plan_s": 0.6,
+             "shapes": {"dense": "384x6 DDPM 64"}},
+            {"env": "large", "planner": "HD", "sample_steps": None, "plan_s": 0.5,
+             "shapes": {"high": "26x4 DDPM 64", "low": "16x6 DDPM 32"}},
+            {"env": "large", "planner": "Diffuser", "sample_steps": 16, "plan_s": 0.2,
+             "shapes": {"dense": "384x6 DDIM 16"}},
+            {"env": "large", "planner": "HD", "sample_steps": 16, "plan_s": 0.15,
+             "shapes": {"high": "26x4 DDIM 16", "low": "16x6 DDIM 16"}},
+        ],
+    }  # fmt: skip
+    (folder / f"{name}.json").write_text(json.dumps(result))
+
+
+def _latency_results(tmp: Path) -> None:
+    """One finished HD DDIM 16 cell on Large with scores 100 and 110."""
+    root = tmp / "results" / wallclock.SCORE_SUITE
+    root.mkdir(parents=True)
+    cell = {"key": "k1", "status": "finished", "kind": "planner", "tier": "cpu"}
+    cell.update(env="maze2d-large", planner="hd", label="HD DDIM 16", cfg_sample_steps=16)
+    pd.DataFrame([cell]).to_csv(root / "cells.csv", index=False)
+    eps = pd.DataFrame(
+        {"cell_key": "k1", "updates": [4000, 8000, 8000], "score": [0.0, 100.0, 110.0]}
+    )
+    eps.to_csv(root / "episodes.csv", index=False)
+
+
+def test_hd_wall_clock_is_the_slower_level_at_once_and_the_sum_in_turn(tmp_path) -> None:
+    _run(tmp_path, "a-cpu-parallel", parallel=True)
+    _run(tmp_path, "b-cpu", parallel=False)
+    readme = wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites")
+    train = pd.read_csv(tmp_path / "out" / "train.csv")
+    at_once, in_turn = train.iloc[0], train.iloc[1]
+    assert at_once["HD"] == 10.0 and at_once["Diffuser / HD"] == pytest.approx(6.0)
+    assert in_turn["HD"] == 15.0 and in_turn["Diffuser / HD"] == pytest.approx(4.0)
+    # The paper's Large row, from the packaged data file.
+    assert at_once["paper Diffuser"] == 119.7 and at_once["paper HD"] == 8.6
+    text = readme.read_text()
+    assert "Test CPU" in text and "python bench/wallclock.py --tier cpu" in text
+
+
+def test_plan_rows_compare_same_sampler_and_diffuser_as_trained(tmp_path) -> None:
+    _run(tmp_path, "cpu-parallel", parallel=True)
+    _latency_results(tmp_path)
+    wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites")
+    plan = pd.read_csv(tmp_path / "out" / "plan.csv").set_index("sampler")
+    assert plan.loc["DDIM 16", "Diffuser / HD"] == pytest.approx(0.2 / 0.15)
+    assert plan.loc["DDIM 16", "Diffuser DDPM / HD"] == pytest.approx(0.6 / 0.15)
+    # Scores: the final checkpoint's episodes only (mean 105, s.e. 5); absent cells say so.
+    assert plan.loc["DDIM 16", "HD score"] == "105.0 ± 5.0"
+    assert plan.loc["DDPM", "HD score"] == "not evaluated"
+    # The paper measured DDPM only: no paper seconds beside a DDIM row.
+    assert pd.isna(plan.loc["DDIM 16", "paper HD s"]) and plan.loc["DDPM", "paper HD s"] == 3.3
+
+
+def test_no_results_is_a_clear_error(tmp_path) -> None:
+    with pytest.raises(FileNotFoundError, match="bench/wallclock.py"):
+        wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites")
