@@ -28,8 +28,9 @@ Usage:
   .venv/bin/python bench/wallclock.py --tier cpu --parallel-levels --sample-steps 0 16 8
   .venv/bin/python bench/wallclock.py --tier paper --envs umaze --repeats 1 --train-updates 1
 Flags: --tier, --envs, --repeats, --train-updates, --threads, --parallel-levels,
---sample-steps (0 = DDPM, N = DDIM over N steps; several allowed), --set KEY=VALUE (a
-PlannerConfig field for both planners), --device, --out, --no-train, --no-plan.
+--sample-steps (0 = DDPM, N = DDIM over N steps, N/M = with HD's low level over M; several),
+--set KEY=VALUE (a PlannerConfig field for both planners), --device, --out, --no-train,
+--no-plan.
 """
 
 from __future__ import annotations
@@ -59,6 +60,7 @@ from hdbench.families.maze.env import get_maze  # noqa: E402
 from hdbench.models.normalize import LimitsNormalizer  # noqa: E402
 from hdbench.planners import build  # noqa: E402
 from hdbench.planners.config import PlannerConfig  # noqa: E402
+from hdbench.report.wallclock import sampler_label  # noqa: E402
 from hdbench.suites.tiers import load_tiers  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -77,11 +79,16 @@ WARMUP_UPDATES = 5  # hdbench.models.trainer.Trainer leaves its first 5 updates 
 
 # ---- recipes ---------------------------------------------------------------------------------
 def recipe(
-    args, env: str, label: str, train_steps: int, sample_steps: int | None = None
+    args,
+    env: str,
+    label: str,
+    train_steps: int,
+    sampler: tuple[int | None, int | None] = (None, None),
 ) -> PlannerConfig:
     """The tier's config for (env, planner) as `tiers.yaml` resolves it for a suite, with the
-    run's overrides, a short training budget and no checkpoints; `sample_steps` plans with
-    DDIM over that many timesteps (None: DDPM over all T, as trained)."""
+    run's overrides, a short training budget and no checkpoints; `sampler` = (DDIM steps,
+    HD's low-level DDIM steps), None: DDPM over all T as trained (the low level: as the
+    first)."""
     family, group, _, _ = ENVS[env]
     planner, structure = PLANNERS[label]
     tier = getattr(load_tiers(REPO / "suites" / "tiers.yaml"), args.tier)
@@ -96,7 +103,8 @@ def recipe(
         value_train_steps=values.get("value_train_steps", 0) and 1,
         ema_tracked=[],
         ema_every=1,
-        sample_steps=sample_steps,
+        sample_steps=sampler[0],
+        low_sample_steps=sampler[1] if planner == "hd" else None,
     )
     return PlannerConfig.model_validate(values)
 
@@ -160,9 +168,9 @@ def time_training(args, env: str, label: str) -> dict[str, float]:
     return {name: r["sec_per_100_updates"] for name, r in report.components.items()}
 
 
-def planning_setup(args, env: str, label: str, sample_steps: int | None):
+def planning_setup(args, env: str, label: str, sampler: tuple[int | None, int | None]):
     """(a plan call for one start, component shapes) with random-init weights."""
-    config = recipe(args, env, label, 1, sample_steps)
+    config = recipe(args, env, label, 1, sampler)
     _, _, obs_dim, act_dim = ENVS[env]
     planner = build(config, obs_dim=obs_dim, act_dim=act_dim, device=args.device)
     shapes = {}
@@ -193,10 +201,12 @@ def time_planning(args, env: str) -> list[dict]:
     the ratios between them hold even when absolute seconds drift."""
     setups = {}
     for label in PLANNERS:
-        for steps in args.sample_steps:
-            if steps and recipe(args, env, label, 1).guide_scale:
+        for sampler in args.sample_steps:
+            if sampler[0] and recipe(args, env, label, 1).guide_scale:
                 continue  # guided sampling is DDPM only (PlannerConfig)
-            setups[(label, steps or None)] = planning_setup(args, env, label, steps or None)
+            if label != "HD" and sampler[1] is not None:
+                continue  # a low-level setting: Diffuser's row is the plain DDIM one
+            setups[(label, sampler)] = planning_setup(args, env, label, sampler)
     seconds: dict[tuple, list[float]] = {key: [] for key in setups}
     for call, _ in setups.values():
         call()  # warm-up
@@ -209,12 +219,13 @@ def time_planning(args, env: str) -> list[dict]:
         {
             "env": env,
             "planner": label,
-            "sample_steps": steps,
-            "plan_s": statistics.median(seconds[(label, steps)]),
-            "plan_s_all": [round(x, 4) for x in seconds[(label, steps)]],
-            "shapes": setups[(label, steps)][1],
+            "sample_steps": sampler[0],
+            "low_sample_steps": sampler[1],
+            "plan_s": statistics.median(seconds[(label, sampler)]),
+            "plan_s_all": [round(x, 4) for x in seconds[(label, sampler)]],
+            "shapes": setups[(label, sampler)][1],
         }
-        for label, steps in setups
+        for label, sampler in setups
     ]
 
 
@@ -266,6 +277,19 @@ def variant_name(args) -> str:
     return "-".join(parts)
 
 
+def _parse_sampler(text: str) -> tuple[int | None, int | None]:
+    """'0' -> DDPM (None, None); '16' -> (16, None); '16/4' -> (16, 4)."""
+    try:
+        steps = [int(x) for x in text.split("/")]
+    except ValueError:
+        steps = []
+    if not 1 <= len(steps) <= 2 or min(steps) < 0 or (len(steps) == 2 and not all(steps)):
+        raise argparse.ArgumentTypeError(f"--sample-steps wants 0, N or N/M, got {text!r}")
+    if steps[0] == 0:
+        return None, None
+    return steps[0], steps[1] if len(steps) == 2 else None
+
+
 def _parse_set(text: str) -> tuple[str, object]:
     if "=" not in text:
         raise argparse.ArgumentTypeError(f"--set wants KEY=VALUE, got {text!r}")
@@ -297,12 +321,12 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument(
         "--sample-steps",
-        type=int,
+        type=_parse_sampler,
         nargs="+",
-        default=[0],
-        metavar="N",
-        help="samplers to time planning with, for both planners: 0 = DDPM over all T (as "
-        "trained), N = DDIM over N timesteps (default: 0)",
+        default=[(None, None)],
+        metavar="N[/M]",
+        help="samplers to time planning with: 0 = DDPM over all T (as trained), N = DDIM over "
+        "N timesteps for both planners, N/M = the same with HD's low level over M (default: 0)",
     )
     parser.add_argument(
         "--set",
@@ -318,8 +342,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", type=Path, default=None, help="results file (JSON)")
     args = parser.parse_args(argv)
     args.set = dict(args.set)
-    if args.repeats < 1 or args.train_updates < 1 or min(args.sample_steps) < 0:
-        parser.error("--repeats and --train-updates must be >= 1, --sample-steps >= 0")
+    if args.repeats < 1 or args.train_updates < 1:
+        parser.error("--repeats and --train-updates must be >= 1")
     out = args.out or REPO / "results" / "table6_wallclock" / f"{variant_name(args)}.json"
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
@@ -381,23 +405,27 @@ def print_tables(result: dict) -> None:
                 f"| {_f(wall, 1)} | {_ratio(d, wall)} |"
             )
     if result["plan"]:
-        plan = {(r["env"], r["planner"], r["sample_steps"]): r for r in result["plan"]}
+        plan = {
+            (r["env"], r["planner"], (r["sample_steps"], r.get("low_sample_steps"))): r
+            for r in result["plan"]
+        }
         print("\n## Planning: seconds per plan (batch 1)\n")
         print("| env | sampler | Diffuser | HD | Diffuser / HD | shapes |")
         print("|---|---|---|---|---|---|")
-        for env, _, steps in dict.fromkeys((e, None, n) for e, _, n in plan):
-            d, h = plan.get((env, "Diffuser", steps)), plan.get((env, "HD", steps))
-            if d is None or h is None:
+        for env, label, sampler in plan:
+            if label != "HD":
+                continue
+            d, h = plan.get((env, "Diffuser", (sampler[0], None))), plan[(env, label, sampler)]
+            if d is None:
                 continue
             shapes = "; ".join(
-                f"{label} {name} {text}"
-                for label, r in (("Diffuser", d), ("HD", h))
+                f"{r['planner']} {name} {text}"
+                for r in (d, h)
                 for name, text in r["shapes"].items()
             )
-            sampler = f"DDIM {steps}" if steps else "DDPM"
             print(
-                f"| {LABELS[env]} | {sampler} | {_f(d['plan_s'])} | {_f(h['plan_s'])} "
-                f"| {_ratio(d['plan_s'], h['plan_s'])} | {shapes} |"
+                f"| {LABELS[env]} | {sampler_label(*sampler)} | {_f(d['plan_s'])} "
+                f"| {_f(h['plan_s'])} | {_ratio(d['plan_s'], h['plan_s'])} | {shapes} |"
             )
 
 

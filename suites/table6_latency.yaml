@@ -18,7 +18,7 @@ baselines:
   - {label: HD DDIM 16, planner: hd, overrides: {sample_steps: 16}}
   - {label: HD DDIM 8, planner: hd, overrides: {sample_steps: 8}}
   # Fewer low-level steps only: the high level keeps DDIM 16, the low level takes 4.
-  - {label: HD DDIM 16/4, planner: hd, overrides: {sample_steps: 16, low_sample_steps: 4}}
+  - {label: HD DDIM 16 low 4, planner: hd, overrides: {sample_steps: 16, low_sample_steps: 4}}
 references: [straight]
 rows:
   - {id: maze2d-umaze, label: Maze2D U-Maze, envs: [maze2d-umaze]}
@@ -31,7 +31,7 @@ claims:
   - {better: HD DDIM 8, worse: Diffuser}
   - {better: HD DDIM 16, worse: HD}
   - {better: HD DDIM 8, worse: HD}
-  - {better: HD DDIM 16/4, worse: HD DDIM 16}
+  - {better: HD DDIM 16 low 4, worse: HD DDIM 16}
   - {better: Diffuser DDIM 16, worse: Diffuser}
   - {better: HD DDIM 16, worse: Diffuser DDIM 16}
 notes:

@@ -123,3 +123,16 @@ def test_a_closed_loop_cell_has_no_v1_key(tmp_path, monkeypatch):
         "baselines:\n  - {label: HD, planner: hd}\n"
     )
     assert legacy_key_v1(expand(load_suite(suite))[0]) is None
+
+
+def test_committed_wallclock_report_re_renders_unchanged(tmp_path):
+    # Table 6 is rendered from the benchmark's results files, not from a suite's cells.
+    from hdbench.report import wallclock
+
+    committed = ROOT / "reports" / wallclock.NAME
+    if not committed.is_dir():
+        pytest.skip("no committed Table 6 report")
+    readme = wallclock.render(out_dir=tmp_path)
+    for name in ("README.md", "train.csv", "plan.csv"):
+        assert (tmp_path / name).read_text() == (committed / name).read_text(), name
+    assert readme.name == "README.md"

@@ -37,6 +37,8 @@ def _run(tmp: Path, name: str, parallel: bool, tier: str = "cpu") -> None:
              "shapes": {"dense": "384x6 DDIM 16"}},
             {"env": "large", "planner": "HD", "sample_steps": 16, "plan_s": 0.15,
              "shapes": {"high": "26x4 DDIM 16", "low": "16x6 DDIM 16"}},
+            {"env": "large", "planner": "HD", "sample_steps": 16, "low_sample_steps": 4,
+             "plan_s": 0.1, "shapes": {"high": "26x4 DDIM 16", "low": "16x6 DDIM 4"}},
         ],
     }  # fmt: skip
     (folder / f"{name}.json").write_text(json.dumps(result))
@@ -76,6 +78,8 @@ def test_plan_rows_compare_same_sampler_and_diffuser_as_trained(tmp_path) -> Non
     plan = pd.read_csv(tmp_path / "out" / "plan.csv").set_index("sampler")
     assert plan.loc["DDIM 16", "Diffuser / HD"] == pytest.approx(0.2 / 0.15)
     assert plan.loc["DDIM 16", "Diffuser DDPM / HD"] == pytest.approx(0.6 / 0.15)
+    # Fewer low-level steps: compared with Diffuser's DDIM 16 (it has no low level).
+    assert plan.loc["DDIM 16, low 4", "Diffuser / HD"] == pytest.approx(0.2 / 0.1)
     # Scores: the final checkpoint's episodes only (mean 105, s.e. 5); absent cells say so.
     assert plan.loc["DDIM 16", "HD score"] == "105.0 ± 5.0"
     assert plan.loc["DDPM", "HD score"] == "not evaluated"

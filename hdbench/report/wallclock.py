@@ -33,6 +33,13 @@ SCORE_ENVS = {"umaze": "maze2d-umaze", "medium": "maze2d-medium", "large": "maze
 PLANNER_KEYS = {"Diffuser": "diffuser", "HD": "hd"}
 
 
+def sampler_label(steps: int | None, low_steps: int | None = None) -> str:
+    """How a plan was sampled: 'DDPM' (all T, as trained), 'DDIM 16', 'DDIM 16, low 4'."""
+    if steps is None:
+        return "DDPM"
+    return f"DDIM {steps}" + (f", low {low_steps}" if low_steps is not None else "")
+
+
 def paper_values() -> dict:
     """The paper's Table 6: {'train_s_per_100_updates' | 'plan_s': {planner: {env: s}}, ...}."""
     text = resources.files("hdbench.report").joinpath("paper/table6_wallclock.yaml").read_text()
@@ -90,12 +97,12 @@ def train_table(runs: list[dict], paper: dict) -> pd.DataFrame:
 
 
 def latency_scores(results_root: Path) -> pd.DataFrame:
-    """Finished cells of the latency suite: tier, env, planner, sample_steps (None = DDPM),
+    """Finished cells of the latency suite: tier, env, planner, sampler (`sampler_label`),
     label, mean and s.e. of the D4RL-scale score at the cell's final evaluation."""
     root = Path(results_root) / SCORE_SUITE
     cells = load_cells(root)
     episodes = load_episodes(root)
-    cols = ["tier", "env", "planner", "sample_steps", "label", "score", "se", "episodes"]
+    cols = ["tier", "env", "planner", "sampler", "label", "score", "se", "episodes"]
     if cells.empty or episodes.empty:
         return pd.DataFrame(columns=cols)
     rows = []
@@ -105,13 +112,13 @@ def latency_scores(results_root: Path) -> pd.DataFrame:
             continue
         final = eps[eps["updates"] == eps["updates"].max()]["score"]
         mean, se = mean_se(final)
-        steps = cell.get("cfg_sample_steps")
+        steps, low = (cell.get(f"cfg_{k}") for k in ("sample_steps", "low_sample_steps"))
         rows.append(
             {
                 "tier": cell["tier"],
                 "env": cell["env"],
                 "planner": cell["planner"],
-                "sample_steps": None if pd.isna(steps) else int(steps),
+                "sampler": sampler_label(*(None if pd.isna(x) else int(x) for x in (steps, low))),
                 "label": cell["label"],
                 "score": mean,
                 "se": se,
@@ -131,7 +138,7 @@ def paper_scores(suites_dir: Path) -> dict[tuple[str, str], str]:
 
 
 def _score_text(
-    run: dict, env: str, planner: str, steps: int | None, ours: pd.DataFrame, paper: dict
+    run: dict, env: str, planner: str, sampler: str, ours: pd.DataFrame, paper: dict
 ) -> str:
     """The score the run's recipe reaches on `env`: ours from the latency suite for the cpu
     tier, the paper's Table 1 for its own recipe (DDPM), else n/a."""
@@ -139,13 +146,13 @@ def _score_text(
     if suite_env is None:
         return "n/a"
     if run["tier"] == "paper":
-        text = paper.get((suite_env, planner)) if steps is None else None
+        text = paper.get((suite_env, planner)) if sampler == "DDPM" else None
         return f"{text} (paper, 2M updates)" if text else "n/a"
     hit = ours[
         (ours["tier"] == run["tier"])
         & (ours["env"] == suite_env)
         & (ours["planner"] == PLANNER_KEYS[planner])
-        & (ours["sample_steps"].apply(lambda s: (None if pd.isna(s) else int(s)) == steps))
+        & (ours["sampler"] == sampler)
     ]
     if hit.empty:
         return "not evaluated"
@@ -153,35 +160,41 @@ def _score_text(
     return f"{row['score']:.1f} ± {row['se']:.1f}"
 
 
-def plan_table(
-    runs: list[dict], paper: dict, ours: pd.DataFrame, paper_score: dict
-) -> pd.DataFrame:
-    """One row per (run, env, sampler): seconds per plan of Diffuser and HD with that sampler,
-    their ratio, HD's ratio to Diffuser as trained (DDPM), each one's score, the paper's
-    seconds."""
+def plan_table(runs: list[dict], paper: dict, ours: pd.DataFrame, pscore: dict) -> pd.DataFrame:
+    """One row per (run, env, HD sampler): seconds per plan of HD and of Diffuser with the
+    same sampler, their ratio, HD's ratio to Diffuser as trained (DDPM), each one's score
+    (`pscore`: the paper's Table 1 for its recipe), the paper's seconds (DDPM rows)."""
     rows = []
     for run in runs:
-        plan = {(r["env"], r["planner"], r["sample_steps"]): r["plan_s"] for r in run["plan"]}
-        for env, steps in dict.fromkeys((r["env"], r["sample_steps"]) for r in run["plan"]):
-            d = plan.get((env, "Diffuser", steps), math.nan)
-            h = plan.get((env, "HD", steps), math.nan)
-            d_ddpm = plan.get((env, "Diffuser", None), math.nan)
-            pd_ = paper["plan_s"]["Diffuser"].get(env, math.nan)
-            ph = paper["plan_s"]["HD"].get(env, math.nan)
+        plan = {
+            (r["env"], r["planner"], r["sample_steps"], r.get("low_sample_steps")): r["plan_s"]
+            for r in run["plan"]
+        }
+        for env, label, steps, low in plan:
+            if label != "HD":
+                continue
+            h = plan[(env, "HD", steps, low)]
+            d = plan.get((env, "Diffuser", steps, None), math.nan)
+            d_ddpm = plan.get((env, "Diffuser", None, None), math.nan)
+            ddpm = steps is None
+            pd_ = paper["plan_s"]["Diffuser"].get(env, math.nan) if ddpm else math.nan
+            ph = paper["plan_s"]["HD"].get(env, math.nan) if ddpm else math.nan
+            # Diffuser has no low level: its row for "DDIM N, low M" is its DDIM N one.
+            d_sampler, h_sampler = sampler_label(steps), sampler_label(steps, low)
             rows.append(
                 {
                     "run": run["variant"],
                     "env": ENV_LABELS[env],
-                    "sampler": f"DDIM {steps}" if steps else "DDPM",
+                    "sampler": h_sampler,
                     "Diffuser s": d,
                     "HD s": h,
                     "Diffuser / HD": _ratio(d, h),
                     "Diffuser DDPM / HD": _ratio(d_ddpm, h),
-                    "Diffuser score": _score_text(run, env, "Diffuser", steps, ours, paper_score),
-                    "HD score": _score_text(run, env, "HD", steps, ours, paper_score),
-                    "paper Diffuser s": pd_ if steps is None else math.nan,
-                    "paper HD s": ph if steps is None else math.nan,
-                    "paper Diffuser / HD": _ratio(pd_, ph) if steps is None else math.nan,
+                    "Diffuser score": _score_text(run, env, "Diffuser", d_sampler, ours, pscore),
+                    "HD score": _score_text(run, env, "HD", h_sampler, ours, pscore),
+                    "paper Diffuser s": pd_,
+                    "paper HD s": ph,
+                    "paper Diffuser / HD": _ratio(pd_, ph),
                 }
             )
     return pd.DataFrame(rows)
@@ -256,6 +269,9 @@ def render(
         "within one run.",
         "",
         "## Runs",
+        "",
+        "`load before`: the 1-minute load average when the run started (0.5 or more on a "
+        "small machine means other jobs were running, or had been until just before).",
         "",
         *_runs_text(runs),
         "",
