@@ -29,8 +29,8 @@ Usage:
   .venv/bin/python bench/wallclock.py --tier paper --envs umaze --repeats 1 --train-updates 1
 Flags: --tier, --envs, --repeats, --train-updates, --threads, --parallel-levels,
 --sample-steps (0 = DDPM, N = DDIM over N steps, N/M = with HD's low level over M; several),
---set KEY=VALUE (a PlannerConfig field for both planners), --device, --out, --no-train,
---no-plan.
+--set KEY=VALUE (a PlannerConfig field for both planners), --hd-set KEY=VALUE (HD only),
+--device, --out, --no-train, --no-plan.
 """
 
 from __future__ import annotations
@@ -96,6 +96,8 @@ def recipe(
     for layer in tier.planner_layers(family, group, structure):
         values.update(layer)
     values.update(args.set)
+    if label == "HD":
+        values.update(args.hd_set)
     values.update(
         planner=planner,
         train_steps=train_steps,
@@ -168,6 +170,13 @@ def time_training(args, env: str, label: str) -> dict[str, float]:
     return {name: r["sec_per_100_updates"] for name, r in report.components.items()}
 
 
+def model_fields(label: str) -> list[str]:
+    """The config fields that decide a planner's trained networks (so the report can attach
+    the score of a model with exactly this shape)."""
+    fields = ["horizon", "dim", "dim_mults", "kernel_size", "n_diffusion_steps"]
+    return fields + (["K", "low_dim_mults", "low_n_diffusion_steps"] if label == "HD" else [])
+
+
 def planning_setup(args, env: str, label: str, sampler: tuple[int | None, int | None]):
     """(a plan call for one start, component shapes) with random-init weights."""
     config = recipe(args, env, label, 1, sampler)
@@ -190,9 +199,10 @@ def planning_setup(args, env: str, label: str, sampler: tuple[int | None, int | 
         n_segments = planner.components["high"].spec.length - 1
         shapes["low"] += f" ({n_segments} segments in one batch)"
     start, goal = start_and_goal(env)
+    model = {k: getattr(config, k) for k in model_fields(label)}
     if ENVS[env][0] == "maze2d":
-        return (lambda: planner.plan(start, goal)), shapes
-    return (lambda: planner.plan_actions(start, None)), shapes
+        return (lambda: planner.plan(start, goal)), shapes, model
+    return (lambda: planner.plan_actions(start, None)), shapes, model
 
 
 def time_planning(args, env: str) -> list[dict]:
@@ -208,10 +218,10 @@ def time_planning(args, env: str) -> list[dict]:
                 continue  # a low-level setting: Diffuser's row is the plain DDIM one
             setups[(label, sampler)] = planning_setup(args, env, label, sampler)
     seconds: dict[tuple, list[float]] = {key: [] for key in setups}
-    for call, _ in setups.values():
+    for call, _, _ in setups.values():
         call()  # warm-up
     for _ in range(args.repeats):
-        for key, (call, _) in setups.items():
+        for key, (call, _, _) in setups.items():
             tick = time.perf_counter()
             call()
             seconds[key].append(time.perf_counter() - tick)
@@ -224,6 +234,7 @@ def time_planning(args, env: str) -> list[dict]:
             "plan_s": statistics.median(seconds[(label, sampler)]),
             "plan_s_all": [round(x, 4) for x in seconds[(label, sampler)]],
             "shapes": setups[(label, sampler)][1],
+            "model": setups[(label, sampler)][2],
         }
         for label, sampler in setups
     ]
@@ -272,6 +283,7 @@ def variant_name(args) -> str:
     if args.threads != 2:
         parts.append(f"{args.threads}threads")
     parts += [f"{k}{v}".replace(" ", "") for k, v in sorted(args.set.items())]
+    parts += [f"hd-{k}{v}".replace(" ", "") for k, v in sorted(args.hd_set.items())]
     if args.device != "cpu":
         parts.append(args.device.replace(":", ""))
     return "-".join(parts)
@@ -336,12 +348,20 @@ def main(argv: list[str] | None = None) -> None:
         metavar="KEY=VALUE",
         help="override a PlannerConfig field for both planners (repeatable)",
     )
+    parser.add_argument(
+        "--hd-set",
+        type=_parse_set,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a PlannerConfig field for HD only, e.g. dim_mults=[1,2,4] (its high level)",
+    )
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--no-train", action="store_true", help="skip the training timings")
     parser.add_argument("--no-plan", action="store_true", help="skip the planning timings")
     parser.add_argument("--out", type=Path, default=None, help="results file (JSON)")
     args = parser.parse_args(argv)
-    args.set = dict(args.set)
+    args.set, args.hd_set = dict(args.set), dict(args.hd_set)
     if args.repeats < 1 or args.train_updates < 1:
         parser.error("--repeats and --train-updates must be >= 1")
     out = args.out or REPO / "results" / "table6_wallclock" / f"{variant_name(args)}.json"
@@ -370,6 +390,7 @@ def main(argv: list[str] | None = None) -> None:
         "plan_repeats": args.repeats,
         "parallel_levels": bool(args.parallel_levels),
         "overrides": args.set,
+        "hd_overrides": args.hd_set,
         "train": train_rows,
         "plan": plan_rows,
     }

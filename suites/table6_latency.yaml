@@ -19,6 +19,12 @@ baselines:
   - {label: HD DDIM 8, planner: hd, overrides: {sample_steps: 8}}
   # Fewer low-level steps only: the high level keeps DDIM 16, the low level takes 4.
   - {label: HD DDIM 16 low 4, planner: hd, overrides: {sample_steps: 16, low_sample_steps: 4}}
+  # A smaller high-level network (the low level's U-Net widths, 1-2-4 instead of 1-4-8): a new
+  # high-level model (8k updates), the same low level. Cheaper to train and to sample.
+  - {label: HD small-high, planner: hd, overrides: {dim_mults: [1, 2, 4]}}
+  - label: HD small-high DDIM 16 low 4
+    planner: hd
+    overrides: {dim_mults: [1, 2, 4], sample_steps: 16, low_sample_steps: 4}
 references: [straight]
 rows:
   - {id: maze2d-umaze, label: Maze2D U-Maze, envs: [maze2d-umaze]}
@@ -32,6 +38,8 @@ claims:
   - {better: HD DDIM 16, worse: HD}
   - {better: HD DDIM 8, worse: HD}
   - {better: HD DDIM 16 low 4, worse: HD DDIM 16}
+  - {better: HD small-high, worse: HD}
+  - {better: HD small-high DDIM 16 low 4, worse: Diffuser}
   - {better: Diffuser DDIM 16, worse: Diffuser}
   - {better: HD DDIM 16, worse: Diffuser DDIM 16}
 notes:

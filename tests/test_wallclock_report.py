@@ -36,7 +36,8 @@ def _run(tmp: Path, name: str, parallel: bool, tier: str = "cpu") -> None:
             {"env": "large", "planner": "Diffuser", "sample_steps": 16, "plan_s": 0.2,
              "shapes": {"dense": "384x6 DDIM 16"}},
             {"env": "large", "planner": "HD", "sample_steps": 16, "plan_s": 0.15,
-             "shapes": {"high": "26x4 DDIM 16", "low": "16x6 DDIM 16"}},
+             "shapes": {"high": "26x4 DDIM 16", "low": "16x6 DDIM 16"},
+             "model": {"dim_mults": [1, 4, 8], "horizon": 390}},
             {"env": "large", "planner": "HD", "sample_steps": 16, "low_sample_steps": 4,
              "plan_s": 0.1, "shapes": {"high": "26x4 DDIM 16", "low": "16x6 DDIM 4"}},
         ],
@@ -45,16 +46,19 @@ def _run(tmp: Path, name: str, parallel: bool, tier: str = "cpu") -> None:
 
 
 def _latency_results(tmp: Path) -> None:
-    """One finished HD DDIM 16 cell on Large with scores 100 and 110."""
+    """Two finished HD DDIM 16 cells on Large: the timed network (scores 100 and 110) and one
+    with a smaller high level (score 50)."""
     root = tmp / "results" / wallclock.SCORE_SUITE
     root.mkdir(parents=True)
-    cell = {"key": "k1", "status": "finished", "kind": "planner", "tier": "cpu"}
-    cell.update(env="maze2d-large", planner="hd", label="HD DDIM 16", cfg_sample_steps=16)
-    pd.DataFrame([cell]).to_csv(root / "cells.csv", index=False)
-    eps = pd.DataFrame(
-        {"cell_key": "k1", "updates": [4000, 8000, 8000], "score": [0.0, 100.0, 110.0]}
-    )
-    eps.to_csv(root / "episodes.csv", index=False)
+    cells, eps = [], []
+    for key, mults, scores in (("k2", "[1, 2, 4]", [50.0]), ("k1", "[1, 4, 8]", [100.0, 110.0])):
+        cell = {"key": key, "status": "finished", "kind": "planner", "tier": "cpu"}
+        cell.update(env="maze2d-large", planner="hd", label=f"HD {key}", cfg_sample_steps=16)
+        cells.append({**cell, "cfg_dim_mults": mults, "cfg_horizon": 390})
+        eps.append(pd.DataFrame({"cell_key": key, "updates": 8000, "score": scores}))
+    eps.append(pd.DataFrame({"cell_key": "k1", "updates": [4000], "score": [0.0]}))
+    pd.DataFrame(cells).to_csv(root / "cells.csv", index=False)
+    pd.concat(eps).to_csv(root / "episodes.csv", index=False)
 
 
 def test_hd_wall_clock_is_the_slower_level_at_once_and_the_sum_in_turn(tmp_path) -> None:
@@ -80,7 +84,8 @@ def test_plan_rows_compare_same_sampler_and_diffuser_as_trained(tmp_path) -> Non
     assert plan.loc["DDIM 16", "Diffuser DDPM / HD"] == pytest.approx(0.6 / 0.15)
     # Fewer low-level steps: compared with Diffuser's DDIM 16 (it has no low level).
     assert plan.loc["DDIM 16, low 4", "Diffuser / HD"] == pytest.approx(0.2 / 0.1)
-    # Scores: the final checkpoint's episodes only (mean 105, s.e. 5); absent cells say so.
+    # Scores: the cell with the timed network only, its final checkpoint's episodes (mean 105,
+    # s.e. 5); absent cells say so.
     assert plan.loc["DDIM 16", "HD score"] == "105.0 ± 5.0"
     assert plan.loc["DDPM", "HD score"] == "not evaluated"
     # The paper measured DDPM only: no paper seconds beside a DDIM row.

@@ -102,7 +102,7 @@ def latency_scores(results_root: Path) -> pd.DataFrame:
     root = Path(results_root) / SCORE_SUITE
     cells = load_cells(root)
     episodes = load_episodes(root)
-    cols = ["tier", "env", "planner", "sampler", "label", "score", "se", "episodes"]
+    cols = ["tier", "env", "planner", "sampler", "label", "score", "se", "episodes", "model"]
     if cells.empty or episodes.empty:
         return pd.DataFrame(columns=cols)
     rows = []
@@ -123,6 +123,8 @@ def latency_scores(results_root: Path) -> pd.DataFrame:
                 "score": mean,
                 "se": se,
                 "episodes": len(final),
+                # The trained networks' shape, to match a timed recipe (`_same_model`).
+                "model": {k[4:]: v for k, v in cell.items() if k.startswith("cfg_")},
             }
         )
     return pd.DataFrame(rows, columns=cols)
@@ -137,8 +139,31 @@ def paper_scores(suites_dir: Path) -> dict[tuple[str, str], str]:
     return {(env, label): str(v) for env, cols in paper.items() for label, v in cols.items()}
 
 
+def _same_model(timed: dict | None, evaluated: dict) -> bool:
+    """Whether an evaluated cell's config (cfg_* values as stored) has the timed recipe's
+    network fields (bench/wallclock.py `model`); runs without that record match any."""
+    if not timed:
+        return True
+    for key, value in timed.items():
+        stored = evaluated.get(key)
+        if isinstance(value, list):
+            value = str(value)
+        elif isinstance(value, (int, float)) and stored is not None and not pd.isna(stored):
+            stored = float(stored)
+            value = float(value)
+        if stored != value:
+            return False
+    return True
+
+
 def _score_text(
-    run: dict, env: str, planner: str, sampler: str, ours: pd.DataFrame, paper: dict
+    run: dict,
+    env: str,
+    planner: str,
+    sampler: str,
+    ours: pd.DataFrame,
+    paper: dict,
+    model: dict | None = None,
 ) -> str:
     """The score the run's recipe reaches on `env`: ours from the latency suite for the cpu
     tier, the paper's Table 1 for its own recipe (DDPM), else n/a."""
@@ -153,6 +178,7 @@ def _score_text(
         & (ours["env"] == suite_env)
         & (ours["planner"] == PLANNER_KEYS[planner])
         & (ours["sampler"] == sampler)
+        & ours["model"].apply(lambda m: _same_model(model, m))
     ]
     if hit.empty:
         return "not evaluated"
@@ -166,15 +192,18 @@ def plan_table(runs: list[dict], paper: dict, ours: pd.DataFrame, pscore: dict) 
     (`pscore`: the paper's Table 1 for its recipe), the paper's seconds (DDPM rows)."""
     rows = []
     for run in runs:
-        plan = {
-            (r["env"], r["planner"], r["sample_steps"], r.get("low_sample_steps")): r["plan_s"]
+        rows_by = {
+            (r["env"], r["planner"], r["sample_steps"], r.get("low_sample_steps")): r
             for r in run["plan"]
         }
-        for env, label, steps, low in plan:
+        plan = {k: r["plan_s"] for k, r in rows_by.items()}
+        for key in plan:
+            env, label, steps, low = key
             if label != "HD":
                 continue
-            h = plan[(env, "HD", steps, low)]
+            h = plan[key]
             d = plan.get((env, "Diffuser", steps, None), math.nan)
+            d_model = rows_by.get((env, "Diffuser", steps, None), {}).get("model")
             d_ddpm = plan.get((env, "Diffuser", None, None), math.nan)
             ddpm = steps is None
             pd_ = paper["plan_s"]["Diffuser"].get(env, math.nan) if ddpm else math.nan
@@ -190,8 +219,12 @@ def plan_table(runs: list[dict], paper: dict, ours: pd.DataFrame, pscore: dict) 
                     "HD s": h,
                     "Diffuser / HD": _ratio(d, h),
                     "Diffuser DDPM / HD": _ratio(d_ddpm, h),
-                    "Diffuser score": _score_text(run, env, "Diffuser", d_sampler, ours, pscore),
-                    "HD score": _score_text(run, env, "HD", h_sampler, ours, pscore),
+                    "Diffuser score": _score_text(
+                        run, env, "Diffuser", d_sampler, ours, pscore, d_model
+                    ),
+                    "HD score": _score_text(
+                        run, env, "HD", h_sampler, ours, pscore, rows_by[key].get("model")
+                    ),
                     "paper Diffuser s": pd_,
                     "paper HD s": ph,
                     "paper Diffuser / HD": _ratio(pd_, ph),
