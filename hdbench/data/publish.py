@@ -149,3 +149,48 @@ def finish(path: Path, block: dict[str, Any]) -> None:
     tmp = meta_path.with_suffix(".tmp")
     tmp.write_text(json.dumps(meta))
     tmp.replace(meta_path)
+
+
+@dataclass
+class EpisodeArrays:
+    """One episode as Minari stores it: observations (T+1, ...) or a dict of such arrays,
+    actions (T, act_dim), rewards, terminations and truncations (T,)."""
+
+    seed: int | None
+    observations: Any
+    actions: Any
+    rewards: Any
+    terminations: Any
+    truncations: Any
+
+
+def write_minari(
+    dataset_id: str, episodes: list[EpisodeArrays], env: Any, eval_env: Any, **metadata: Any
+) -> None:
+    """Write `episodes` as the Minari dataset `dataset_id` (under whatever root Minari points
+    at: `generate_once` stages it). `env` / `eval_env`: gymnasium EnvSpecs recorded so Minari
+    can recover the environments; `metadata`: `create_dataset_from_buffers`' other fields
+    (algorithm name, author, description, reference scores)."""
+    import warnings
+
+    import minari
+    from minari.data_collector import EpisodeBuffer
+
+    buffers = [
+        EpisodeBuffer(
+            id=i,
+            seed=e.seed,
+            observations=e.observations,
+            actions=e.actions,
+            rewards=e.rewards,
+            terminations=e.terminations,
+            truncations=e.truncations,
+        )
+        for i, e in enumerate(episodes)
+    ]
+    with warnings.catch_warnings():
+        # Minari warns about unset author / permalink fields; the provenance block covers them.
+        warnings.simplefilter("ignore", UserWarning)
+        minari.create_dataset_from_buffers(
+            dataset_id, buffers, env=env, eval_env=eval_env, **metadata
+        )

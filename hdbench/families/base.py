@@ -170,3 +170,24 @@ class EnvFamily(Protocol):
 def normalized_score(ret: float | np.ndarray, ref_min: float, ref_max: float) -> np.ndarray:
     """D4RL's normalisation: 100 * (R - min) / (max - min)."""
     return 100.0 * (np.asarray(ret, dtype=np.float64) - ref_min) / (ref_max - ref_min)
+
+
+def locate_or_generate(
+    family: EnvFamily, spec: DatasetSpec, generate: Any, progress: bool = True
+) -> tuple[str, dict[str, Any], str]:
+    """A family's dataset for `spec`: the real Minari id it names (checked by the family), or
+    the one `generate(name, tier=, seed=, steps=, progress=)` makes once. -> (dataset id, its
+    metadata, a 16-character content digest for model keys)."""
+    from hdbench.data.minari_io import dataset_digest, read_local_metadata
+
+    if spec.minari_id is not None:
+        family.check_dataset(spec)
+        dataset_id = spec.minari_id
+    else:
+        dataset_id = generate(
+            spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps, progress=progress
+        )
+    meta = read_local_metadata(dataset_id) or {}
+    # A real Minari dataset has no content hash: its data file's, so a changed copy is a new
+    # model key.
+    return dataset_id, meta, str(dataset_digest(dataset_id, meta))[:16]

@@ -29,7 +29,6 @@ import dataclasses
 import hashlib
 import re
 import time
-import warnings
 from typing import Any
 
 import numpy as np
@@ -41,7 +40,7 @@ from hdbench.data.minari_io import (
     read_local_metadata,
     require_local,
 )
-from hdbench.data.publish import Built, generate_once, say
+from hdbench.data.publish import Built, EpisodeArrays, generate_once, say, write_minari
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.locomotion import sac
 from hdbench.families.locomotion.envs import (
@@ -229,42 +228,26 @@ def content_hash(trajs: list[Trajectory]) -> str:
 
 def _write(dataset_id: str, env: str, level: str, trajs: list[Trajectory], run) -> None:
     import gymnasium as gym
-    import minari
-    from minari.data_collector import EpisodeBuffer
 
     spec = dataclasses.replace(gym.spec(ENVS[env]), max_episode_steps=MAX_STEPS)
-    buffers = []
-    for i, t in enumerate(trajs):
-        term, trunc = _flags(t)
-        buffers.append(
-            EpisodeBuffer(
-                id=i,
-                seed=t.seed,
-                observations=t.observations,
-                actions=t.actions,
-                rewards=t.rewards,
-                terminations=term,
-                truncations=trunc,
-            )
-        )
-    with warnings.catch_warnings():
-        # Minari warns about unset author / permalink fields; the provenance block covers them.
-        warnings.simplefilter("ignore", UserWarning)
-        minari.create_dataset_from_buffers(
-            dataset_id,
-            buffers,
-            env=spec,
-            eval_env=spec,
-            algorithm_name=f"hdbench SAC (stable-baselines3), D4RL recipe: {_BEHAVIOUR[level]}",
-            author="hdbench",
-            description=(
-                f"D4RL-style {env}-{level} in {ENVS[env]}, from SAC run {run.path.name}; "
-                "terminations are falls, truncations the 1000-step limit or a cut."
-            ),
-            ref_min_score=run.random_return,
-            ref_max_score=run.final_return,
-            num_episodes_average_score=sac.FINAL_EPISODES[run.tier],
-        )
+    episodes = [
+        EpisodeArrays(t.seed, t.observations, t.actions, t.rewards, *_flags(t)) for t in trajs
+    ]
+    write_minari(
+        dataset_id,
+        episodes,
+        spec,
+        spec,
+        algorithm_name=f"hdbench SAC (stable-baselines3), D4RL recipe: {_BEHAVIOUR[level]}",
+        author="hdbench",
+        description=(
+            f"D4RL-style {env}-{level} in {ENVS[env]}, from SAC run {run.path.name}; "
+            "terminations are falls, truncations the 1000-step limit or a cut."
+        ),
+        ref_min_score=run.random_return,
+        ref_max_score=run.final_return,
+        num_episodes_average_score=sac.FINAL_EPISODES[run.tier],
+    )
 
 
 def generate_hint(dataset_id: str) -> str:

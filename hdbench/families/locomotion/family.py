@@ -21,6 +21,7 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
+    locate_or_generate,
 )
 
 _TITLES = {"hopper": "Hopper", "walker2d": "Walker2d", "halfcheetah": "HalfCheetah"}
@@ -159,27 +160,15 @@ class LocomotionFamily:
             )
 
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.data.minari_io import dataset_digest, read_local_metadata
+        from hdbench.families.locomotion.datasets import generate_dataset
         from hdbench.families.locomotion.envs import dims, split_name
 
-        if spec.minari_id is not None:
-            self.check_dataset(spec)
-            dataset_id = spec.minari_id
-        else:
-            from hdbench.families.locomotion.datasets import generate_dataset
-
-            dataset_id = generate_dataset(
-                spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps, progress=progress
-            )
-        meta = read_local_metadata(dataset_id) or {}
-        # A real Minari dataset has no content hash: its data file's, so a changed copy is a
-        # new model key.
-        digest = dataset_digest(dataset_id, meta)
+        dataset_id, meta, digest = locate_or_generate(self, spec, generate_dataset, progress)
         robot = split_name(spec.name)[0]
         obs_dim, act_dim = dims(robot)
         return DatasetInfo(
             dataset_id=dataset_id,
-            data_hash=str(digest)[:16],
+            data_hash=digest,
             obs_dim=obs_dim,
             act_dim=act_dim,
             summary=_data_summary(meta, robot),

@@ -21,7 +21,7 @@ import numpy as np
 from tqdm import tqdm
 
 from hdbench.data.minari_io import NAMESPACE, env_id, require_local
-from hdbench.data.publish import Built, generate_once
+from hdbench.data.publish import Built, EpisodeArrays, generate_once, write_minari
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.maze.controllers import D_GAIN, DATA_NOISE_STD, P_GAIN, WaypointExpert
 from hdbench.families.maze.env import MAZES, MazeSpec, get_maze, make_env, mazes
@@ -204,11 +204,7 @@ def generate_dataset(
 
 
 def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
-    import warnings
-
     import gymnasium as gym
-    import minari
-    from minari.data_collector import EpisodeBuffer
 
     make_env(spec)  # registers the gymnasium-robotics ids
     base = gym.spec(spec.env_id)
@@ -225,9 +221,8 @@ def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
         kwargs={**kwargs, "continuing_task": True, "reset_target": False},
         max_episode_steps=spec.max_steps,
     )
-    buffers = [
-        EpisodeBuffer(
-            id=i,
+    episodes = [
+        EpisodeArrays(
             seed=s["seed"],
             observations={k: s[k] for k in ("observation", "achieved_goal", "desired_goal")},
             actions=s["actions"],
@@ -235,26 +230,23 @@ def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
             terminations=np.zeros(len(s["rewards"]), dtype=bool),
             truncations=np.arange(len(s["rewards"])) == len(s["rewards"]) - 1,
         )
-        for i, s in enumerate(streams)
+        for s in streams
     ]
-    with warnings.catch_warnings():
-        # Minari warns about unset author / permalink fields; the provenance block covers them.
-        warnings.simplefilter("ignore", UserWarning)
-        minari.create_dataset_from_buffers(
-            dataset_id,
-            buffers,
-            env=collect_spec,
-            eval_env=eval_spec,
-            algorithm_name="hdbench waypoint expert (D4RL maze2d recipe), noise N(0, 0.5^2)",
-            author="hdbench",
-            description=(
-                f"D4RL-style maze2d-{spec.name}: BFS waypoint expert, continuing task with goal "
-                "re-drawn on arrival; long episodes never cut at goal changes."
-            ),
-            ref_min_score=refs.maze2d_min,
-            ref_max_score=refs.maze2d_max,
-            num_episodes_average_score=refs.n_episodes,
-        )
+    write_minari(
+        dataset_id,
+        episodes,
+        collect_spec,
+        eval_spec,
+        algorithm_name="hdbench waypoint expert (D4RL maze2d recipe), noise N(0, 0.5^2)",
+        author="hdbench",
+        description=(
+            f"D4RL-style maze2d-{spec.name}: BFS waypoint expert, continuing task with goal "
+            "re-drawn on arrival; long episodes never cut at goal changes."
+        ),
+        ref_min_score=refs.maze2d_min,
+        ref_max_score=refs.maze2d_max,
+        num_episodes_average_score=refs.n_episodes,
+    )
 
 
 def generate_hint(dataset_id: str) -> str:

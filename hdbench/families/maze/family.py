@@ -19,6 +19,7 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
+    locate_or_generate,
 )
 
 # task (the env name's prefix) -> how goals are drawn
@@ -116,26 +117,11 @@ class MazeFamily:
             )
 
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.data.minari_io import dataset_digest, read_local_metadata
+        from hdbench.families.maze.datasets import generate_dataset
 
-        if spec.minari_id is not None:
-            self.check_dataset(spec)
-            dataset_id = spec.minari_id
-        else:
-            from hdbench.families.maze.datasets import generate_dataset
-
-            dataset_id = generate_dataset(
-                spec.name, tier=spec.tier, seed=spec.seed, steps=spec.steps, progress=progress
-            )
-        meta = read_local_metadata(dataset_id) or {}
-        # A real Minari dataset has no content hash: its data file's, so a changed copy is a
-        # new model key.
-        digest = dataset_digest(dataset_id, meta)
+        dataset_id, _, digest = locate_or_generate(self, spec, generate_dataset, progress)
         return DatasetInfo(
-            dataset_id=dataset_id,
-            data_hash=str(digest)[:16],
-            obs_dim=self.obs_dim,
-            act_dim=self.act_dim,
+            dataset_id=dataset_id, data_hash=digest, obs_dim=self.obs_dim, act_dim=self.act_dim
         )
 
     def episodes(self, info: DatasetInfo) -> list:
