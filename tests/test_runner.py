@@ -268,3 +268,24 @@ def test_envs_split_a_suite_and_reject_unknown_envs(tmp_path):
         make_runner(tmp_path, envs=["maze2d-large"]).cells()
     with pytest.raises(ConfigError, match="exclude each other"):
         make_runner(tmp_path, train_only=True, reeval=True)
+
+
+def test_parallel_components_reach_the_planners_fit(tmp_path):
+    # `hdbench run --parallel-levels`: the runner asks each planner's fit to train its
+    # components at once; without the flag it never passes it (a custom fit need not know it).
+    built = []
+
+    def factory(config, obs_dim, act_dim):
+        built.append(fake_factory(config, obs_dim, act_dim))
+        return built[-1]
+
+    runner = make_runner(tmp_path, parallel_components=True)
+    runner.planner_factory = factory
+    runner.run()
+    trained = [p for p in built if hasattr(p, "fit_parallel")]
+    assert trained and all(p.fit_parallel for p in trained)
+    built.clear()
+    plain = make_runner(tmp_path / "plain")
+    plain.planner_factory = factory
+    plain.run()
+    assert all(not p.fit_parallel for p in built if hasattr(p, "fit_parallel"))
