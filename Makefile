@@ -41,12 +41,13 @@ $(REPRODUCE): reproduce-%: $(STAMP)
 	$(PY) -m hdbench.cli report suites/$*.yaml
 
 # Table 6 (wall-clock): the benchmark at both recipes, then the report beside the paper's values
-# and table6_latency's scores (run `make reproduce-table6_latency` for those). ~6 min on 2 cores;
+# and table6_latency's scores (run `make reproduce-table6_latency` for those). ~7 min on 2 cores;
 # stop other jobs first, they inflate the seconds.
 reproduce-table6_wallclock: $(STAMP)
 	$(PY) bench/wallclock.py --tier paper --parallel-levels --repeats 3 --train-updates 5
 	$(PY) bench/wallclock.py --tier cpu --parallel-levels --sample-steps 0 16 16/4 8 --repeats 7 --train-updates 20
 	$(PY) bench/wallclock.py --tier cpu --threads 1 --no-train --sample-steps 0 16 16/4 --repeats 5
+	$(PY) bench/wallclock.py --tier cpu --parallel-levels --hd-set 'dim_mults=[1,2,4]' --envs umaze medium large --sample-steps 0 16 16/4 --repeats 7 --train-updates 20
 	$(PY) -m hdbench.cli report table6_wallclock
 
 # Optuna over a suite's `sweep:` space: `make sweep SUITE=table7_k_maze TRIALS=8`.

@@ -39,6 +39,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import shlex
 import statistics
 import sys
@@ -285,8 +286,9 @@ def variant_name(args) -> str:
     parts += [f"{k}{v}".replace(" ", "") for k, v in sorted(args.set.items())]
     parts += [f"hd-{k}{v}".replace(" ", "") for k, v in sorted(args.hd_set.items())]
     if args.device != "cpu":
-        parts.append(args.device.replace(":", ""))
-    return "-".join(parts)
+        parts.append(args.device)
+    # A file name: list values lose their brackets ("dim_mults[1, 2, 4]" -> "dim_mults1-2-4").
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", "-".join(parts).replace("[", "")).strip("-")
 
 
 def _parse_sampler(text: str) -> tuple[int | None, int | None]:
