@@ -22,6 +22,7 @@ baselines:
   # A smaller high-level network (the low level's U-Net widths, 1-2-4 instead of 1-4-8): a new
   # high-level model (8k updates), the same low level. Cheaper to train and to sample.
   - {label: HD small-high, planner: hd, overrides: {dim_mults: [1, 2, 4]}}
+  - {label: HD small-high DDIM 16, planner: hd, overrides: {dim_mults: [1, 2, 4], sample_steps: 16}}
   - label: HD small-high DDIM 16 low 4
     planner: hd
     overrides: {dim_mults: [1, 2, 4], sample_steps: 16, low_sample_steps: 4}
