@@ -13,10 +13,8 @@ import pytest
 
 from hdbench.report.claims import difference_ci, verdict
 from hdbench.report.render import render_report
-from hdbench.runner import Runner
 from hdbench.suites import load_suite
-from hdbench.tracking import Tracker
-from tests.fixtures.fakes import FakeBackend, fake_factory
+from tests.fixtures.fakes import run_fake_suite_once
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -24,19 +22,7 @@ FIXTURES = Path(__file__).parent / "fixtures"
 @pytest.fixture(scope="module")
 def fake_results(tmp_path_factory):
     """Results of the fake suite, as the runner writes them (fake planner, no training)."""
-    tmp = tmp_path_factory.mktemp("fake")
-    suite = tmp / "fake.yaml"
-    shutil.copy(FIXTURES / "fake_suite.yaml", suite)
-    Runner(
-        load_suite(suite),
-        results_dir=tmp / "results",
-        model_root=tmp / "models",
-        tracker=Tracker(enabled=False),
-        families={"maze2d": FakeBackend()},
-        planner_factory=fake_factory,
-        progress=False,
-    ).run()
-    return suite, tmp / "results"
+    return run_fake_suite_once(tmp_path_factory.mktemp("fake"))
 
 
 def test_report_renders_tables_claims_and_figures(fake_results, tmp_path):

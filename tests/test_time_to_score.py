@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 from pathlib import Path
 
 import pandas as pd
@@ -16,10 +15,8 @@ from hdbench.errors import ConfigError
 from hdbench.report import time_to_score as tts
 from hdbench.report.render import render_report
 from hdbench.report.tables import Selection
-from hdbench.runner import Runner
 from hdbench.suites import load_suite
-from hdbench.tracking import Tracker
-from tests.fixtures.fakes import FakeBackend, fake_factory
+from tests.fixtures.fakes import run_fake_suite_once
 
 FIXTURES = Path(__file__).parent / "fixtures"
 ENV = "maze2d-umaze"
@@ -148,19 +145,7 @@ def test_an_unmeasured_level_leaves_the_seconds_unknown(frames):
 @pytest.fixture(scope="module")
 def fake_results(tmp_path_factory):
     """Results of the fake suite as the runner writes them (fake planner, no training)."""
-    tmp = tmp_path_factory.mktemp("fake")
-    suite = tmp / "fake.yaml"
-    shutil.copy(FIXTURES / "fake_suite.yaml", suite)
-    Runner(
-        load_suite(suite),
-        results_dir=tmp / "results",
-        model_root=tmp / "models",
-        tracker=Tracker(enabled=False),
-        families={"maze2d": FakeBackend()},
-        planner_factory=fake_factory,
-        progress=False,
-    ).run()
-    return tmp / "results"
+    return run_fake_suite_once(tmp_path_factory.mktemp("fake"))[1]
 
 
 def test_report_renders_the_section_and_csv_only_when_asked(fake_results, tmp_path):
