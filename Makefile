@@ -36,6 +36,9 @@ bench: $(STAMP)
 	$(PY) bench/unet.py
 
 # Run (resumable: rerun to continue) and report one suite, e.g. `make reproduce-table1_maze2d`.
+# `make reproduce-table2_kitchen` (Table 2's kitchen rows) needs Minari's D4RL human
+# demonstrations first: `minari download D4RL/kitchen/partial-v2`, then `.../mixed-v2` (network,
+# minari[hf]); without them the run stops at validation naming the missing id.
 $(REPRODUCE): reproduce-%: $(STAMP)
 	$(PY) -m hdbench.cli run suites/$*.yaml
 	$(PY) -m hdbench.cli report suites/$*.yaml

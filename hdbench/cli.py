@@ -168,7 +168,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         from hdbench.suites import load_suite
 
         readme = render_report(args.suite, results_dir=args.results_dir, out_dir=args.out)
-        name = load_suite(args.suite).name
+        name = load_suite(args.suite, missing_data_ok=True).name
     print(f"report: {readme}")
     if not args.no_mlflow:
         _log_report(readme, name)

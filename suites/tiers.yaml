@@ -92,6 +92,42 @@ paper:
         halfcheetah-medium-expert: *cheetah
         halfcheetah-expert: *cheetah
         halfcheetah-random: *cheetah
+    kitchen:
+      # Official: closed-loop HD-DA (Table 2; the appendix on planning with HD), K 4 (the
+      # wall-clock appendix: "our default setting for RL tasks"). The rest is a guess: neither
+      # the paper, nor its official code, nor Diffuser's states a kitchen config, so this is
+      # Diffuser's official locomotion recipe (H 32, T 20, 1M updates, J 200k, 64 guided
+      # samples, re-planning every step) without its termination penalty (a kitchen episode
+      # terminates only when all four tasks are done, which is no failure; Minari's kitchen data
+      # never terminate), at the guide scale the official grid starts with. Episodes per cell:
+      # locomotion's 15.
+      description: "paper's K 4 and closed loop; the rest Diffuser's locomotion recipe (H 32, T 20, 1M updates, J 200k, 64 guided samples, re-planning every step), a guess: no kitchen config is published"
+      eval: {mode: closed, replan_every: 1}
+      episodes: 15
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      planner:
+        horizon: 32
+        n_diffusion_steps: 20
+        dim_mults: [1, 2, 4, 8]
+        action_weight: 10.0
+        normalizer: gaussian
+        clip_denoised: false
+        goal_conditioned: false
+        train_steps: 1000000
+        checkpoint_every: 100000
+        value_train_steps: 200000
+        discount: 0.997
+        value_val_fraction: 0.1
+        guide_scale: 0.1
+        n_guide_steps: 2
+        t_stopgrad: 2
+        scale_grad_by_std: true
+        n_samples: 64
+      hierarchical:
+        K: 4
+        low_n_diffusion_steps: 20
+        low_dim_mults: [1, 2]
 
 cpu:
   # Provisional (issue 6 tunes it): the paper's horizons and K, cut updates and diffusion steps.
@@ -180,6 +216,38 @@ cpu:
         low_dim_mults: [1, 2]
         bf16: false
       groups: *paper_loco_groups
+    kitchen:
+      # A guess, like the paper tier's kitchen section it cuts: locomotion's cpu budget (8k
+      # updates, J 4k, 8 guided samples, 4 actions executed per plan), for every planner alike.
+      # Needs the Minari data (suite `dataset:`): kitchen has no generated data at this tier.
+      description: "2-core CPU budget: H 32, T 20, K 4, 8k updates (J 4k), 8 guided samples per plan ranked by J, 4 actions executed per plan (a guess: no kitchen config is published)"
+      eval: {mode: closed, replan_every: 4}
+      episodes: 10
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      planner:
+        horizon: 32
+        n_diffusion_steps: 20
+        dim_mults: [1, 2, 4, 8]
+        action_weight: 10.0
+        normalizer: gaussian
+        clip_denoised: false
+        goal_conditioned: false
+        bf16: false
+        train_steps: 8000
+        value_train_steps: 4000
+        discount: 0.997
+        value_val_fraction: 0.1
+        guide_scale: 0.1
+        n_guide_steps: 2
+        t_stopgrad: 2
+        scale_grad_by_std: true
+        n_samples: 8
+      hierarchical:
+        K: 4
+        low_n_diffusion_steps: 20
+        low_dim_mults: [1, 2]
+        bf16: false
 
 smoke:
   # Proves the pipeline end to end in minutes; its scores mean nothing.
@@ -236,6 +304,33 @@ smoke:
         discount: 0.997
         termination_penalty: -100.0
         terminal_padding: true
+        value_val_fraction: 0.1
+        guide_scale: 0.1
+        n_samples: 2
+      hierarchical:
+        K: 4
+        low_n_diffusion_steps: 4
+        low_dim_mults: [1, 2]
+    kitchen:
+      # The synthetic kitchen data (scripted, 160 steps) through every stage in seconds.
+      description: "pipeline check only: synthetic data, 20 updates, T 4, H 8, 8-step episodes; scores are not meaningful"
+      eval: {mode: closed, replan_every: 4, max_steps: 8}
+      episodes: 2
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      planner:
+        horizon: 8
+        n_diffusion_steps: 4
+        dim_mults: [1, 2]
+        action_weight: 10.0
+        normalizer: gaussian
+        clip_denoised: false
+        goal_conditioned: false
+        train_steps: 20
+        checkpoint_every: 10
+        ema_start: 5
+        value_train_steps: 10
+        discount: 0.997
         value_val_fraction: 0.1
         guide_scale: 0.1
         n_samples: 2

@@ -120,6 +120,10 @@ def _to_episode(ep) -> Episode:
     goals = None
     if isinstance(obs, dict):
         goals = obs.get("desired_goal")
+        if isinstance(goals, dict):
+            # FrankaKitchen's goal is a dict of per-task joint targets, constant for an env's task
+            # set: nothing to condition on, so no goals (its family's docstring says so).
+            goals = None
         obs = obs["observation"]
     return Episode(
         observations=np.asarray(obs, dtype=np.float32),

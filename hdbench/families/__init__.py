@@ -15,6 +15,7 @@ from hdbench.families.base import EnvFamily, EnvSpec
 _REGISTRY: dict[str, str] = {
     "maze2d": "hdbench.families.maze.family:MazeFamily",
     "locomotion": "hdbench.families.locomotion.family:LocomotionFamily",
+    "kitchen": "hdbench.families.kitchen.family:KitchenFamily",
 }
 
 

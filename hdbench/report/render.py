@@ -402,7 +402,8 @@ def render_report(
     suite: str | Path, results_dir: Path | None = None, out_dir: Path | None = None
 ) -> Path:
     """Render the report of a suite; returns the README's path."""
-    loaded = load_suite(suite)
+    # A real Minari dataset not on this machine leaves its rows without numbers, not the report.
+    loaded = load_suite(suite, missing_data_ok=True)
     root = project_root()
     results_dir = Path(results_dir or root / "results" / loaded.name)
     out_dir = Path(out_dir or root / "reports" / loaded.name)
@@ -464,6 +465,13 @@ def render_report(
         tables.to_markdown(loaded, scores),
         "",
     ]
+    if loaded.missing_data:
+        lines += [
+            f"Rows marked _{tables.NEEDS_DATA}_ cannot run on this machine yet:",
+            "",
+            *[f"- {env}: {why}" for env, why in loaded.missing_data.items()],
+            "",
+        ]
     for scale in scales[1:]:
         if scale.column not in sel.final.columns:
             continue

@@ -139,6 +139,18 @@ def fmt(mean: float, se: float, digits: int = 1, pm: str = "±") -> str:
     return f"{mean:.{digits}f} {pm} {se:.{digits}f}"
 
 
+# A row whose env's real Minari dataset is not on this machine (LoadedSuite.missing_data) says
+# so instead of a number it cannot have.
+NEEDS_DATA = "needs the Minari dataset"
+
+
+def _ours(loaded: LoadedSuite, row_envs: list[str], text: str) -> str:
+    """Our cell's text, or NEEDS_DATA where it has no value for want of a dataset."""
+    if text == "–" and any(env in loaded.missing_data for env in row_envs):
+        return NEEDS_DATA
+    return text
+
+
 def _layout(loaded: LoadedSuite, table: pd.DataFrame) -> list[tuple[str, str, bool]]:
     """(header, column label, is_paper) in display order: each column, then the paper's value
     beside it where the paper reports one."""
@@ -175,7 +187,7 @@ def to_markdown(
             elif is_paper:
                 cells.append(fmt(r["paper_mean"], r["paper_se"]))
             else:
-                text = fmt(r["mean"], r["se"])
+                text = _ours(loaded, row.envs, fmt(r["mean"], r["se"]))
                 # Say so when a planner's value pools fewer training seeds than the suite asks.
                 if col in baselines and 0 < r["n_seeds"] < n_seeds and math.isfinite(r["mean"]):
                     text += f" ({r['n_seeds']} of {n_seeds} seeds)"
@@ -228,9 +240,12 @@ def to_latex(loaded: LoadedSuite, table: pd.DataFrame, caption: str, label: str)
             text = (
                 fmt(r["paper_mean"], r["paper_se"], pm=r"\pm")
                 if is_paper
-                else fmt(r["mean"], r["se"], pm=r"\pm")
+                else _ours(loaded, row.envs, fmt(r["mean"], r["se"], pm=r"\pm"))
             )
-            cells.append("--" if text == "–" else f"${text}$")
+            if text == NEEDS_DATA:
+                cells.append(f"\\textit{{{text}}}")
+            else:
+                cells.append("--" if text == "–" else f"${text}$")
         lines.append(f"{_tex_escape(row.label or row.id)} & " + " & ".join(cells) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}"]
     return "\n".join(lines) + "\n"

@@ -8,7 +8,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from hdbench import families
-from hdbench.errors import ConfigError, HdbenchError
+from hdbench.errors import ConfigError, DatasetNotFoundError, HdbenchError
 from hdbench.paths import project_root
 from hdbench.suites.cells import expand
 from hdbench.suites.files import format_validation, read_yaml
@@ -35,9 +35,12 @@ def _find_tiers(suite_path: Path) -> Path:
     return local if local.is_file() else project_root() / "suites" / "tiers.yaml"
 
 
-def load_suite(name_or_path: str | Path, tiers_path: Path | None = None) -> LoadedSuite:
+def load_suite(
+    name_or_path: str | Path, tiers_path: Path | None = None, *, missing_data_ok: bool = False
+) -> LoadedSuite:
     """Read, validate and check a suite file: the schema, every cell's config (a K that does not
-    fit the horizon fails here) and every real Minari id it names (absent ones fail here)."""
+    fit the horizon fails here) and every real Minari id it names (absent ones fail here, unless
+    `missing_data_ok`: a report lists their envs in `missing_data` instead)."""
     path = resolve_suite_path(name_or_path)
     raw = read_yaml(path)
     try:
@@ -47,13 +50,21 @@ def load_suite(name_or_path: str | Path, tiers_path: Path | None = None) -> Load
     tiers = load_tiers(tiers_path or _find_tiers(path))
     loaded = LoadedSuite(suite=suite, path=path, tiers=tiers)
     cells = expand(loaded)  # raises ConfigError naming the baseline and key
-    checked = set()
+    checked: dict[tuple, str | None] = {}  # (family, dataset) -> why it is missing, or None
+    missing: dict[str, str] = {}
     for cell in cells:
         if (cell.family, cell.dataset) in checked:
+            why = checked[(cell.family, cell.dataset)]
+            if why is not None:
+                missing[cell.env] = why
             continue
-        checked.add((cell.family, cell.dataset))
+        checked[(cell.family, cell.dataset)] = None
         try:
             families.create(cell.family).check_dataset(cell.dataset)
+        except DatasetNotFoundError as err:
+            if not missing_data_ok:
+                raise ConfigError(f"{path}: dataset for {cell.env}: {err}") from None
+            missing[cell.env] = checked[(cell.family, cell.dataset)] = str(err)
         except HdbenchError as err:
             raise ConfigError(f"{path}: dataset for {cell.env}: {err}") from None
-    return loaded
+    return loaded.model_copy(update={"missing_data": missing}) if missing else loaded

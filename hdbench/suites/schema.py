@@ -372,6 +372,9 @@ class LoadedSuite(BaseModel):
     suite: Suite
     path: Path
     tiers: TierFile
+    # env -> why its real Minari dataset is missing (only `load_suite(missing_data_ok=True)`, for
+    # reports, lets such a suite load).
+    missing_data: dict[str, str] = Field(default_factory=dict)
 
     @property
     def tier(self) -> TierSpec:

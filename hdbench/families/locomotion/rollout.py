@@ -1,10 +1,12 @@
-"""Closed-loop evaluation of any policy on Gym-MuJoCo locomotion, all episodes in lockstep.
+"""Closed-loop evaluation of any policy on a reward task (Gym-MuJoCo locomotion, FrankaKitchen),
+all episodes in lockstep.
 
 Every step the policy is asked once for all episodes that still run (one batched call, never one
 call per episode); with `replan_every = n > 1` it is asked every n steps for an action sequence
 (`plan_actions`, L actions) and each episode executes the next action of its latest sequence
 (sooner than n steps when L < n: a sequence is never extended). An episode
-that terminates (the robot falls) stops there: no later step is taken, asked for or rewarded.
+that terminates (a robot falls; a kitchen episode has completed all its tasks) stops there: no
+later step is taken, asked for or rewarded.
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ def rollout(
     ref: tuple[float, float],
     own_ref: tuple[float, float] | None = None,
     max_steps: int = 1000,
+    observe: Callable[[Any], np.ndarray] = np.asarray,
 ) -> list[dict[str, Any]]:
     """Run `n_episodes` episodes (env seeds `seed + i`) and return one row per episode:
     `episode`, `eval_episode_seed`, `return`, `score` (D4RL-normalised by `ref` = (min, max)),
@@ -49,16 +52,20 @@ def rollout(
     limit), `length`, and `plan_calls` (how often the policy was asked for this episode).
 
     `make_env()` builds one env; `protocol.max_steps` overrides `max_steps` (the time limit).
+    `observe(env observation) -> (obs_dim,)` is what the policy sees (the identity for Box
+    observations; FrankaKitchen's dict observation is flattened by its family).
     """
     protocol = protocol or EvalSpec(mode="closed")
     if protocol.mode != "closed":
-        raise ValueError("locomotion is evaluated in closed loop (mode: closed)")
+        raise ValueError(
+            "reward tasks (locomotion, kitchen) are evaluated in closed loop (mode: closed)"
+        )
     horizon = protocol.max_steps or max_steps
     every = protocol.replan_every
     envs = [make_env() for _ in range(n_episodes)]
     seeds = seed + np.arange(n_episodes)
     try:
-        obs = np.stack([e.reset(seed=int(s))[0] for e, s in zip(envs, seeds, strict=True)])
+        obs = np.stack([observe(e.reset(seed=int(s))[0]) for e, s in zip(envs, seeds, strict=True)])
         returns = np.zeros(n_episodes)
         length = np.zeros(n_episodes, dtype=np.int64)
         calls = np.zeros(n_episodes, dtype=np.int64)
@@ -81,7 +88,7 @@ def rollout(
                 env = envs[i]
                 action = np.clip(queue[i, k], env.action_space.low, env.action_space.high)
                 o, r, terminated, truncated, _ = env.step(action)
-                obs[i] = o
+                obs[i] = observe(o)
                 returns[i] += r
                 length[i] += 1
                 if terminated:

@@ -1,0 +1,1 @@
+"""FrankaKitchen (D4RL's kitchen-partial and kitchen-mixed) on Minari's human demonstrations."""

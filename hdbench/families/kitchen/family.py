@@ -1,0 +1,174 @@
+"""The FrankaKitchen family (D4RL's kitchen-partial and kitchen-mixed) behind the `EnvFamily`
+seam.
+
+An env is a D4RL kitchen dataset name: the Minari data it trains on (`D4RL/kitchen/partial-v2`,
+`mixed-v2`, named in the suite's `dataset:`; hdbench generates only a synthetic smoke-tier
+stand-in) and FrankaKitchen-v1 with its four tasks, where it is evaluated in closed loop like
+locomotion (`hdbench.families.locomotion.rollout`), 280 steps or until all four tasks are done.
+Planners see the 59-d `observation` (obs_dim 59, act_dim 9; see `envs`). Score: D4RL's,
+25 x tasks completed (100: all four).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from hdbench.families.base import (
+    DatasetInfo,
+    DatasetSpec,
+    EnvSpec,
+    EvalSpec,
+    ExtraColumn,
+    ScoreScale,
+    locate_or_generate,
+)
+
+
+def _data_summary(meta: dict) -> dict[str, Any]:
+    """What the report says about a dataset: hdbench's provenance block (synthetic data), or
+    Minari's counts for a real id."""
+    block = meta.get("hdbench")
+    if not block:
+        return {
+            "transitions": meta.get("total_steps"),
+            "episodes": meta.get("total_episodes"),
+            "behaviour": "D4RL human demonstrations (Minari)",
+        }
+    return {
+        "transitions": block.get("steps"),
+        "episodes": block.get("episodes"),
+        "behaviour": block.get("behaviour"),
+        "data return (tasks)": block.get("dataset_return"),
+    }
+
+
+class KitchenFamily:
+    """See the module docstring."""
+
+    name = "kitchen"
+    references = {"random": "Random"}
+    extra_columns = (
+        ExtraColumn("tasks", "tasks completed per episode (of 4)"),
+        ExtraColumn("all_tasks", "all four tasks completed (% of episodes)", rate=True),
+        ExtraColumn("plan_calls", "policy calls per episode"),
+    )
+    scoring = "d4rl-kitchen-v1"
+    scales = (
+        ScoreScale(
+            "score",
+            "D4RL's scale",
+            "D4RL's kitchen score: 100 * tasks completed / 4 (25 per task of the env's four), "
+            "each task counted once when its joints come within 0.3 of the goal in "
+            "FrankaKitchen-v1 (D4RL's 280-step episodes unless the tier cuts them), as the "
+            "paper reports",
+            paper=True,
+        ),
+    )
+
+    # ---- catalogue ---------------------------------------------------------------------------
+    def envs(self) -> dict[str, EnvSpec]:
+        from hdbench.families.kitchen.envs import MINARI_IDS, TASKS
+
+        return {
+            name: EnvSpec(
+                name=name,
+                family=self.name,
+                group=name,
+                dataset=name,
+                title=" ".join(w.capitalize() for w in name.split("-")),
+                options={"tasks": list(tasks), "minari_id": MINARI_IDS[name]},
+            )
+            for name, tasks in TASKS.items()
+        }
+
+    def default_eval(self) -> EvalSpec:
+        return EvalSpec(mode="closed", replan_every=1)
+
+    # ---- data ----------------------------------------------------------------------------------
+    def dataset_names(self) -> tuple[str, ...]:
+        from hdbench.families.kitchen.envs import NAMES
+
+        return NAMES
+
+    def check_dataset(self, spec: DatasetSpec) -> None:
+        from hdbench.families.kitchen.datasets import require_real, tier_steps
+
+        if spec.minari_id is None:
+            tier_steps(spec.name, spec.tier)  # ConfigError: unknown name, or a real-data tier
+        else:
+            require_real(spec.minari_id)
+
+    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
+        from hdbench.families.kitchen.datasets import generate_dataset
+        from hdbench.families.kitchen.envs import ACT_DIM, OBS_DIM
+
+        dataset_id, meta, digest = locate_or_generate(self, spec, generate_dataset, progress)
+        return DatasetInfo(
+            dataset_id=dataset_id,
+            data_hash=digest,
+            obs_dim=OBS_DIM,
+            act_dim=ACT_DIM,
+            summary=_data_summary(meta),
+        )
+
+    def episodes(self, info: DatasetInfo) -> list:
+        from hdbench.data.minari_io import load_episodes
+
+        # Every kitchen episode starts from a reset: nothing to stitch.
+        return load_episodes(info.dataset_id, stitched=False)
+
+    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
+        from hdbench.families.kitchen.datasets import generate_dataset
+
+        return generate_dataset(name, tier=tier, seed=seed, steps=steps)
+
+    def describe_references(self, tier: str, seed: int) -> str:
+        from hdbench.families.kitchen.envs import D4RL_REFS, MINARI_IDS
+
+        lines = [f"kitchen references (D4RL): {D4RL_REFS[0]:g} / {D4RL_REFS[1]:g} tasks"]
+        lines += [f"{name:<16} data: {mid}" for name, mid in MINARI_IDS.items()]
+        return "\n".join(lines)
+
+    # ---- evaluation ----------------------------------------------------------------------------
+    def reference_policy(self, name: str, env: str, seed: int) -> Any:
+        from hdbench.families.kitchen.envs import ACT_DIM
+        from hdbench.families.locomotion.family import UniformRandomPolicy
+
+        if name == "random":
+            return UniformRandomPolicy(ACT_DIM, seed=seed)
+        raise ValueError(f"unknown kitchen reference {name!r}; known: {', '.join(self.references)}")
+
+    def evaluate(
+        self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
+    ) -> list[dict[str, Any]]:
+        from hdbench.families.kitchen.envs import D4RL_REFS, MAX_STEPS, flat_obs, make_env
+        from hdbench.families.locomotion.rollout import rollout
+
+        rows = rollout(
+            policy,
+            lambda: make_env(env),
+            episodes,
+            seed=seed,
+            protocol=spec,
+            ref=D4RL_REFS,
+            max_steps=MAX_STEPS,
+            observe=flat_obs,
+        )
+        return [_kitchen_row(r) for r in rows]
+
+    def draw(self, ax: Any, env: str) -> None:
+        """Kitchen plans have no map to draw under them."""
+
+    def close(self) -> None:
+        """Envs live only for one evaluation; nothing is kept."""
+
+
+def _kitchen_row(row: dict[str, Any]) -> dict[str, Any]:
+    """A rollout row in the kitchen's terms: the return is the number of tasks completed (each
+    rewarded once), a termination means all four were done; no second scale."""
+    out = {k: v for k, v in row.items() if k not in ("score_own", "terminated")}
+    out["tasks"] = int(np.rint(row["return"]))
+    out["all_tasks"] = bool(row["terminated"])
+    return out
