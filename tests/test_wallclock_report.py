@@ -45,13 +45,14 @@ def _run(tmp: Path, name: str, parallel: bool, tier: str = "cpu") -> None:
     (folder / f"{name}.json").write_text(json.dumps(result))
 
 
-def _latency_results(tmp: Path) -> None:
-    """Two finished HD DDIM 16 cells on Large: the timed network (scores 100 and 110) and one
-    with a smaller high level (score 50)."""
-    root = tmp / "results" / wallclock.SCORE_SUITE
+def _latency_results(tmp: Path, suite: str = wallclock.SCORE_SUITE, shift: float = 0.0) -> None:
+    """Two finished HD DDIM 16 cells on Large: the timed network (scores 100 and 110, plus
+    `shift`) and one with a smaller high level (score 50)."""
+    root = tmp / "results" / suite
     root.mkdir(parents=True)
     cells, eps = [], []
-    for key, mults, scores in (("k2", "[1, 2, 4]", [50.0]), ("k1", "[1, 4, 8]", [100.0, 110.0])):
+    timed = [100.0 + shift, 110.0 + shift]
+    for key, mults, scores in (("k2", "[1, 2, 4]", [50.0]), ("k1", "[1, 4, 8]", timed)):
         cell = {"key": key, "status": "finished", "kind": "planner", "tier": "cpu"}
         cell.update(env="maze2d-large", planner="hd", label=f"HD {key}", cfg_sample_steps=16)
         cells.append({**cell, "cfg_dim_mults": mults, "cfg_horizon": 390})
@@ -88,6 +89,8 @@ def test_plan_rows_compare_same_sampler_and_diffuser_as_trained(tmp_path) -> Non
     # s.e. 5); absent cells say so.
     assert plan.loc["DDIM 16", "HD score"] == "105.0 ± 5.0"
     assert plan.loc["DDPM", "HD score"] == "not evaluated"
+    # No 32k suite results here: the 32k column says so rather than repeating the 8k score.
+    assert plan.loc["DDIM 16", "HD score 32k"] == "not evaluated"
     # The paper measured DDPM only: no paper seconds beside a DDIM row.
     assert pd.isna(plan.loc["DDIM 16", "paper HD s"]) and plan.loc["DDPM", "paper HD s"] == 3.3
 
@@ -95,3 +98,13 @@ def test_plan_rows_compare_same_sampler_and_diffuser_as_trained(tmp_path) -> Non
 def test_no_results_is_a_clear_error(tmp_path) -> None:
     with pytest.raises(FileNotFoundError, match="bench/wallclock.py"):
         wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites")
+
+
+def test_the_32k_column_reads_the_longer_trained_suite(tmp_path) -> None:
+    _run(tmp_path, "cpu-parallel", parallel=True)
+    _latency_results(tmp_path)
+    _latency_results(tmp_path, wallclock.SCORE_SUITE_32K, shift=20.0)
+    wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites")
+    plan = pd.read_csv(tmp_path / "out" / "plan.csv").set_index("sampler")
+    assert plan.loc["DDIM 16", "HD score"] == "105.0 ± 5.0"
+    assert plan.loc["DDIM 16", "HD score 32k"] == "125.0 ± 5.0"

@@ -4,7 +4,8 @@
 Inputs, all inside the project:
   results/table6_wallclock/*.json   one file per benchmark run (a tier's recipe on one machine)
   hdbench/report/paper/table6_wallclock.yaml   the paper's Table 6 (one RTX 8000 GPU)
-  results/table6_latency/           D4RL-scale scores of the cpu tier's models per sampler
+  results/table6_latency/           D4RL-scale scores of the cpu tier's models per sampler (8k)
+  results/table6_latency32k/        the same at 32k updates, where run
   suites/table1_maze2d.yaml         the paper's Table 1 scores (its recipe, 2M updates)
 Absolute seconds compare only on the same hardware, so the headline is the ratio Diffuser / HD
 measured within one run.
@@ -26,11 +27,14 @@ from hdbench.stats import mean_se
 
 NAME = "table6_wallclock"
 SCORE_SUITE = "table6_latency"
+# The same recipes trained on to 32k updates (table1_budget32k's models, the 1-2-4 high level).
+SCORE_SUITE_32K = "table6_latency32k"
 PAPER_SCORE_SUITE = "table1_maze2d"
 ENV_LABELS = {"umaze": "U-Maze", "medium": "Medium", "large": "Large", "hopper": "Hopper"}
 # Maze benchmark env -> the suites' env name (Hopper's scores are not part of this report).
 SCORE_ENVS = {"umaze": "maze2d-umaze", "medium": "maze2d-medium", "large": "maze2d-large"}
 PLANNER_KEYS = {"Diffuser": "diffuser", "HD": "hd"}
+SCORE_COLUMNS = ["tier", "env", "planner", "sampler", "label", "score", "se", "episodes", "model"]
 
 
 def sampler_label(steps: int | None, low_steps: int | None = None) -> str:
@@ -96,15 +100,14 @@ def train_table(runs: list[dict], paper: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def latency_scores(results_root: Path) -> pd.DataFrame:
-    """Finished cells of the latency suite: tier, env, planner, sampler (`sampler_label`),
+def latency_scores(results_root: Path, suite: str = SCORE_SUITE) -> pd.DataFrame:
+    """Finished cells of a latency suite: tier, env, planner, sampler (`sampler_label`),
     label, mean and s.e. of the D4RL-scale score at the cell's final evaluation."""
-    root = Path(results_root) / SCORE_SUITE
+    root = Path(results_root) / suite
     cells = load_cells(root)
     episodes = load_episodes(root)
-    cols = ["tier", "env", "planner", "sampler", "label", "score", "se", "episodes", "model"]
     if cells.empty or episodes.empty:
-        return pd.DataFrame(columns=cols)
+        return pd.DataFrame(columns=SCORE_COLUMNS)
     rows = []
     for _, cell in cells[cells["status"] == "finished"].iterrows():
         eps = episodes[episodes["cell_key"] == cell["key"]]
@@ -127,7 +130,7 @@ def latency_scores(results_root: Path) -> pd.DataFrame:
                 "model": {k[4:]: v for k, v in cell.items() if k.startswith("cfg_")},
             }
         )
-    return pd.DataFrame(rows, columns=cols)
+    return pd.DataFrame(rows, columns=SCORE_COLUMNS)
 
 
 def paper_scores(suites_dir: Path) -> dict[tuple[str, str], str]:
@@ -186,10 +189,28 @@ def _score_text(
     return f"{row['score']:.1f} ± {row['se']:.1f}"
 
 
-def plan_table(runs: list[dict], paper: dict, ours: pd.DataFrame, pscore: dict) -> pd.DataFrame:
+def _score_32k(
+    run: dict, env: str, planner: str, sampler: str, ours: pd.DataFrame, model: dict | None
+) -> str:
+    """The recipe's score after 32k updates (cpu tier rows only; '–' for the paper's)."""
+    if run["tier"] == "paper":
+        return "–"
+    return _score_text(run, env, planner, sampler, ours, {}, model)
+
+
+def plan_table(
+    runs: list[dict],
+    paper: dict,
+    ours: pd.DataFrame,
+    pscore: dict,
+    ours_32k: pd.DataFrame | None = None,
+) -> pd.DataFrame:
     """One row per (run, env, HD sampler): seconds per plan of HD and of Diffuser with the
     same sampler, their ratio, HD's ratio to Diffuser as trained (DDPM), each one's score
-    (`pscore`: the paper's Table 1 for its recipe), the paper's seconds (DDPM rows)."""
+    (`ours`: 8k updates; `ours_32k`: 32k, cpu tier only; `pscore`: the paper's Table 1 for
+    its recipe), the paper's seconds (DDPM rows)."""
+    if ours_32k is None:
+        ours_32k = pd.DataFrame(columns=SCORE_COLUMNS)
     rows = []
     for run in runs:
         rows_by = {
@@ -224,6 +245,12 @@ def plan_table(runs: list[dict], paper: dict, ours: pd.DataFrame, pscore: dict) 
                     ),
                     "HD score": _score_text(
                         run, env, "HD", h_sampler, ours, pscore, rows_by[key].get("model")
+                    ),
+                    "Diffuser score 32k": _score_32k(
+                        run, env, "Diffuser", d_sampler, ours_32k, d_model
+                    ),
+                    "HD score 32k": _score_32k(
+                        run, env, "HD", h_sampler, ours_32k, rows_by[key].get("model")
                     ),
                     "paper Diffuser s": pd_,
                     "paper HD s": ph,
@@ -282,9 +309,10 @@ def render(
         )
     paper = paper_values()
     ours = latency_scores(results_root)
+    ours_32k = latency_scores(results_root, SCORE_SUITE_32K)
     paper_score = paper_scores(Path(suites_dir or root / "suites"))
     train = train_table(runs, paper)
-    plan = plan_table(runs, paper, ours, paper_score)
+    plan = plan_table(runs, paper, ours, paper_score, ours_32k)
     out_dir.mkdir(parents=True, exist_ok=True)
     train.to_csv(out_dir / "train.csv", index=False)
     plan.to_csv(out_dir / "plan.csv", index=False)
@@ -324,7 +352,8 @@ def render(
         "compares the two planners with the same sampler; `Diffuser DDPM / HD` compares HD with "
         "Diffuser as trained and evaluated in Table 1 (DDPM over all its T). Scores: D4RL "
         "scale, mean ± s.e. over 100 episodes, from the trained models (cpu tier: 8k updates, "
-        "training seed 0, the same episodes for every column).",
+        f"training seed 0, the same episodes for every column; `score 32k`: `results/"
+        f"{SCORE_SUITE_32K}`, the same models trained on to 32k updates).",
         "",
         _md(plan),
         "",
