@@ -129,6 +129,34 @@ paper:
         low_n_diffusion_steps: 20
         low_dim_mults: [1, 2]
 
+    antmaze:
+      # Official (the paper's appendix): H 225 / 255 / 450 for U-Maze / Medium / Large, K 15, and
+      # closed-loop planning for AntMaze (re-planning every step, its Algorithm "Hierarchical
+      # Planning"). The rest is a guess: neither the paper nor its official code states an
+      # AntMaze config, so it is the maze2d recipe (T 64 on U-Maze, 256 on Medium and Large, HD's
+      # low level T 128, 2M updates, goal conditioned, no value guidance: Table 1's HD), and
+      # Diffuser plans the same horizons as HD (the paper does not give Diffuser's). Episodes per
+      # cell: the maze2d tier's 100.
+      description: "paper's H 225 / 255 / 450, K 15, closed loop re-planning every step; the rest the maze2d recipe (a guess: no AntMaze config is published)"
+      eval: {mode: closed, replan_every: 1}
+      episodes: 100
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      hierarchical:
+        K: 15
+        low_n_diffusion_steps: 128
+        low_dim_mults: [1, 4, 8]
+      groups:
+        antmaze-umaze:
+          flat: {horizon: 225, n_diffusion_steps: 64}
+          hierarchical: {horizon: 225, n_diffusion_steps: 64}
+        antmaze-medium:
+          flat: {horizon: 255, n_diffusion_steps: 256}
+          hierarchical: {horizon: 255, n_diffusion_steps: 256}
+        antmaze-large:
+          flat: {horizon: 450, n_diffusion_steps: 256}
+          hierarchical: {horizon: 450, n_diffusion_steps: 256}
+
 cpu:
   # Provisional (issue 6 tunes it): the paper's horizons and K, cut updates and diffusion steps.
   # Issue 6's budget: every planner gets 8k updates (as the paper gives all the same count);
@@ -249,6 +277,33 @@ cpu:
         low_dim_mults: [1, 2]
         bf16: false
 
+    antmaze:
+      # The maze2d cpu recipe (8k updates, T 64, HD's low level T 32, bf16 for Diffuser only) at
+      # the paper's horizons and K. Closed loop like the paper, but re-planning every 15 steps
+      # rather than every step, for every planner alike: HD executes its first low-level segment
+      # (K = 15 actions), Diffuser its plan's first 15 actions (the measured plan costs are in
+      # the table1_antmaze suite's notes). 50 episodes per cell, one checkpoint evaluated: a
+      # closed-loop AntMaze evaluation is 50 x 700-1000 env steps and ~50-70 plan calls.
+      description: "2-core CPU budget: paper H 225 / 255 / 450 and K 15, T 64 (HD low level 32), 8k updates, closed loop re-planning every 15 steps (paper: every step), 50 episodes"
+      eval: {mode: closed, replan_every: 15}
+      episodes: 50
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      hierarchical:
+        K: 15
+        low_n_diffusion_steps: 32
+        bf16: false
+      groups:
+        antmaze-umaze:
+          flat: {horizon: 225}
+          hierarchical: {horizon: 225}
+        antmaze-medium:
+          flat: {horizon: 255}
+          hierarchical: {horizon: 255}
+        antmaze-large:
+          flat: {horizon: 450}
+          hierarchical: {horizon: 450}
+
 smoke:
   # Proves the pipeline end to end in minutes; its scores mean nothing.
   description: "pipeline check only: 200 updates, T 8, dim 16; scores are not meaningful"
@@ -338,3 +393,30 @@ smoke:
         K: 4
         low_n_diffusion_steps: 4
         low_dim_mults: [1, 2]
+    antmaze:
+      # A 400-step goal-reaching SAC and a 1000-step dataset through every stage in seconds.
+      description: "pipeline check only: 400-step goal-reaching SAC, 1000-step data, 20 updates, T 4, H 16 (HD 30, K 15), 10-step episodes; scores are not meaningful"
+      eval: {mode: closed, replan_every: 5, max_steps: 10}
+      episodes: 2
+      eval_checkpoints: [1.0]
+      save_plans: 0
+      planner:
+        dim_mults: [1, 2]
+        n_diffusion_steps: 4
+        train_steps: 20
+        checkpoint_every: 10
+        ema_start: 5
+      hierarchical:
+        K: 15
+        low_n_diffusion_steps: 4
+        low_dim_mults: [1, 2]
+      groups:
+        antmaze-umaze:
+          flat: {horizon: 16}
+          hierarchical: {horizon: 30}
+        antmaze-medium:
+          flat: {horizon: 16}
+          hierarchical: {horizon: 30}
+        antmaze-large:
+          flat: {horizon: 16}
+          hierarchical: {horizon: 30}

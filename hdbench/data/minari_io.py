@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -115,7 +116,7 @@ def require_local(dataset_id: str, generate_hint: str | None = None) -> dict:
     return meta
 
 
-def _to_episode(ep) -> Episode:
+def _to_episode(ep, observe: Callable[[dict], np.ndarray] | None = None) -> Episode:
     obs = ep.observations
     goals = None
     if isinstance(obs, dict):
@@ -124,7 +125,7 @@ def _to_episode(ep) -> Episode:
             # FrankaKitchen's goal is a dict of per-task joint targets, constant for an env's task
             # set: nothing to condition on, so no goals (its family's docstring says so).
             goals = None
-        obs = obs["observation"]
+        obs = obs["observation"] if observe is None else observe(obs)
     return Episode(
         observations=np.asarray(obs, dtype=np.float32),
         actions=np.asarray(ep.actions, dtype=np.float32).reshape(len(ep.actions), -1),
@@ -178,13 +179,21 @@ def stitch(episodes: list[Episode], atol: float = 1e-6) -> list[Episode]:
     return out
 
 
-def load_episodes(dataset_id: str, *, stitched: bool = True) -> list[Episode]:
-    """All episodes of a local Minari dataset, stitched into physical trajectories by default."""
+def load_episodes(
+    dataset_id: str,
+    *,
+    stitched: bool = True,
+    observe: Callable[[dict], np.ndarray] | None = None,
+) -> list[Episode]:
+    """All episodes of a local Minari dataset, stitched into physical trajectories by default.
+    `observe(dict of (T+1, ...) arrays) -> (T+1, obs_dim)` builds the planner's observation
+    from a dict observation (default: its `observation` entry; AntMaze puts the ant's xy,
+    `achieved_goal`, in front)."""
     require_local(dataset_id)
     import minari
 
     dataset = minari.load_dataset(dataset_id)
-    episodes = [_to_episode(ep) for ep in dataset.iterate_episodes()]
+    episodes = [_to_episode(ep, observe) for ep in dataset.iterate_episodes()]
     return stitch(episodes) if stitched else episodes
 
 

@@ -16,6 +16,7 @@ _REGISTRY: dict[str, str] = {
     "maze2d": "hdbench.families.maze.family:MazeFamily",
     "locomotion": "hdbench.families.locomotion.family:LocomotionFamily",
     "kitchen": "hdbench.families.kitchen.family:KitchenFamily",
+    "antmaze": "hdbench.families.antmaze.family:AntMazeFamily",
 }
 
 

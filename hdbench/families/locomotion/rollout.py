@@ -1,12 +1,13 @@
-"""Closed-loop evaluation of any policy on a reward task (Gym-MuJoCo locomotion, FrankaKitchen),
-all episodes in lockstep.
+"""Closed-loop evaluation of any policy on a reward task (Gym-MuJoCo locomotion, FrankaKitchen)
+or a goal-reaching one (AntMaze: the policy gets each episode's goal observation), all episodes
+in lockstep.
 
 Every step the policy is asked once for all episodes that still run (one batched call, never one
 call per episode); with `replan_every = n > 1` it is asked every n steps for an action sequence
 (`plan_actions`, L actions) and each episode executes the next action of its latest sequence
 (sooner than n steps when L < n: a sequence is never extended). An episode
-that terminates (a robot falls; a kitchen episode has completed all its tasks) stops there: no
-later step is taken, asked for or rewarded.
+that terminates (a robot falls; a kitchen episode has completed all its tasks; an ant reached
+its goal) stops there: no later step is taken, asked for or rewarded.
 """
 
 from __future__ import annotations
@@ -19,16 +20,17 @@ import numpy as np
 from hdbench.families.base import EvalSpec, normalized_score
 
 
-def _actions(policy: Any, obs: np.ndarray, sequences: bool) -> np.ndarray:
-    """obs: (M, obs_dim) -> (M, L, act_dim) action sequences (L = 1 for `act`)."""
+def _actions(policy: Any, obs: np.ndarray, goals: np.ndarray | None, sequences: bool) -> np.ndarray:
+    """obs: (M, obs_dim), goals: (M, obs_dim) or None -> (M, L, act_dim) action sequences
+    (L = 1 for `act`)."""
     if sequences:
-        out = np.asarray(policy.plan_actions(obs, None), dtype=np.float64)
+        out = np.asarray(policy.plan_actions(obs, goals), dtype=np.float64)
         if out.ndim != 3 or out.shape[0] != len(obs):
             raise ValueError(
                 f"plan_actions() must return (M={len(obs)}, L, act_dim), got {out.shape}"
             )
         return out
-    out = np.asarray(policy.act(obs, None), dtype=np.float64)
+    out = np.asarray(policy.act(obs, goals), dtype=np.float64)
     if out.ndim != 2 or out.shape[0] != len(obs):
         raise ValueError(f"act() must return (M={len(obs)}, act_dim), got {out.shape}")
     return out[:, None]
@@ -45,6 +47,7 @@ def rollout(
     own_ref: tuple[float, float] | None = None,
     max_steps: int = 1000,
     observe: Callable[[Any], np.ndarray] = np.asarray,
+    goal_of: Callable[[Any], np.ndarray] | None = None,
 ) -> list[dict[str, Any]]:
     """Run `n_episodes` episodes (env seeds `seed + i`) and return one row per episode:
     `episode`, `eval_episode_seed`, `return`, `score` (D4RL-normalised by `ref` = (min, max)),
@@ -54,6 +57,8 @@ def rollout(
     `make_env()` builds one env; `protocol.max_steps` overrides `max_steps` (the time limit).
     `observe(env observation) -> (obs_dim,)` is what the policy sees (the identity for Box
     observations; FrankaKitchen's dict observation is flattened by its family).
+    `goal_of(env observation at reset) -> (obs_dim,)`: the episode's goal observation, handed
+    to the policy with every call (None: no goals, as for reward tasks).
     """
     protocol = protocol or EvalSpec(mode="closed")
     if protocol.mode != "closed":
@@ -65,7 +70,9 @@ def rollout(
     envs = [make_env() for _ in range(n_episodes)]
     seeds = seed + np.arange(n_episodes)
     try:
-        obs = np.stack([observe(e.reset(seed=int(s))[0]) for e, s in zip(envs, seeds, strict=True)])
+        first = [e.reset(seed=int(s))[0] for e, s in zip(envs, seeds, strict=True)]
+        obs = np.stack([observe(o) for o in first])
+        goals = None if goal_of is None else np.stack([goal_of(o) for o in first])
         returns = np.zeros(n_episodes)
         length = np.zeros(n_episodes, dtype=np.int64)
         calls = np.zeros(n_episodes, dtype=np.int64)
@@ -77,7 +84,12 @@ def rollout(
             rows = np.flatnonzero(alive)
             # A new sequence every `every` steps, or sooner when the last one is used up.
             if queue is None or t - t0 >= min(every, queue.shape[1]):
-                fresh = _actions(policy, obs[rows].astype(np.float32), every > 1)
+                fresh = _actions(
+                    policy,
+                    obs[rows].astype(np.float32),
+                    None if goals is None else goals[rows].astype(np.float32),
+                    every > 1,
+                )
                 if queue is None:
                     queue = np.zeros((n_episodes, *fresh.shape[1:]))
                 queue[rows] = fresh

@@ -17,6 +17,9 @@ episode it was in is lost: the env is reset (seeded from the run seed and the st
 replayed episode ends early and counts as truncated, and a resumed run is not bit-identical to
 an uninterrupted one (it is deterministic given where it was killed). Two processes never train
 one run: the second waits on a file lock beside the folder, then finds it done.
+
+Besides the locomotion envs, SAC trains on any env another family registers (`register_env`:
+e.g. AntMaze's goal-reaching ant); its runs live in the same folder with the same layout.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ import os
 import shutil
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -68,6 +72,43 @@ SB3_KWARGS: dict[str, dict[str, Any]] = {
 }
 _EVAL_SEED = 1_000_003  # eval episodes reset with _EVAL_SEED + 1000 * seed + i
 _LOG_STD_MIN, _LOG_STD_MAX = -20.0, 2.0  # SB3's clamp of the actor's log std
+
+
+@dataclass(frozen=True)
+class SacEnv:
+    """An env beyond locomotion's that SAC trains on: the gymnasium id it is built on (recorded
+    in config.json), `make() -> gym.Env` (with its time limit), the SAC budget per tier, and
+    `settings`, what else determines the env (its reward, goal range...), recorded in
+    config.json as `env_settings` so a run made with other settings is never reused."""
+
+    gym_id: str
+    make: Callable[[], Any]
+    steps: dict[str, int]
+    settings: dict[str, Any] = field(default_factory=dict)
+
+
+# name -> SacEnv, filled by the families that register one.
+_REGISTERED: dict[str, SacEnv] = {}
+
+
+def register_env(name: str, env: SacEnv) -> None:
+    """Make `name` an env `train_sac` accepts (a family calls it when its module is imported)."""
+    if name in ENVS:
+        raise ConfigError(f"SAC env {name!r} is a locomotion env; pick another name")
+    missing = sorted(set(SAC_STEPS) - set(env.steps))
+    if missing:
+        raise ConfigError(f"SAC env {name!r} has no budget for tier(s) {', '.join(missing)}")
+    _REGISTERED[name] = env
+
+
+def default_steps(env: str, tier: str) -> int:
+    """The SAC budget of `env` at `tier` (SAC_STEPS for locomotion, else the registered one)."""
+    return _REGISTERED[env].steps[tier] if env in _REGISTERED else SAC_STEPS[tier][env]
+
+
+def _make_env(env: str):
+    """The training / evaluation env of `env`: a locomotion env or a registered one."""
+    return _REGISTERED[env].make() if env in _REGISTERED else make_env(env)
 
 
 class CurveRow(NamedTuple):
@@ -187,22 +228,29 @@ def runs_dir() -> Path:
 
 def run_name(env: str, tier: str, seed: int, steps: int | None = None) -> str:
     """`<env>-<tier>[-n<steps>]-s<seed>`: a non-default budget is part of the name."""
-    default = SAC_STEPS[tier][env]
+    default = default_steps(env, tier)
     size = "" if steps is None or steps == default else f"-n{steps}"
     return f"{env}-{tier}{size}-s{seed}"
 
 
 def _check(env: str, tier: str) -> None:
-    check_env(env)
+    if env not in _REGISTERED:
+        try:
+            check_env(env)
+        except ConfigError:
+            raise ConfigError(
+                f"unknown SAC env {env!r}; expected one of {', '.join([*ENVS, *_REGISTERED])}"
+            ) from None
     if tier not in SAC_STEPS:
         raise ConfigError(f"unknown tier {tier!r}; expected one of {', '.join(SAC_STEPS)}")
 
 
 def _config(env: str, tier: str, seed: int, steps: int) -> dict[str, Any]:
-    return {
+    registered = _REGISTERED.get(env)
+    config = {
         "sac_version": SAC_VERSION,
         "env": env,
-        "gym_id": ENVS[env],
+        "gym_id": registered.gym_id if registered else ENVS[env],
         "tier": tier,
         "seed": seed,
         "steps": steps,
@@ -211,6 +259,10 @@ def _config(env: str, tier: str, seed: int, steps: int) -> dict[str, Any]:
         "final_episodes": FINAL_EPISODES[tier],
         "sb3_kwargs": SB3_KWARGS[tier],
     }
+    # Only registered envs carry it: locomotion runs' config.json stays as it was.
+    if registered is not None and registered.settings:
+        config["env_settings"] = registered.settings
+    return config
 
 
 def train_sac(
@@ -229,7 +281,7 @@ def train_sac(
     count is the caller's business. `progress` prints one line per checkpoint to stderr.
     """
     _check(env, tier)
-    n_steps = SAC_STEPS[tier][env] if steps is None else int(steps)
+    n_steps = default_steps(env, tier) if steps is None else int(steps)
     if n_steps < 1:
         raise ConfigError(f"SAC steps must be positive, got {n_steps}")
     path = Path(root) if root is not None else runs_dir() / run_name(env, tier, seed, n_steps)
@@ -328,7 +380,7 @@ def eval_seeds(seed: int, n: int) -> list[int]:
 
 def evaluate(env: str, act, seeds: list[int]) -> np.ndarray:
     """Returns (len(seeds),) of `act(obs) -> action` over one episode per reset seed."""
-    e = make_env(env)
+    e = _make_env(env)
     try:
         return np.array([run_episode(e, act, s).ret for s in seeds])
     finally:
@@ -356,7 +408,7 @@ def _new_model(config: dict[str, Any]):
 
     return SAC(
         "MlpPolicy",
-        make_env(config["env"]),
+        _make_env(config["env"]),
         seed=config["seed"],
         device="cpu",
         buffer_size=config["steps"],
@@ -371,7 +423,7 @@ def _resume_model(path: Path, state: dict[str, Any], config: dict[str, Any]):
 
     ckpt = path / state["checkpoint"]
     # force_reset (SB3's default): the saved last observation belongs to an env that is gone.
-    model = SAC.load(ckpt / "model.zip", env=make_env(config["env"]), device="cpu")
+    model = SAC.load(ckpt / "model.zip", env=_make_env(config["env"]), device="cpu")
     model.load_replay_buffer(ckpt / "replay.pkl")
     # Seeds torch, numpy and the env's next reset: a resume from a given step is reproducible.
     model.set_random_seed(config["seed"] * 1_000_003 + state["steps"])
@@ -453,7 +505,7 @@ def _finish(path: Path, config: dict[str, Any], state: dict[str, Any], model, en
     seeds = eval_seeds(config["seed"], config["final_episodes"])
     final = evaluate(env, _actor(model).act, seeds)
     rng = np.random.default_rng(np.random.SeedSequence([config["seed"], 7]))
-    e = make_env(env)
+    e = _make_env(env)
     rand = evaluate(env, uniform_actor(e, rng), seeds)
     e.close()
     from stable_baselines3 import __version__ as sb3_version

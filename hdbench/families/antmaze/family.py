@@ -1,0 +1,200 @@
+"""The AntMaze family (D4RL's antmaze on gymnasium-robotics `AntMaze_*-v5`) behind the
+`EnvFamily` seam.
+
+Envs: `antmaze-umaze`, `antmaze-medium`, `antmaze-large`, each its own group. Each trains by
+default on its `-diverse` dataset (`antmaze-umaze-diverse`, ...): the paper's Table 1 does not
+name its AntMaze datasets, but its IQL column (62.2 / 70.0 / 47.5) is IQL's published
+umaze-diverse / medium-diverse / large-diverse scores. The other D4RL variants (`antmaze-umaze`
+fixed goal, `*-play`) are generated under their own names, and a suite trains on one (or on
+Minari's real `D4RL/antmaze/*-v1`) by naming its id in `dataset:`.
+
+Planners see the 29-d state [x, y, the ant's other 27] (`envs`), obs_dim 29, act_dim 8; their
+goal is a goal observation (the goal's xy, the ant standing at rest), pinned as the plan's last
+state like a maze goal. Evaluation is closed loop, as the paper's appendix says of AntMaze,
+every episode in lockstep (`hdbench.families.locomotion.rollout`): the planner is asked every
+`replan_every` steps (1, per step, is the paper's) and the ant executes the planned actions
+(HD: its first low-level segment, K actions; Diffuser: its plan's) until the next call. The
+planned actions are executed, not the planned states followed by a controller: the paper
+executes HD's and Diffuser's actions in closed loop, and a low-level controller (e.g. the
+data's goal-reaching SAC) would make the score partly that policy's. Score: D4RL's, 100 x
+reached (within 0.5 m of the goal before the 700 / 1000-step limit).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from hdbench.families.base import (
+    DatasetInfo,
+    DatasetSpec,
+    EnvSpec,
+    EvalSpec,
+    ExtraColumn,
+    ScoreScale,
+    locate_or_generate,
+)
+
+_TITLES = {"umaze": "U-Maze", "medium": "Medium", "large": "Large"}
+
+
+def _data_summary(meta: dict) -> dict[str, Any]:
+    """What the report says about a dataset: hdbench's provenance block, or Minari's counts."""
+    block = meta.get("hdbench")
+    if not block:
+        return {
+            "transitions": meta.get("total_steps"),
+            "episodes": meta.get("total_episodes"),
+            "behaviour": "D4RL's antmaze data (Minari)",
+        }
+    return {
+        "transitions": block.get("steps"),
+        "episodes": block.get("episodes"),
+        "behaviour": block.get("behaviour"),
+        "goals": block.get("goals"),
+        "SAC steps": block.get("sac_steps"),
+        "goal-reaching success": block.get("goal_policy_success"),
+        "maze goals reached": f"{block.get('goals_reached')} / {block.get('goals_commanded')}",
+    }
+
+
+class AntMazeFamily:
+    """See the module docstring."""
+
+    name = "antmaze"
+    references = {"random": "Random"}
+    extra_columns = (
+        ExtraColumn("reached", "goal reached (% of episodes)", rate=True),
+        ExtraColumn("plan_calls", "policy calls per episode"),
+    )
+    scoring = "d4rl-antmaze-v1"
+    scales = (
+        ScoreScale(
+            "score",
+            "D4RL's scale",
+            "D4RL's antmaze score: 100 x success, an episode succeeding when the ant's torso "
+            "comes within 0.5 m of the goal (where it ends) before the time limit (700 steps "
+            "U-Maze, 1000 Medium and Large unless the tier cuts them), from D4RL's start cell "
+            "to its test goal, as the paper reports; the simulator is gymnasium-robotics' "
+            "AntMaze-v5, with its +-1 m start and goal noise",
+            paper=True,
+        ),
+    )
+
+    # ---- catalogue ---------------------------------------------------------------------------
+    def envs(self) -> dict[str, EnvSpec]:
+        from hdbench.families.antmaze.envs import ENVS, EVAL_GOAL_CELL
+
+        return {
+            env: EnvSpec(
+                name=env,
+                family=self.name,
+                group=env,
+                dataset=f"{env}-diverse",
+                title=f"AntMaze {_TITLES[maze]}",
+                options={
+                    "maze": maze,
+                    "gym_id": gym_id,
+                    "max_steps": steps,
+                    "goal_cell": list(EVAL_GOAL_CELL[maze]),
+                },
+            )
+            for env, (maze, gym_id, steps) in ENVS.items()
+        }
+
+    def default_eval(self) -> EvalSpec:
+        return EvalSpec(mode="closed", replan_every=1)
+
+    # ---- data ----------------------------------------------------------------------------------
+    def dataset_names(self) -> tuple[str, ...]:
+        from hdbench.families.antmaze.datasets import NAMES
+
+        return NAMES
+
+    def check_dataset(self, spec: DatasetSpec) -> None:
+        from hdbench.families.antmaze.datasets import require_real, split_name, tier_steps
+
+        if spec.minari_id is None:
+            tier_steps(spec.name, spec.tier)  # ConfigError for an unknown name or tier
+        else:
+            require_real(spec.minari_id, split_name(spec.name)[0])
+
+    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
+        from hdbench.families.antmaze.datasets import generate_dataset
+        from hdbench.families.antmaze.envs import ACT_DIM, OBS_DIM
+
+        dataset_id, meta, digest = locate_or_generate(self, spec, generate_dataset, progress)
+        return DatasetInfo(
+            dataset_id=dataset_id,
+            data_hash=digest,
+            obs_dim=OBS_DIM,
+            act_dim=ACT_DIM,
+            summary=_data_summary(meta),
+        )
+
+    def episodes(self, info: DatasetInfo) -> list:
+        from hdbench.data.minari_io import load_episodes
+        from hdbench.families.antmaze.envs import flat_obs
+
+        return load_episodes(info.dataset_id, observe=flat_obs)
+
+    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
+        from hdbench.families.antmaze.datasets import generate_dataset
+
+        return generate_dataset(name, tier=tier, seed=seed, steps=steps)
+
+    def describe_references(self, tier: str, seed: int) -> str:
+        from hdbench.families.antmaze.datasets import describe
+
+        return describe(tier, seed)
+
+    # ---- evaluation ----------------------------------------------------------------------------
+    def reference_policy(self, name: str, env: str, seed: int) -> Any:
+        from hdbench.families.antmaze.envs import ACT_DIM
+        from hdbench.families.locomotion.family import UniformRandomPolicy
+
+        if name == "random":
+            return UniformRandomPolicy(ACT_DIM, seed=seed)
+        raise ValueError(f"unknown antmaze reference {name!r}; known: {', '.join(self.references)}")
+
+    def evaluate(
+        self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
+    ) -> list[dict[str, Any]]:
+        from hdbench.families.antmaze.envs import (
+            D4RL_REFS,
+            flat_obs,
+            goal_observation,
+            make_eval_env,
+            max_steps,
+        )
+        from hdbench.families.locomotion.rollout import rollout
+
+        if spec.mode != "closed":
+            raise ValueError(
+                f"{env} is evaluated in closed loop (the paper's AntMaze protocol); got mode "
+                f"{spec.mode!r}: set `eval: {{mode: closed}}`"
+            )
+        rows = rollout(
+            policy,
+            lambda: make_eval_env(env),
+            episodes,
+            seed=seed,
+            protocol=spec,
+            ref=D4RL_REFS,
+            max_steps=max_steps(env),
+            observe=flat_obs,
+            goal_of=lambda obs: goal_observation(obs["desired_goal"]),
+        )
+        return [_antmaze_row(r) for r in rows]
+
+    def draw(self, ax: Any, env: str) -> None:
+        """Closed-loop AntMaze evaluation saves no plans to draw."""
+
+    def close(self) -> None:
+        """Envs live only for one evaluation; nothing is kept."""
+
+
+def _antmaze_row(row: dict[str, Any]) -> dict[str, Any]:
+    """A rollout row in AntMaze's terms: the only termination is reaching the goal."""
+    out = {k: v for k, v in row.items() if k not in ("score_own", "terminated")}
+    out["reached"] = bool(row["terminated"])
+    return out
