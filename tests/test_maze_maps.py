@@ -50,19 +50,23 @@ def _no_user_maps(monkeypatch):
 
 
 def test_shipped_mazes_reproduce_the_hard_coded_specs():
-    assert list(MAZES) == ["umaze", "medium", "large"] and list(mazes()) == list(MAZES)
-    for name, spec in MAZES.items():
+    # D4RL's three first, then the experiment mazes (Table 5's `ood`, Figure 4's `coverage`).
+    assert list(MAZES) == ["umaze", "medium", "large", "ood", "coverage"]
+    assert list(mazes()) == list(MAZES)
+    d4rl = {name: MAZES[name] for name in OLD_SPEC_SHA256}
+    for name, spec in d4rl.items():
         old = repr(tuple(getattr(spec, f) for f in OLD_FIELDS))
         assert hashlib.sha256(old.encode()).hexdigest() == OLD_SPEC_SHA256[name], name
-        assert not spec.custom and spec.source == SHIPPED
+        assert not spec.custom and spec.source == SHIPPED and spec.d4rl
         assert spec.goal_cells == (spec.goal_cell,) and spec.start_cells == ()
-    assert [(s.env_id, s.max_steps, s.goal_cell, s.d4rl_ref) for s in MAZES.values()] == [
+        assert not (spec.diagonal_moves or spec.data_goals or spec.data_via or spec.optimal_paths)
+    assert [(s.env_id, s.max_steps, s.goal_cell, s.d4rl_ref) for s in d4rl.values()] == [
         ("PointMaze_UMaze-v3", 300, (1, 1), (23.85, 161.86)),
         ("PointMaze_Medium-v3", 600, (6, 6), (13.13, 277.39)),
         ("PointMaze_Large-v3", 800, (7, 9), (6.7, 273.99)),
     ]
-    assert datasets.NAMES == ("maze2d-umaze", "maze2d-medium", "maze2d-large")
-    assert datasets.TIER_STEPS == {
+    assert datasets.NAMES[:3] == ("maze2d-umaze", "maze2d-medium", "maze2d-large")
+    assert {t: dict(list(v.items())[:3]) for t, v in datasets.TIER_STEPS.items()} == {
         "paper": {"maze2d-umaze": 1_000_000, "maze2d-medium": 2_000_000, "maze2d-large": 4_000_000},
         "cpu": {"maze2d-umaze": 1_000_000, "maze2d-medium": 2_000_000, "maze2d-large": 4_000_000},
         "smoke": {"maze2d-umaze": 20_000, "maze2d-medium": 20_000, "maze2d-large": 20_000},
@@ -73,7 +77,7 @@ def test_shipped_mazes_reproduce_the_hard_coded_specs():
         "hdbench/maze2d-large-smoke-n3000-s2-v1"
     )
     envs = MazeFamily().envs()
-    assert [(e.name, e.group, e.dataset, e.title) for e in envs.values()] == [
+    assert [(e.name, e.group, e.dataset, e.title) for e in envs.values()][:6] == [
         ("maze2d-umaze", "umaze", "maze2d-umaze", "Maze2D U-Maze"),
         ("multi2d-umaze", "umaze", "maze2d-umaze", "Multi2D U-Maze"),
         ("maze2d-medium", "medium", "maze2d-medium", "Maze2D Medium"),

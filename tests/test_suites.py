@@ -143,7 +143,12 @@ PAPER_TABLE = {
 
 
 def test_paper_tier_matches_official_hyperparameters(tmp_path):
-    envs = ", ".join(e for e, s in families.catalogue().items() if s.family == "maze2d")
+    # D4RL's mazes (the experiment mazes have no official recipe: their suites set horizons).
+    envs = ", ".join(
+        e
+        for e, s in families.catalogue().items()
+        if s.family == "maze2d" and s.group in PAPER_TABLE
+    )
     suite = tmp_path / "paper.yaml"
     suite.write_text(
         f"name: paper\ntier: paper\nenvs: [{envs}]\nbaselines:\n"

@@ -233,9 +233,10 @@ def test_no_trial_is_pruned_before_its_warmup_or_at_its_full_budget(tmp_path):
 # The fake suite run by the runner without a callback, as before the callback existed: digests of
 # its episodes and of its records' key fields (timings, dates and the commit left out). If the
 # fakes change on purpose, print the new digests with _digests and update these (the fake model
-# key hashes every PlannerConfig field, so a new field changes PLAIN_RECORDS: low_sample_steps did).
+# key hashes every PlannerConfig field, so a new field changes PLAIN_RECORDS: low_sample_steps did,
+# then val_fraction).
 PLAIN_EPISODES = "28ec22874d9b67a71205fdc823ccc28b773f8722794a5e1831600ec4f5e6adf4"
-PLAIN_RECORDS = "2f57d8b650b941e778f321f1f6c72cb4d4ad343a54bad437e841c6f98cefcffd"
+PLAIN_RECORDS = "f553d6aa0b90ba6414c7c4763d23cc0f6c21eac9d9b27dbd915e48d7065e5642"
 EPISODE_FIELDS = ["cell_key", "label", "env", "seed", "updates", "episode", "return", "score"]
 RECORD_FIELDS = ("key", "status", "error", "eval_steps", "train_keys", "train_report")
 

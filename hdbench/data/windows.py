@@ -141,6 +141,23 @@ def window_starts(flat: FlatData, span: int) -> np.ndarray:
     return t[flat.real & (t + span <= flat.ep_end)]
 
 
+def holdout_starts(flat: FlatData, span: int, fraction: float) -> tuple[np.ndarray, np.ndarray]:
+    """The window starts of `span` steps split by time: (training starts, held-out starts).
+
+    Each episode's last `fraction` of real steps is held out (cut at ep_start + round((1 -
+    fraction) * ep_len)): training windows lie wholly before the cut, held-out ones start at or
+    after it (and may run into the episode's absorbing padding); windows across the cut are
+    used by neither. So no held-out step is ever trained on, unlike J's split by window start
+    (`Component.value_split`). The maze data is 4 long streams, so every stream gives both.
+    """
+    starts = window_starts(flat, span)
+    if not fraction:
+        return starts, starts[:0]
+    ep = flat.ep_id[starts]
+    cut = flat.ep_start[ep] + np.round((1.0 - fraction) * flat.ep_len[ep]).astype(np.int64)
+    return starts[starts + span <= cut], starts[starts >= cut]
+
+
 def _check(flat: FlatData, starts: np.ndarray, span: int) -> np.ndarray:
     starts = np.asarray(starts, dtype=np.int64)
     if np.any(starts + span > flat.ep_end[starts]):

@@ -96,11 +96,22 @@ class GaussianDiffusion(nn.Module):
             + _extract(self.sqrt_one_minus_alphas_cumprod, t, x0.ndim) * noise
         )
 
-    def loss(self, x0: torch.Tensor, cond: Conditioning | None = None) -> torch.Tensor:
-        """Weighted MSE of the network's x0 (or epsilon) prediction; x0: (batch, horizon, dim)."""
+    def loss(
+        self,
+        x0: torch.Tensor,
+        cond: Conditioning | None = None,
+        generator: torch.Generator | None = None,
+    ) -> torch.Tensor:
+        """Weighted MSE of the network's x0 (or epsilon) prediction; x0: (batch, horizon, dim).
+        `generator` draws t and the noise (validation, reproducibly); None: torch's global one
+        (training)."""
         batch = x0.shape[0]
-        t = torch.randint(0, self.n_timesteps, (batch,), device=x0.device)
-        noise = torch.randn_like(x0)
+        if generator is None:
+            t = torch.randint(0, self.n_timesteps, (batch,), device=x0.device)
+            noise = torch.randn_like(x0)
+        else:
+            t = torch.randint(0, self.n_timesteps, (batch,), device=x0.device, generator=generator)
+            noise = torch.randn(x0.shape, device=x0.device, dtype=x0.dtype, generator=generator)
         x_noisy = self.q_sample(x0, t, noise)
         if cond is not None:
             x_noisy = cond.apply(x_noisy)

@@ -75,6 +75,7 @@ def component_spec(
         terminal_padding=config.terminal_padding,
         termination_penalty=config.termination_penalty,
         value_val_fraction=config.value_val_fraction,
+        val_fraction=config.val_fraction,
     )
 
 

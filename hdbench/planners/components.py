@@ -40,11 +40,20 @@ SPARSE_DA = "sparse_da"  # every K-th state with the K dense actions of each jum
 
 # Spec fields added after keys were first stored: left out of the key at their default value, so
 # every existing key (and the trained folder it names) stays what it was.
-_KEYED_ONLY_OFF_DEFAULT = ("terminal_padding", "termination_penalty", "value_val_fraction")
+_KEYED_ONLY_OFF_DEFAULT = (
+    "terminal_padding",
+    "termination_penalty",
+    "value_val_fraction",
+    "val_fraction",
+)
 
 # J's validation loss reads at most this many held-out windows (evenly strided), in batches.
 _VAL_WINDOWS = 20000
 _VAL_BATCH = 1024
+# The diffusion model's held-out loss: at most this many windows (evenly strided; a k25 H248
+# U-Net scores ~50 windows/s on one core), in batches.
+_DIFFUSION_VAL_WINDOWS = 1024
+_DIFFUSION_VAL_BATCH = 128
 
 
 @dataclass(frozen=True)
@@ -81,6 +90,9 @@ class ComponentSpec:
     termination_penalty: float = 0.0
     # Fraction of window starts held out from J's training to measure its validation loss.
     value_val_fraction: float = 0.0
+    # Fraction of every episode's last steps held out from training (`windows.holdout_starts`);
+    # the diffusion model reports its loss there at each snapshot.
+    val_fraction: float = 0.0
 
     @property
     def feature_dim(self) -> int:
@@ -257,10 +269,16 @@ class Component:
         """Train (resuming from `ckpt_dir`) and leave the final EMA weights loaded."""
         s = self.spec
         ckpt_dir = Path(ckpt_dir)
-        starts_all = windows.window_starts(flat, s.span)
+        starts_all, held_out = windows.holdout_starts(flat, s.span, s.val_fraction)
         if len(starts_all) == 0:
             raise ValueError(
                 f"{self.name}: no training window of {s.span} steps fits inside any episode"
+                + (f" before its held-out last {s.val_fraction:.0%}" if s.val_fraction else "")
+            )
+        if s.val_fraction and len(held_out) == 0:
+            raise ValueError(
+                f"{self.name}: val_fraction {s.val_fraction}: no window of {s.span} steps fits "
+                "in the held-out part of any episode; allowed: a larger fraction, or 0"
             )
         self._check_padding(flat)
         done = completed_steps(ckpt_dir)
@@ -275,6 +293,12 @@ class Component:
             }
         else:
             report = self._train_diffusion(flat, starts_all, ckpt_dir, log, snapshot_steps)
+        if len(held_out):
+            losses = self._diffusion_val_losses(flat, held_out, ckpt_dir, snapshot_steps)
+            for step, loss in losses.items():
+                log(f"{self.name}/val_loss", loss, step)
+            report["val_loss"] = losses[s.train.steps]
+            report["val_windows"] = float(len(held_out))
         if s.value_steps:
             value_dir = ckpt_dir / "value"
             train_starts, val_starts = self.value_split(starts_all)
@@ -359,6 +383,51 @@ class Component:
         report = trainer.run(lambda k, v, step: log(f"{self.name}/value_{k}", v, step))
         self.value_net = trainer.ema.shadow
         return {f"value_{k}": v for k, v in report.items()}
+
+    def _diffusion_val_losses(
+        self,
+        flat: windows.FlatData,
+        held_out: np.ndarray,
+        ckpt_dir: Path,
+        snapshot_steps: tuple[int, ...],
+    ) -> dict[int, float]:
+        """The diffusion loss on held-out windows at each snapshot step up to the budget (the
+        budget's always), as in training but with t and the noise from a generator of the
+        seed, so each number is reproducible; read from `val_loss.json` where an earlier fit
+        stored it (a snapshot's weights never change). Leaves the budget's weights loaded."""
+        s = self.spec
+        path = Path(ckpt_dir) / "val_loss.json"
+        stored = json.loads(path.read_text()) if path.is_file() else {}
+        steps = sorted({int(x) for x in snapshot_steps if int(x) <= s.train.steps})
+        steps = [x for x in steps if x != s.train.steps] + [s.train.steps]
+        picked = held_out[:: max(1, -(-len(held_out) // _DIFFUSION_VAL_WINDOWS))]
+        out: dict[int, float] = {}
+        for step in steps:
+            if str(step) in stored:
+                out[step] = float(stored[str(step)])
+                continue
+            if not snapshot_path(ckpt_dir, step, s.train.ema_tag).is_file():
+                continue
+            self._load_diffusion(ckpt_dir, step)
+            out[step] = stored[str(step)] = self._held_out_loss(flat, picked)
+        self._load_diffusion(ckpt_dir, s.train.steps)
+        tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")
+        tmp.write_text(json.dumps(stored, sort_keys=True))
+        os.replace(tmp, path)
+        return out
+
+    def _held_out_loss(self, flat: windows.FlatData, starts: np.ndarray) -> float:
+        """The loaded diffusion model's mean training loss over the windows at `starts`."""
+        s, norm = self.spec, self.normalizer
+        generator = torch.Generator(device=self.device).manual_seed(s.train.seed)
+        total = 0.0
+        for lo in range(0, len(starts), _DIFFUSION_VAL_BATCH):
+            x, _ = self.gather(flat, starts[lo : lo + _DIFFUSION_VAL_BATCH])
+            x = torch.as_tensor(norm.normalize(x), device=self.device)
+            with torch.inference_mode():
+                loss = self.diffusion.loss(x, self.condition(x, s.condition_goal), generator)
+            total += float(loss) * len(x)
+        return total / len(starts)
 
     def _value_val_loss(
         self, flat: windows.FlatData, val_starts: np.ndarray, value_dir: Path

@@ -68,6 +68,10 @@ class PlannerConfig(BaseModel):
     termination_penalty: float = 0.0
     # Fraction of J's window starts held out to measure its validation loss (Table 4); 0 = none.
     value_val_fraction: float = Field(0.0, ge=0, lt=1)
+    # Fraction of every training episode's steps (its last ones) held out from the diffusion
+    # models, which report their loss on windows there (the OOD appendix holds out 10%); 0 =
+    # none.
+    val_fraction: float = Field(0.0, ge=0, lt=1)
     # Windows of a terminated episode may run past its end into absorbing padding (the terminal
     # state repeated, zero actions and rewards); truncated episodes never do.
     terminal_padding: bool = False

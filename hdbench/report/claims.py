@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -32,11 +33,16 @@ N_RESAMPLES = 9999
 VERDICTS = ["reproduced", "not reproduced", "inconclusive", "missing"]
 
 
-def samples(final: pd.DataFrame, label: str, envs: list[str]) -> list[np.ndarray] | None:
-    """Per-env arrays of `label`'s final scores, or None when an env has none."""
+def samples(
+    final: pd.DataFrame, label: str, envs: list[str], value: str = "score"
+) -> list[np.ndarray] | None:
+    """Per-env arrays of `label`'s final `value` (an episode column), or None when an env has
+    none (or no row has the column)."""
+    if value not in final.columns:
+        return None
     out = []
     for env in envs:
-        x = final.loc[(final["label"] == label) & (final["env"] == env), "score"]
+        x = final.loc[(final["label"] == label) & (final["env"] == env), value].dropna()
         if x.empty:
             return None
         out.append(x.to_numpy(dtype=float))
@@ -85,8 +91,12 @@ def difference_ci(
 PAIR_ON = ("seed", "eval_episode_seed")
 
 
-def _pair_env(b: pd.DataFrame, w: pd.DataFrame) -> np.ndarray | None:
-    """Per-episode differences b - w of one env's final scores, or None if they do not pair."""
+def _pair_env(b: pd.DataFrame, w: pd.DataFrame, value: str = "score") -> np.ndarray | None:
+    """Per-episode differences b - w of one env's final `value`, or None if they do not
+    pair."""
+    # Rates (`reached`) are booleans: differences need numbers.
+    b = b[b[value].notna()].astype({value: float})
+    w = w[w[value].notna()].astype({value: float})
     if set(b["seed"]) == set(w["seed"]):
         keys = list(PAIR_ON)
     elif b["seed"].nunique() == 1 or w["seed"].nunique() == 1:
@@ -99,16 +109,16 @@ def _pair_env(b: pd.DataFrame, w: pd.DataFrame) -> np.ndarray | None:
         return None
     if b.duplicated(keys).any() and w.duplicated(keys).any():
         return None
-    merged = b[keys + ["score"]].merge(w[keys + ["score"]], on=keys, suffixes=("_b", "_w"))
-    return (merged["score_b"] - merged["score_w"]).to_numpy(dtype=float)
+    merged = b[keys + [value]].merge(w[keys + [value]], on=keys, suffixes=("_b", "_w"))
+    return (merged[f"{value}_b"] - merged[f"{value}_w"]).to_numpy(dtype=float)
 
 
 def paired_differences(
-    final: pd.DataFrame, better: str, worse: str, envs: list[str]
+    final: pd.DataFrame, better: str, worse: str, envs: list[str], value: str = "score"
 ) -> list[np.ndarray] | None:
-    """Per env, the per-episode differences better - worse (see the module docstring), or None
-    when a side has no results or the episodes do not pair."""
-    if "eval_episode_seed" not in final.columns:
+    """Per env, the per-episode differences better - worse of `value` (see the module
+    docstring), or None when a side has no results or the episodes do not pair."""
+    if "eval_episode_seed" not in final.columns or value not in final.columns:
         return None
     out = []
     for env in envs:
@@ -117,8 +127,8 @@ def paired_differences(
         w = final[at & (final["label"] == worse)]
         if b.empty or w.empty:
             return None
-        d = _pair_env(b, w)
-        if d is None:
+        d = _pair_env(b, w, value)
+        if d is None or len(d) == 0:
             return None
         out.append(d)
     return out
@@ -134,12 +144,21 @@ def mean_of_means_ci(per_env: list[np.ndarray], seed: int = 0) -> tuple[float, f
 
 
 def compare(
-    final: pd.DataFrame, better: str, worse: str, envs: list[str], seed: int = 0
+    final: pd.DataFrame,
+    better: str,
+    worse: str,
+    envs: list[str],
+    seed: int = 0,
+    value: str = "score",
+    lower_is_better: bool = False,
 ) -> dict[str, float | bool]:
-    """better - worse on a row's envs: `difference`, `ci_low`, `ci_high` (paired where the
-    episodes pair, `paired` says), and the unpaired interval `unpaired_low`, `unpaired_high`.
-    NaN throughout when a side has no results."""
-    b, w = samples(final, better, envs), samples(final, worse, envs)
+    """better - worse of `value` on a row's envs (worse - better with `lower_is_better`, so a
+    positive difference always favours `better`): `difference`, `ci_low`, `ci_high` (paired
+    where the episodes pair, `paired` says), and the unpaired interval `unpaired_low`,
+    `unpaired_high`. NaN throughout when a side has no results."""
+    if lower_is_better:
+        better, worse = worse, better
+    b, w = samples(final, better, envs, value), samples(final, worse, envs, value)
     out: dict[str, float | bool] = dict.fromkeys(
         ("difference", "ci_low", "ci_high", "unpaired_low", "unpaired_high"), math.nan
     )
@@ -148,7 +167,7 @@ def compare(
         return out
     diff, low, high = difference_ci(b, w, seed)
     out.update(difference=diff, ci_low=low, ci_high=high, unpaired_low=low, unpaired_high=high)
-    pairs = paired_differences(final, better, worse, envs)
+    pairs = paired_differences(final, better, worse, envs, value)
     if pairs is not None:
         _, plow, phigh = mean_of_means_ci(pairs, seed)
         out.update(ci_low=plow, ci_high=phigh, paired=True)
@@ -171,16 +190,24 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
     out = []
     for row in suite.table_rows():
         for claim in suite.claims:
-            c = compare(final, claim.better, claim.worse, row.envs)
-            paper = suite.paper.get(row.id, {})
+            c = compare(
+                final,
+                claim.better,
+                claim.worse,
+                row.envs,
+                value=claim.metric,
+                lower_is_better=claim.lower_is_better,
+            )
+            paper = suite.paper.get(claim.paper_row or row.id, {})
             pb, pw = paper.get(claim.better), paper.get(claim.worse)
-            paper_diff = pb.mean - pw.mean if pb and pw else math.nan
+            sign = -1.0 if claim.lower_is_better else 1.0
+            paper_diff = sign * (pb.mean - pw.mean) if pb and pw else math.nan
             missing = math.isnan(float(c["difference"]))
             out.append(
                 {
                     "row": row.id,
                     "row_label": row.label or row.id,
-                    "claim": f"{claim.better} > {claim.worse}",
+                    "claim": claim_text(claim),
                     "better": claim.better,
                     "worse": claim.worse,
                     "difference": c["difference"],
@@ -191,9 +218,31 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
                     "unpaired_ci_high": c["unpaired_high"],
                     "paper_difference": paper_diff,
                     "verdict": "missing" if missing else verdict(c["ci_low"], c["ci_high"]),
+                    "metric": claim.metric,
                 }
             )
-    return pd.DataFrame(out)
+    table = pd.DataFrame(out)
+    # Suites whose claims all compare scores keep the columns they always had.
+    if not table.empty and (table["metric"] == "score").all():
+        table = table.drop(columns="metric")
+    return table
+
+
+def claim_text(claim: Any) -> str:
+    """`HD > Diffuser` for a score claim; other metrics name themselves, e.g. `HD > Diffuser
+    (plan_mse, lower is better)`."""
+    text = f"{claim.better} > {claim.worse}"
+    if claim.metric == "score" and not claim.lower_is_better:
+        return text
+    return text + f" ({claim.metric}{', lower is better' if claim.lower_is_better else ''})"
+
+
+def _num(value: float, metric: Any) -> str:
+    # Scores read to one decimal, as ever; other metrics need three below 100 (rates, cosines)
+    # and one above (summed squared deviations).
+    if metric in ("score", None) or metric != metric or abs(value) >= 100:
+        return f"{value:+.1f}"
+    return f"{value:+.3f}"
 
 
 def to_markdown(claims: pd.DataFrame) -> str:
@@ -207,16 +256,21 @@ def to_markdown(claims: pd.DataFrame) -> str:
     ]
     for _, r in claims.iterrows():
         unpaired = "–"
+        metric = r.get("metric")
+
+        def num(x: float, metric: Any = metric) -> str:
+            return _num(x, metric)
+
         if r["verdict"] == "missing":
             ours = "–"
         elif math.isnan(r["ci_low"]):
-            ours = f"{r['difference']:+.1f} [n/a]"
+            ours = f"{num(r['difference'])} [n/a]"
         else:
-            ours = f"{r['difference']:+.1f} [{r['ci_low']:+.1f}, {r['ci_high']:+.1f}]"
+            ours = f"{num(r['difference'])} [{num(r['ci_low'])}, {num(r['ci_high'])}]"
             if not math.isnan(r["unpaired_ci_low"]):
-                unpaired = f"[{r['unpaired_ci_low']:+.1f}, {r['unpaired_ci_high']:+.1f}]"
+                unpaired = f"[{num(r['unpaired_ci_low'])}, {num(r['unpaired_ci_high'])}]"
         paired = "–" if r["verdict"] == "missing" else ("yes" if r["paired"] else "no")
-        paper = "–" if math.isnan(r["paper_difference"]) else f"{r['paper_difference']:+.1f}"
+        paper = "–" if math.isnan(r["paper_difference"]) else num(r["paper_difference"])
         lines.append(
             f"| {r['row_label']} | {r['claim']} | {ours} | {paired} | {unpaired} | {paper} "
             f"| {r['verdict']} |"

@@ -19,7 +19,9 @@ from hdbench import families
 from hdbench.families.base import DEFAULT_SCALES, ScoreScale
 from hdbench.paths import project_root
 from hdbench.report import claims as claims_mod
+from hdbench.report import coverage as coverage_mod
 from hdbench.report import floors as floors_mod
+from hdbench.report import ood as ood_mod
 from hdbench.report import plan_stats, plots, tables
 from hdbench.report import time_to_score as tts
 from hdbench.results import load_cells, load_episodes
@@ -120,7 +122,9 @@ def data_table(sel: tables.Selection) -> pd.DataFrame:
     for rec in sel.records.itertuples():
         summary = getattr(rec, "dataset_summary", None)
         if isinstance(summary, dict) and rec.dataset_id not in rows:
-            rows[rec.dataset_id] = {"dataset": f"`{rec.dataset_id}`", **summary}
+            # Structured entries (a coverage map's route counts) have sections of their own.
+            flat = {k: v for k, v in summary.items() if not isinstance(v, dict | list)}
+            rows[rec.dataset_id] = {"dataset": f"`{rec.dataset_id}`", **flat}
     return pd.DataFrame([rows[k] for k in sorted(rows)])
 
 
@@ -178,6 +182,9 @@ def training_cost(sel: tables.Selection) -> pd.DataFrame:
                 "s / 100 updates": r.get(f"train.{comp}.sec_per_100_updates"),
                 "final loss": r.get(f"train.{comp}.final_loss"),
             }
+            if pd.notna(r.get(f"train.{comp}.val_loss")):
+                # The diffusion loss on the held-out last steps of each episode (val_fraction).
+                row["held-out loss"] = r.get(f"train.{comp}.val_loss")
             if pd.notna(r.get(f"train.{comp}.value_updates")):
                 # The return model J (reward tasks): its budget and its loss on held-out
                 # windows, in return units (the paper's Table 4 metric).
@@ -328,6 +335,7 @@ def summary_block(
     claims: pd.DataFrame,
     floors: pd.DataFrame,
     totals: pd.DataFrame,
+    coverage: pd.DataFrame | None = None,
 ) -> list[str]:
     """Lines of the `Summary` section: what ran, verdict counts, compute, the caveat. Every number
     comes from the results; the caveat comes from the suite file's notes."""
@@ -365,6 +373,8 @@ def summary_block(
         lines.append(counts_line("Claims", claims, claims_mod.VERDICTS))
     if not floors.empty:
         lines.append(counts_line("Sanity floors", floors, floors_mod.VERDICTS))
+    if coverage is not None and not coverage.empty:
+        lines.append(counts_line("Coverage verdicts", coverage, claims_mod.VERDICTS))
     if not totals.empty:
         total = totals.iloc[-1]
         copied, sources = _copied_from(sel)
@@ -396,6 +406,16 @@ def _time_to_score(
     lines, table = tts.section(loaded, sel, scale.title, _rel(loaded.path))
     table.to_csv(path, index=False)
     return lines
+
+
+def _other_metrics(loaded: LoadedSuite) -> str:
+    """What the Claims paragraph adds when a claim compares another episode column."""
+    if all(c.metric == "score" and not c.lower_is_better for c in loaded.suite.claims):
+        return ""
+    return (
+        "; a claim that names another episode column compares that one, with the sign that "
+        "favours `better`"
+    )
 
 
 def render_report(
@@ -448,6 +468,15 @@ def render_report(
             for p in plots.plan_figures(loaded, sel, results_dir, out_dir):
                 figures.append((f"Plans: {p.stem.removeprefix('plans_')}", p))
 
+    # Table 5 / Figure 6 and Figure 4 sections (suites that ask for them), with their tables.
+    ood_lines, ood_csvs, ood_figs = ood_mod.section(loaded, sel, results_dir, out_dir)
+    cov_lines, cov_csvs, cov_figs, cov_verdicts = coverage_mod.section(
+        loaded, sel, results_dir, out_dir
+    )
+    for stem, table in ood_csvs + cov_csvs:
+        table.to_csv(out_dir / f"{stem}.csv", index=False)
+    figures += ood_figs + cov_figs
+
     done = len(sel.cells) - len(sel.missing)
     cost = training_cost(sel)
     totals = cost_totals(sel)
@@ -457,7 +486,7 @@ def render_report(
         f"_Rendered by `hdbench report` from `{_rel(results_dir)}`: {done} of {len(sel.cells)} "
         f"cells finished; no number here is typed by hand._",
         "",
-        *summary_block(loaded, sel, claims, floors, totals),
+        *summary_block(loaded, sel, claims, floors, totals, cov_verdicts),
         "## Table",
         "",
         cap,
@@ -493,10 +522,11 @@ def render_report(
             tables.to_markdown(loaded, tables.score_table(loaded, sel.final, col.name), True),
             "",
         ]
+    lines += ood_lines + cov_lines
     lines += [
         "## Claims",
         "",
-        f"Difference of mean scores ({scales[0].title}), bootstrap "
+        f"Difference of mean scores ({scales[0].title}{_other_metrics(loaded)}), bootstrap "
         f"{int(claims_mod.CONFIDENCE * 100)}% interval (scipy, percentile, "
         f"{claims_mod.N_RESAMPLES} resamples). Paired: every column is evaluated on the same "
         "episodes (same env seeds: starts and goals; planners that share a component also share "

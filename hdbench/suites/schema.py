@@ -117,19 +117,49 @@ class Row(_Strict):
     envs: list[str] = Field(min_length=1)
 
 
+# Rows of the `paper:` block an `ood` section reads (Table 5's metrics), beside table rows.
+OOD_PAPER_ROWS = ("success", "cosine", "mse")
+
+
 class Figure(_Strict):
     """A figure or report section to render: `budget` (score vs updates), `plans` (saved plans
     drawn over the env), `param` (score vs a config field such as `kernel_size` or `K`, one line
-    per planner) or `time_to_score` (per planner and env, the first evaluation checkpoint whose
-    mean score reaches each `score` threshold, and the training seconds to get there)."""
+    per planner), `time_to_score` (per planner and env, the first evaluation checkpoint whose
+    mean score reaches each `score` threshold, and the training seconds to get there), `ood`
+    (Table 5 and Figure 6: success rate and the plans' distance to optimal paths, from episode
+    columns of maps with `optimal_paths`, beside the paper's `success` / `cosine` / `mse` rows;
+    `plans` saved plans per planner drawn over the map) or `coverage` (Figure 4: the executed
+    trajectories of `labels`, each route's share of episodes beside the data's, and for each
+    pair of `closer` whether the first planner's shares are closer to the data's)."""
 
-    kind: Literal["budget", "plans", "param", "time_to_score"]
+    kind: Literal["budget", "plans", "param", "time_to_score", "ood", "coverage"]
     field: str | None = None
     # param figures: the baselines along the x axis; other planner columns become flat lines.
+    # coverage: the planners whose executed trajectories are drawn (default: every planner).
     labels: list[str] | None = None
     # time_to_score: thresholds on the suite's primary scale (mazes: D4RL's), stated in the
     # suite file so a reader sees which score was used; `score: 100` or `score: [100, 120]`.
     score: list[float] | None = None
+    # ood: saved plans drawn per planner (the paper's Figure 6 draws 32).
+    plans: int | None = Field(None, ge=1)
+    # coverage: [better, worse] planner pairs: better's route shares are closer to the data's.
+    closer: list[list[str]] | None = None
+
+    @model_validator(mode="after")
+    def _keys_of_kind(self) -> Figure:
+        if self.plans is not None and self.kind != "ood":
+            raise ValueError(f"`plans` is a key of ood figures only, not of {self.kind!r} ones")
+        if self.closer is not None:
+            if self.kind != "coverage":
+                raise ValueError(
+                    f"`closer` is a key of coverage figures only, not of {self.kind!r} ones"
+                )
+            bad = [pair for pair in self.closer if len(pair) != 2 or pair[0] == pair[1]]
+            if bad:
+                raise ValueError(
+                    f"coverage `closer` pairs are [better, worse] (two different labels), got {bad}"
+                )
+        return self
 
     @field_validator("score", mode="before")
     @classmethod
@@ -172,10 +202,16 @@ class Figure(_Strict):
 
 
 class Claim(_Strict):
-    """The paper claims `better` scores higher than `worse` (column labels)."""
+    """The paper claims `better` scores higher than `worse` (column labels) on `metric`, an
+    episode column (default the primary `score`; e.g. `reached`, or a map's `plan_mse` with
+    `lower_is_better`). `paper_row`: the `paper:` row holding the paper's values of `metric`
+    (default: each table row's own)."""
 
     better: str
     worse: str
+    metric: str = "score"
+    lower_is_better: bool = False
+    paper_row: str | None = None
 
 
 class Floor(_Strict):
@@ -305,18 +341,22 @@ class Suite(_Strict):
         if dupes:
             raise ValueError(f"duplicate baseline labels {sorted(dupes)}")
         row_ids = [r.id for r in self.table_rows()]
+        # Table 5's metric rows are paper rows too when an `ood` section reads them.
+        paper_ids = row_ids + (
+            list(OOD_PAPER_ROWS) if any(f.kind == "ood" for f in self.figures) else []
+        )
         for row in self.rows or []:
             for env in row.envs:
                 if env not in self.envs:
                     raise ValueError(f"row {row.id!r} names env {env!r}; allowed: {self.envs}")
         for row_id, values in self.paper.items():
-            if row_id not in row_ids:
-                raise ValueError(f"paper row {row_id!r} is not a table row; allowed: {row_ids}")
+            if row_id not in paper_ids:
+                raise ValueError(f"paper row {row_id!r} is not a table row; allowed: {paper_ids}")
             for label in values:
                 if label not in labels:
                     raise ValueError(f"paper[{row_id!r}] names column {label!r}; allowed: {labels}")
         for fig in self.figures:
-            for label in fig.labels or []:
+            for label in (fig.labels or []) + [x for pair in fig.closer or [] for x in pair]:
                 if label not in labels:
                     raise ValueError(
                         f"figure {fig.kind!r} names column {label!r}; allowed: {labels}"
@@ -329,10 +369,21 @@ class Suite(_Strict):
                 )
             if self.sweep.env not in self.envs:
                 raise ValueError(f"sweep.env {self.sweep.env!r}; allowed: {self.envs}")
+        metrics = self.episode_metrics()
         for claim in self.claims:
             for label in (claim.better, claim.worse):
                 if label not in labels:
                     raise ValueError(f"claim names column {label!r}; allowed: {labels}")
+            if claim.metric not in metrics:
+                raise ValueError(
+                    f"claim {claim.better} > {claim.worse}: metric {claim.metric!r}; allowed: "
+                    f"{', '.join(metrics)} (episode columns of the suite's env families)"
+                )
+            if claim.paper_row is not None and claim.paper_row not in self.paper:
+                raise ValueError(
+                    f"claim {claim.better} > {claim.worse}: paper_row {claim.paper_row!r} is not "
+                    f"a row of `paper:`; allowed: {sorted(self.paper)}"
+                )
         for floor in self.floors:
             for row_id in floor.rows:
                 if row_id not in row_ids:
@@ -341,6 +392,19 @@ class Suite(_Strict):
                 if label not in labels:
                     raise ValueError(f"floor names column {label!r}; allowed: {labels}")
         return self
+
+    def episode_metrics(self) -> list[str]:
+        """Episode columns a claim may compare: `score`, then each of the suite's families'
+        scale columns, rate and other extra columns, and optional columns (`optional_columns`:
+        columns only some of its envs' rows have, e.g. a maze's plan scores)."""
+        out = ["score"]
+        for name in dict.fromkeys(families.env_spec(e).family for e in self.envs):
+            family = families.create(name)
+            columns = [s.column for s in getattr(family, "scales", ())]
+            columns += [c.name for c in getattr(family, "extra_columns", ())]
+            columns += list(getattr(family, "optional_columns", ()))
+            out += [c for c in columns if c not in out]
+        return out
 
     def reference_label(self, name: str) -> str:
         """A reference policy's column label (from its family; the first env's family when the

@@ -6,12 +6,18 @@ Shortest path over the grid (BFS; D4RL used Q-iteration, same paths up to ties),
 centre of the next cell on that path, or the goal itself once in the goal cell; action =
 P_GAIN * (waypoint - pos) + D_GAIN * vel, plus optional N(0, noise^2) noise, clipped to [-1, 1].
 
+A map with `diagonal_moves` (the compositional OOD maze) lets the path step diagonally, at cost
+sqrt 2, where both orthogonal neighbours of the step are free (Dijkstra instead of BFS), so its
+expert travels straight along diagonal corridors; every other map keeps D4RL's 4-neighbour BFS.
+
 Unlike D4RL's controller this one is stateless (the waypoint follows from the current cell), so
 N episodes run batched with a few table look-ups and no per-episode bookkeeping.
 """
 
 from __future__ import annotations
 
+import heapq
+import math
 from collections import deque
 
 import numpy as np
@@ -24,6 +30,7 @@ DATA_NOISE_STD = 0.5
 
 # Neighbour order fixes the tie-break between equally short paths.
 _MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))
+_DIAGONALS = ((-1, -1), (-1, 1), (1, -1), (1, 1))
 
 
 def bfs_distances(spec: MazeSpec, goal_cell: tuple[int, int]) -> np.ndarray:
@@ -42,6 +49,38 @@ def bfs_distances(spec: MazeSpec, goal_cell: tuple[int, int]) -> np.ndarray:
     return dist
 
 
+def _moves(grid: np.ndarray, r: int, c: int, diagonal: bool) -> list[tuple[int, int, float]]:
+    """Free neighbours of (r, c) as (row, col, step cost): the 4 orthogonal ones, then with
+    `diagonal` the diagonal ones whose two orthogonal neighbours are both free."""
+    out = [(r + dr, c + dc, 1.0) for dr, dc in _MOVES if grid[r + dr, c + dc] == 0]
+    if diagonal:
+        out += [
+            (r + dr, c + dc, math.sqrt(2.0))
+            for dr, dc in _DIAGONALS
+            if grid[r + dr, c + dc] == 0 and grid[r + dr, c] == 0 and grid[r, c + dc] == 0
+        ]
+    return out
+
+
+def diagonal_distances(spec: MazeSpec, goal_cell: tuple[int, int]) -> np.ndarray:
+    """Path length from every cell to `goal_cell` with diagonal steps (Dijkstra; orthogonal
+    steps cost 1, diagonal ones sqrt 2): (rows, cols) float, -1 for walls."""
+    grid = np.asarray(spec.maze_map)
+    dist = np.full(grid.shape, np.inf)
+    dist[goal_cell] = 0.0
+    heap = [(0.0, goal_cell)]
+    while heap:
+        d, (r, c) = heapq.heappop(heap)
+        if d > dist[r, c]:
+            continue
+        for nr, nc, cost in _moves(grid, r, c, diagonal=True):
+            if d + cost < dist[nr, nc] - 1e-9:
+                dist[nr, nc] = d + cost
+                heapq.heappush(heap, (d + cost, (nr, nc)))
+    dist[~np.isfinite(dist)] = -1.0
+    return dist
+
+
 def next_cell_table(spec: MazeSpec) -> np.ndarray:
     """(rows, cols, rows, cols, 2) int: [goal_r, goal_c, r, c] -> next cell on a shortest path.
 
@@ -53,6 +92,9 @@ def next_cell_table(spec: MazeSpec) -> np.ndarray:
     free = spec.free_cells
     table = np.zeros((rows, cols, rows, cols, 2), dtype=np.int64)
     for gr, gc in free:
+        if spec.diagonal_moves:
+            _fill_diagonal(table[gr, gc], grid, free, diagonal_distances(spec, (int(gr), int(gc))))
+            continue
         dist = bfs_distances(spec, (int(gr), int(gc)))
         for r in range(rows):
             for c in range(cols):
@@ -66,6 +108,24 @@ def next_cell_table(spec: MazeSpec) -> np.ndarray:
                         table[gr, gc, r, c] = (r + dr, c + dc)
                         break
     return table
+
+
+def _fill_diagonal(out: np.ndarray, grid: np.ndarray, free: np.ndarray, dist: np.ndarray) -> None:
+    """out: (rows, cols, 2) next cells toward one goal, from `diagonal_distances`: the first
+    neighbour (orthogonal before diagonal, as `_moves` lists them) on a shortest path."""
+    rows, cols = grid.shape
+    for r in range(rows):
+        for c in range(cols):
+            if grid[r, c] != 0:
+                out[r, c] = free[np.argmin(((free - (r, c)) ** 2).sum(1))]
+                continue
+            out[r, c] = (r, c)
+            if dist[r, c] <= 0:
+                continue
+            for nr, nc, cost in _moves(grid, r, c, diagonal=True):
+                if dist[nr, nc] >= 0 and abs(cost + dist[nr, nc] - dist[r, c]) < 1e-9:
+                    out[r, c] = (nr, nc)
+                    break
 
 
 class WaypointExpert:

@@ -25,6 +25,7 @@ from hdbench.data.publish import Built, EpisodeArrays, generate_once, write_mina
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.maze.controllers import D_GAIN, DATA_NOISE_STD, P_GAIN, WaypointExpert
 from hdbench.families.maze.env import MAZES, MazeSpec, get_maze, make_env, mazes
+from hdbench.families.maze.legs import LegTargets, route_legs, stream_goal_cells
 from hdbench.families.maze.maps import DATASET_TIERS
 from hdbench.families.maze.references import (
     REF_EPISODES,
@@ -83,7 +84,12 @@ def collect(
     rng = np.random.default_rng(ss.spawn(1)[0])
     lengths = [steps // n_streams + (i < steps % n_streams) for i in range(n_streams)]
     t_max = max(lengths)
-    envs = [make_env(spec, reset_target=True) for _ in range(n_streams)]
+    # A map's goal sets and via cells (legs.py); D4RL's mazes: the env's goal, as always.
+    legs = LegTargets(spec, n_streams, seed)
+    envs = [
+        make_env(spec, reset_target=True, goal_cells=stream_goal_cells(spec, i))
+        for i in range(n_streams)
+    ]
     expert = WaypointExpert(spec, noise_std=DATA_NOISE_STD)
 
     obs = np.zeros((n_streams, t_max + 1, 4))
@@ -91,7 +97,7 @@ def collect(
     act = np.zeros((n_streams, t_max, 2), dtype=np.float32)
     rew = np.zeros((n_streams, t_max))
     for i, env in enumerate(envs):
-        o, _ = env.reset(seed=int(env_seeds[i]))
+        o, _ = env.reset(seed=int(env_seeds[i]), options=legs.reset_options(i))
         obs[i, 0], goal[i, 0] = o["observation"], o["desired_goal"]
 
     cur = obs[:, 0].copy()
@@ -100,7 +106,7 @@ def collect(
         for t in range(t_max):
             # env.goal, not the observed desired_goal: on an arrival step the env has already
             # re-drawn the goal, and the expert should head for the new one.
-            targets = np.stack([env.goal for env in envs])
+            targets = legs.targets(np.stack([env.goal for env in envs]), cur[:, :2])
             a = expert(cur, targets, rng)
             act[:, t] = a
             for i, env in enumerate(envs):
@@ -141,9 +147,10 @@ def content_hash(streams: list[dict[str, np.ndarray]]) -> str:
 
 def _provenance(name: str, tier: str, seed: int, steps: int) -> dict:
     spec = get_maze(name)
-    # A user map records itself, so data generated from an edited map under the same name is
-    # refused, not reused; the shipped mazes' provenance stays as it was before maps were data.
-    maze = {"maze": spec.describe()} if spec.custom else {}
+    # A map other than D4RL's records itself, so data generated from an edited map under the
+    # same name is refused, not reused; D4RL's mazes' provenance stays as it was before maps
+    # were data.
+    maze = {} if spec.d4rl else {"maze": spec.describe()}
     return {
         # The module's name when v1 data was made; kept so existing datasets still match.
         "generator": "hdbench.data.generate",
@@ -190,6 +197,8 @@ def generate_dataset(
         streams = collect(spec, n_steps, seed, progress=progress)
         collect_s = time.perf_counter() - t0
         refs = compute_reference_scores(spec, ref_episodes)
+        # Maps that shape their data's legs say what the data holds of their test tasks.
+        legs = {"legs": route_legs(spec, streams)} if spec.data_goals or spec.data_via else {}
         return Built(
             write=lambda: _write(dataset_id, spec, streams, refs),
             block={
@@ -197,6 +206,7 @@ def generate_dataset(
                 "collect_seconds": round(collect_s, 2),
                 "steps_per_second": round(n_steps / collect_s),
                 "reference_scores": refs.to_dict(),
+                **legs,
             },
         )
 
@@ -241,12 +251,25 @@ def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
         author="hdbench",
         description=(
             f"D4RL-style maze2d-{spec.name}: BFS waypoint expert, continuing task with goal "
-            "re-drawn on arrival; long episodes never cut at goal changes."
+            "re-drawn on arrival; long episodes never cut at goal changes." + _experiment_text(spec)
         ),
         ref_min_score=refs.maze2d_min,
         ref_max_score=refs.maze2d_max,
         num_episodes_average_score=refs.n_episodes,
     )
+
+
+def _experiment_text(spec: MazeSpec) -> str:
+    """What a map's experiment keys change in its data (maps.py), for the dataset's description;
+    empty for D4RL's mazes."""
+    parts = []
+    if spec.diagonal_moves:
+        parts.append("the expert may step diagonally (Dijkstra, not BFS)")
+    if spec.data_goals:
+        parts.append(f"each stream draws its goals among one of {len(spec.data_goals)} goal sets")
+    if spec.data_via:
+        parts.append(f"each leg passes one of {len(spec.data_via)} via cells, drawn uniformly")
+    return f" Map experiments: {'; '.join(parts)}." if parts else ""
 
 
 def generate_hint(dataset_id: str) -> str:

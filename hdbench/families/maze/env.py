@@ -73,21 +73,31 @@ def reset_options(spec: MazeSpec, seed: int, multi_goal: bool) -> dict | None:
     }
 
 
-def make_env(spec: MazeSpec, *, reset_target: bool = False, render_mode: str | None = None):
+def make_env(
+    spec: MazeSpec,
+    *,
+    reset_target: bool = False,
+    render_mode: str | None = None,
+    goal_cells: tuple[tuple[int, int], ...] = (),
+):
     """The unwrapped PointMaze env: continuing task, sparse reward, no time limit wrapper.
 
     `reset_target=True` re-draws the goal on arrival (data collection); False keeps it fixed
-    (evaluation). The caller counts steps, so no TimeLimit / order-enforcing wrappers (they
-    cost ~40% of a step).
+    (evaluation). `goal_cells` marks the only cells the env draws goals among (PointMaze's `g`
+    cells: a data stream bound to a map's goal set); none: every free cell. The caller counts
+    steps, so no TimeLimit / order-enforcing wrappers (they cost ~40% of a step).
     """
     import gymnasium as gym
     import gymnasium_robotics
 
     gym.register_envs(gymnasium_robotics)
+    maze_map = [list(row) for row in spec.maze_map]
+    for r, c in goal_cells:
+        maze_map[r][c] = "g"
     env = gym.make(
         spec.env_id,
         # The D4RL mazes' maps equal their env ids' defaults; a user map replaces the default.
-        maze_map=[list(row) for row in spec.maze_map],
+        maze_map=maze_map,
         continuing_task=True,
         reset_target=reset_target,
         max_episode_steps=None,

@@ -4,8 +4,11 @@ the maze evaluation protocol, behind the `EnvFamily` seam.
 Multi2D is Maze2D with a random goal per episode: same dataset, same trained models. Planners are
 evaluated open loop by default (Diffuser's maze2d protocol); a suite may ask for closed loop.
 
-The catalogue is read from the maps (`maps.py`): the shipped D4RL mazes, then every maze of the
-user maps files `HDBENCH_MAZES` names, each giving `maze2d-<name>` and `multi2d-<name>`.
+The catalogue is read from the maps (`maps.py`): the shipped mazes (D4RL's three, then the
+experiment mazes of Table 5 and Figure 4), then every maze of the user maps files
+`HDBENCH_MAZES` names, each giving `maze2d-<name>` and `multi2d-<name>`. A map with experiment
+keys adds episode columns (`episode_extras.py`: plan scores against optimal paths, routes) and
+describes its data's legs in the dataset summary; D4RL's mazes evaluate as they always did.
 """
 
 from __future__ import annotations
@@ -63,9 +66,14 @@ class MazeFamily:
         ),
     )
 
+    # Per-episode columns some maps' evaluations add (`episode_extras.py`): not every row has
+    # them, so they are no `extra_columns`; claims may name them (`Claim.metric`).
+    optional_columns = ("plan_cosine", "plan_mse")
+
     def __init__(self) -> None:
         self._batches: dict[tuple[str, bool], Any] = {}
         self._refs: dict[tuple[str, str], Any] = {}
+        self._ref_paths: dict[tuple, Any] = {}
 
     # ---- catalogue ---------------------------------------------------------------------------
     def envs(self) -> dict[str, EnvSpec]:
@@ -119,9 +127,16 @@ class MazeFamily:
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
         from hdbench.families.maze.datasets import generate_dataset
 
-        dataset_id, _, digest = locate_or_generate(self, spec, generate_dataset, progress)
+        dataset_id, meta, digest = locate_or_generate(self, spec, generate_dataset, progress)
+        # A map that shapes its data's legs (data_goals / data_via) says what its data holds of
+        # the test tasks (`legs.route_legs`); D4RL's mazes report nothing, as before.
+        legs = (meta.get("hdbench") or {}).get("legs")
         return DatasetInfo(
-            dataset_id=dataset_id, data_hash=digest, obs_dim=self.obs_dim, act_dim=self.act_dim
+            dataset_id=dataset_id,
+            data_hash=digest,
+            obs_dim=self.obs_dim,
+            act_dim=self.act_dim,
+            summary=_legs_summary(legs) if legs else None,
         )
 
     def episodes(self, info: DatasetInfo) -> list:
@@ -137,12 +152,17 @@ class MazeFamily:
 
     def describe_references(self, tier: str, seed: int) -> str:
         """`hdbench data refs`: each maze's reference returns beside D4RL's."""
+        from hdbench.data.minari_io import read_local_metadata
         from hdbench.families.maze.datasets import dataset_id_for, names, reference_scores
+        from hdbench.families.maze.env import get_maze
         from hdbench.families.maze.references import reference_table
 
+        # D4RL's mazes must all be there; an experiment maze (Table 5's, Figure 4's) only
+        # where its data were generated.
         refs = {
             name.split("-", 1)[1]: reference_scores(dataset_id_for(name, tier, seed))
             for name in names()
+            if get_maze(name).d4rl or read_local_metadata(dataset_id_for(name, tier, seed))
         }
         return reference_table(refs)
 
@@ -168,6 +188,7 @@ class MazeFamily:
     ) -> list[dict[str, Any]]:
         from hdbench.families.maze.datasets import reference_scores
         from hdbench.families.maze.env import MazeBatch, get_maze
+        from hdbench.families.maze.episode_extras import FirstPlan, add_plan_scores, add_routes
         from hdbench.families.maze.rollout import rollout
 
         options = self._env(env).options
@@ -178,8 +199,11 @@ class MazeFamily:
         own_ref = self._refs[(info.dataset_id, maze.name)].for_task(options["task"])
         if (maze.name, multi) not in self._batches:
             self._batches[(maze.name, multi)] = MazeBatch(maze, min(episodes, 50), multi_goal=multi)
-        return rollout(
-            policy,
+        # Maps with experiments add per-episode columns (episode_extras.py); others run as ever.
+        first = FirstPlan(policy) if maze.optimal_paths and spec.mode == "open" else None
+        trace: list | None = [] if maze.data_via else None
+        rows = rollout(
+            first or policy,
             maze,
             episodes,
             seed=seed,
@@ -188,7 +212,43 @@ class MazeFamily:
             ref=maze.d4rl_ref,
             own_ref=own_ref,
             batch=self._batches[(maze.name, multi)],
+            trace=trace,
         )
+        if maze.optimal_paths:
+            add_plan_scores(maze, rows, None if first is None else first.plans, self._ref_paths)
+        if trace is not None:
+            add_routes(maze, rows, trace)
+        return rows
+
+    def replay_plans(
+        self, env: str, plans: Any, seed: int, spec: EvalSpec
+    ) -> tuple[Any, list[dict[str, Any]]]:
+        """Execute saved open-loop plans again: plans (N, L, obs_dim) of the episodes seeded
+        `seed`, `seed + 1`, ... -> (executed positions (N, T + 1, 2), their episode rows, with
+        `route` on maps with via cells). Resets and MuJoCo are deterministic in the seed, so
+        this retraces the evaluated episodes exactly (Figure 4 draws them)."""
+        import numpy as np
+
+        from hdbench.families.maze.env import get_maze
+        from hdbench.families.maze.episode_extras import add_routes
+        from hdbench.families.maze.rollout import rollout
+
+        options = self._env(env).options
+        maze = get_maze(options["maze"])
+        saved = np.asarray(plans, dtype=np.float64)
+        trace: list = []
+        rows = rollout(
+            _Replay(saved),
+            maze,
+            len(saved),
+            seed=seed,
+            multi_goal=options["goals"] == "random",
+            protocol=EvalSpec(mode="open", max_steps=spec.max_steps),
+            trace=trace,
+        )
+        if maze.data_via:
+            add_routes(maze, rows, trace)
+        return np.concatenate(trace), rows
 
     def draw(self, ax: Any, env: str) -> None:
         """The maze's walls in env coordinates."""
@@ -213,3 +273,27 @@ class MazeFamily:
         for batch in self._batches.values():
             batch.close()
         self._batches.clear()
+
+
+class _Replay:
+    """A policy that answers the one open-loop `plan` call with saved plans."""
+
+    def __init__(self, plans: Any) -> None:
+        self._plans = plans
+
+    def plan(self, starts: Any, goals: Any) -> Any:
+        if len(starts) != len(self._plans):
+            raise ValueError(f"{len(self._plans)} saved plans for {len(starts)} episodes")
+        return self._plans
+
+
+def _legs_summary(legs: dict[str, Any]) -> dict[str, Any]:
+    """The data's legs (`legs.route_legs`) as a dataset summary: counts, and the test legs'
+    routes as one mapping (`route_legs`) that the coverage report reads."""
+    out: dict[str, Any] = {
+        "legs": legs.get("legs"),
+        "legs start > goal": legs.get("test_legs"),
+    }
+    if "test_leg_routes" in legs:
+        out["route_legs"] = dict(legs["test_leg_routes"])
+    return out

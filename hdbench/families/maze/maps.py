@@ -18,6 +18,10 @@ A maps file is YAML with one top-level key, `mazes`, mapping a maze name to its 
         d4rl_ref: [1.0, 90.0]    # optional: see "Scores" below
         dataset_steps: {smoke: 20000, cpu: 1000000, paper: 1000000}   # optional, per tier
         env_id: PointMaze_UMaze-v3                                     # optional
+        diagonal_moves: false    # optional: the expert may step diagonally (see "Experiments")
+        data_goals: [[[1, 1], [3, 3]]]   # optional: per-stream goal sets of the data
+        data_via: [[2, 1], [2, 3]]       # optional: each data leg passes one of these cells
+        optimal_paths: 10        # optional: score open-loop plans against expert paths
 
 The package's own `maps.yaml` holds D4RL's U-Maze, Medium and Large. User files are named by
 the `HDBENCH_MAZES` environment variable (several joined with `os.pathsep`); each maze `NAME`
@@ -28,6 +32,25 @@ Episodes: Maze2D draws its goal among `goals` (one goal: always that one), Multi
 among all free cells; both start in a cell drawn among `starts` (no `starts`: the env's draw
 over every free cell other than the goal). The draws follow from the episode's seed. Datasets
 are collected over the whole maze regardless, as D4RL's: the free cells must be connected.
+
+Experiments (keys the D4RL mazes leave out; each changes the data or the evaluation only for
+the map that sets it):
+
+- `diagonal_moves: true`: the waypoint expert's shortest paths may step diagonally (cost
+  sqrt 2) where both orthogonal neighbours of the step are free, so the ball never grazes a
+  wall corner; false (D4RL's): 4-neighbour BFS paths.
+- `data_goals`: lists of cells. Each data-collection stream (`datasets.N_STREAMS`, dealt to the
+  lists round robin) starts in a cell of its list and draws every new goal among that list's
+  cells only (the env's own re-draw on arrival, restricted), so no stream ever travels between
+  cells of different lists. Left out: goals over every free cell (D4RL's).
+- `data_via`: cells. Each data leg (from one goal to the next, unless the goal is re-drawn in
+  the cell just reached) first heads for one of these cells, drawn uniformly per leg, then for
+  its goal; episodes on the map are labelled with the
+  via cell their executed trajectory passes first (`route`), so the data's routes and a
+  planner's can be compared (Figure 4).
+- `optimal_paths: N`: open-loop evaluations also score every plan against N noise-free expert
+  paths per (start cell, goal cell) task, the expert's stopping radius tuned so each path is as
+  long as the plan (`plan_cosine`, `plan_mse`; Table 5, `optimal_paths.py`).
 
 Scores: the primary column (`score`) is D4RL's scale, D4RL's reward (within 0.5 of the goal)
 normalised by `d4rl_ref` = (min, max) returns. D4RL published them for its three mazes only: a
@@ -68,7 +91,22 @@ DEFAULT_DATASET_STEPS = {"paper": 1_000_000, "cpu": 1_000_000, "smoke": 20_000}
 # Data collection runs 4 streams (datasets.N_STREAMS): fewer steps leave one empty.
 MIN_DATASET_STEPS = 4
 _REQUIRED = ("grid", "goals", "max_steps")
-_OPTIONAL = ("starts", "title", "d4rl_ref", "dataset_steps", "env_id")
+_OPTIONAL = (
+    "starts",
+    "title",
+    "d4rl_ref",
+    "dataset_steps",
+    "env_id",
+    "diagonal_moves",
+    "data_goals",
+    "data_via",
+    "optimal_paths",
+)
+# D4RL's mazes: their datasets' provenance stays what it was before maps were data (no map
+# block); every other maze's records its map.
+D4RL_MAZES = ("umaze", "medium", "large")
+# One goal set per data stream at most (datasets.N_STREAMS streams are dealt to the sets).
+MAX_GOAL_SETS = 4
 # Names become env names (`maze2d-NAME`), dataset ids and file names: no `-`, which separates
 # the task from the maze in env names.
 _NAME = re.compile(r"[a-z][a-z0-9_]*$")
@@ -105,6 +143,12 @@ class MazeSpec:
     dataset_steps: tuple[tuple[str, int], ...] = tuple(DEFAULT_DATASET_STEPS.items())
     # The maps file the maze comes from (SHIPPED for the package's own).
     source: str = field(default=SHIPPED, compare=False)
+    # Experiments (see the module docstring): diagonal expert steps, per-stream goal sets and
+    # via cells of the data, optimal reference paths per task for scoring plans (0: none).
+    diagonal_moves: bool = False
+    data_goals: tuple[tuple[Cell, ...], ...] = ()
+    data_via: tuple[Cell, ...] = ()
+    optimal_paths: int = 0
 
     def __post_init__(self) -> None:
         if not self.goal_cells:
@@ -116,6 +160,11 @@ class MazeSpec:
     def custom(self) -> bool:
         """True for a maze from a user maps file."""
         return self.source != SHIPPED
+
+    @property
+    def d4rl(self) -> bool:
+        """True for D4RL's three shipped mazes (whose data's provenance predates map data)."""
+        return not self.custom and self.name in D4RL_MAZES
 
     @property
     def rows(self) -> int:
@@ -160,6 +209,10 @@ class MazeSpec:
                     "grid": ["".join(WALL if v else FREE for v in row) for row in self.maze_map],
                     "goals": self.goal_cells,
                     "starts": self.start_cells,
+                    # Only where set, so a map without them describes itself as before.
+                    **({"diagonal_moves": True} if self.diagonal_moves else {}),
+                    **({"data_goals": self.data_goals} if self.data_goals else {}),
+                    **({"data_via": self.data_via} if self.data_via else {}),
                 }
             )
         )
@@ -278,6 +331,12 @@ def parse_maze(name: str, entry: Any, source: str) -> MazeSpec:
     env_id = entry.get("env_id", CUSTOM_ENV_ID)
     if not isinstance(env_id, str) or not _ENV_ID.match(env_id):
         raise fail(f"env_id must be a PointMaze id such as {CUSTOM_ENV_ID}, got {env_id!r}")
+    diagonal = entry.get("diagonal_moves", False)
+    if not isinstance(diagonal, bool):
+        raise fail(f"diagonal_moves must be true or false, got {diagonal!r}")
+    optimal = entry.get("optimal_paths", 0)
+    if not _is_int(optimal) or optimal < 0:
+        raise fail(f"optimal_paths must be an integer >= 0 (0: none), got {optimal!r}")
     return MazeSpec(
         name=name,
         env_id=env_id,
@@ -290,6 +349,10 @@ def parse_maze(name: str, entry: Any, source: str) -> MazeSpec:
         start_cells=tuple(starts),
         dataset_steps=_parse_steps(entry.get("dataset_steps"), fail),
         source=source,
+        diagonal_moves=diagonal,
+        data_goals=_parse_goal_sets(entry.get("data_goals", []), grid, fail),
+        data_via=tuple(_parse_cells(entry.get("data_via", []), "data_via", grid, fail)),
+        optimal_paths=int(optimal),
     )
 
 
@@ -350,6 +413,23 @@ def _parse_cells(value: Any, key: str, grid, fail) -> list[Cell]:
             raise fail(f"{key}[{i}] {item} is listed twice")
         cells.append((r, c))
     return cells
+
+
+def _parse_goal_sets(value: Any, grid, fail) -> tuple[tuple[Cell, ...], ...]:
+    if not isinstance(value, list):
+        raise fail(f"data_goals must be a list of cell lists [[row, col], ...], got {value!r}")
+    if len(value) > MAX_GOAL_SETS:
+        raise fail(
+            f"data_goals: {len(value)} goal sets, but the data has {MAX_GOAL_SETS} streams "
+            f"(one set per stream at most); allowed: 1 to {MAX_GOAL_SETS} sets"
+        )
+    sets = []
+    for i, cells in enumerate(value):
+        parsed = _parse_cells(cells, f"data_goals[{i}]", grid, fail)
+        if len(parsed) < 2:
+            raise fail(f"data_goals[{i}]: a goal set needs at least 2 cells, got {cells!r}")
+        sets.append(tuple(parsed))
+    return tuple(sets)
 
 
 def _check_reachable(grid, goals: list[Cell], starts: list[Cell], fail) -> None:

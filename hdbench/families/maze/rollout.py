@@ -50,6 +50,7 @@ def rollout(
     own_ref: tuple[float, float] | None = None,
     max_envs: int = 50,
     batch: MazeBatch | None = None,
+    trace: list[np.ndarray] | None = None,
 ) -> list[dict[str, Any]]:
     """Run `n_episodes` episodes (seeds `seed + i`) and return one row per episode: `episode`,
     `eval_episode_seed`, start and goal (x, y), `return` (D4RL's reward: steps within 0.5 of the
@@ -59,7 +60,9 @@ def rollout(
 
     Episodes run in lockstep chunks of at most `max_envs` envs (building a MuJoCo env costs
     ~0.1 s); in open loop all starts are planned in one call first. Pass `batch` to reuse envs.
-    An episode that terminates stops there: no later step is taken or rewarded.
+    An episode that terminates stops there: no later step is taken or rewarded. A `trace` list
+    receives each chunk's executed positions, (chunk, max_steps + 1, 2) from the reset on (a
+    terminated episode repeats its last position).
     """
     protocol = protocol or EvalSpec()
     seeds = seed + np.arange(n_episodes)
@@ -88,7 +91,9 @@ def rollout(
     for chunk in chunks:
         plans = None if open_plans is None else open_plans[offset : offset + len(chunk)]
         rows.extend(
-            _run_chunk(policy, batch, chunk, offset, protocol, max_steps, plans, ref, own_ref)
+            _run_chunk(
+                policy, batch, chunk, offset, protocol, max_steps, plans, ref, own_ref, trace
+            )
         )
         offset += len(chunk)
     return rows
@@ -111,9 +116,14 @@ def _run_chunk(
     plans: np.ndarray | None,
     ref: tuple[float, float] | None,
     own_ref: tuple[float, float] | None,
+    trace: list[np.ndarray] | None = None,
 ) -> list[dict[str, Any]]:
     m = len(chunk)
     obs, goals = _reset(batch, chunk)
+    xy = None
+    if trace is not None:
+        xy = np.empty((max_steps + 1, m, 2))  # (T + 1, m, 2)
+        xy[0] = obs[:, :2]
     goal_obs = goal_observation(goals)
     starts = obs.copy()
     returns = np.zeros(m)
@@ -140,6 +150,11 @@ def _run_chunk(
         rewards_own, terminated = rewards_own[:m] * alive, terminated[:m] & alive
         # A terminated episode keeps its last observation; the policy's answer for it is unused.
         obs = np.where(alive[:, None], obs_full[:m], obs)
+        if xy is not None:
+            # Filled to the end: once every episode has ended the loop stops early.
+            xy[t + 1] = obs[:, :2]
+            if not (alive & ~terminated).any():
+                xy[t + 2 :] = obs[:, :2]
         returns += rewards
         returns_own += rewards_own
         first[(first < 0) & (rewards > 0)] = t
@@ -147,6 +162,8 @@ def _run_chunk(
         alive &= ~terminated
         if not alive.any():
             break
+    if trace is not None:
+        trace.append(xy.transpose(1, 0, 2).copy())
     scores = normalized_score(returns, *ref) if ref is not None else np.full(m, np.nan)
     own = normalized_score(returns_own, *own_ref) if own_ref is not None else np.full(m, np.nan)
     return [

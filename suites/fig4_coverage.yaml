@@ -1,0 +1,30 @@
+# Figure 4 (data coverage): a start and a goal joined by three corridors of equal length, each
+# taken by a third of the data's legs (maze `coverage` of hdbench/families/maze/maps.yaml). Do
+# the planners' executed trajectories spread over the three routes as the data does? Diffuser
+# with kernel 5, Diffuser with a large kernel (25, Figure 3's best) and HD; each episode's route
+# is the corridor its executed trajectory takes, and the report sets each route's share of
+# episodes beside the data's, with intervals, and draws the trajectories.
+name: fig4_coverage
+description: "Coverage of the data's three routes between a start and a goal (paper Figure 4)"
+tier: cpu
+envs: [maze2d-coverage]
+seeds: [0]
+episodes: 100
+eval_checkpoints: [0.5, 1.0]
+# Every episode's plan, so the figure retraces every executed trajectory.
+save_plans: 100
+baselines:
+  - {label: Diffuser-KS5, planner: diffuser, overrides: {horizon: 256, kernel_size: 5}}
+  - {label: Diffuser-KS25, planner: diffuser, overrides: {horizon: 256, kernel_size: 25}}
+  - {label: HD, planner: hd, overrides: {horizon: 255, K: 15}}
+references: [expert]
+figures:
+  # "HD is able to generate plans that cover all distinct paths [...] Diffuser has a much worse
+  # coverage of the data distribution, but can be improved with a large kernel size."
+  - kind: coverage
+    labels: [HD, Diffuser-KS5, Diffuser-KS25]
+    closer: [[HD, Diffuser-KS5], [Diffuser-KS25, Diffuser-KS5]]
+  - {kind: budget}
+notes:
+  - "Caveat: the map is ours (the paper's figure is missing from its source and names no map): three 1-cell corridors of 12 cells each between the start (1, 1) and the goal (5, 9), ~235 noise-free expert steps each, so no route is favoured by the horizon (H 256; HD's plan covers 241 steps). The data shuttles between start and goal (`data_goals`) and sends each leg through the middle cell of a corridor drawn uniformly (`data_via`); its shares are counted from the data's states (the Data table and the data row of Figure 4's table). A route is the corridor whose middle cell an executed trajectory enters first before reaching the goal; `none`: it entered none (it failed to reach a corridor's middle)."
+  - "Scales: the map has no D4RL reference returns, so the primary (D4RL-scale) table is empty; the own-scale table and the success rate are the ones to read. The figure's claims are the coverage verdicts (total variation distance to the data's route shares), not score claims; every number is at 8k updates (the cpu tier)."
