@@ -34,4 +34,5 @@ figures:
   - {kind: time_to_score, score: [100, 120]}
 notes:
   - "Caveat: 32k updates is still 1.6% of the paper's 2M; the budget table and curve show the trend, not convergence."
+  - "Finding (seed 0): Diffuser catches up only on U-Maze. There it is level with HD from 8k on (121.2 vs 125.5 at 32k; HD > Diffuser +4.3 [-3.8, +11.0], inconclusive). On Medium it climbs from 21.2 to 104.5 but stays behind (HD +32.2 [+22.3, +42.6]); on Large it climbs from 28.9 to 57.9 and stays far behind (HD +77.6 [+61.8, +92.4]). At 32k both gaps are wider than the paper's at 2M (+14.1, +32.8), so on these mazes HD's lead here is mostly Diffuser learning slower per update; whether it closes by 2M is beyond this budget. HD > SD stays unreproduced at 32k (Medium -1.6 [-3.0, -0.9], Large -4.6 [-12.2, +2.3])."
   - "Run resumably, two processes side by side: `hdbench run table1_budget32k --seeds 0 --threads 1` beside `--seeds 1` (or split by `--only`); every model resumes from its last 1k checkpoint."
