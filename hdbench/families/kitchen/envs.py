@@ -63,32 +63,29 @@ def _register() -> None:
     gym.register_envs(gymnasium_robotics)
 
 
-def eval_spec(env: str) -> gym.envs.registration.EnvSpec:
-    """The env D4RL scores `env` in: its four tasks, each rewarded once, 280 steps."""
+def _spec(env: str, max_steps: int, as_d4rl: bool) -> gym.envs.registration.EnvSpec:
+    """FrankaKitchen-v1 with `env`'s four tasks; `as_d4rl`: each task rewarded once and the
+    episode ended when all are done (D4RL's scoring), else every task kept in the reward."""
     _register()
     return dataclasses.replace(
         gym.spec(GYM_ID),
-        max_episode_steps=MAX_STEPS,
+        max_episode_steps=max_steps,
         kwargs={
             "tasks_to_complete": list(TASKS[check_env(env)]),
-            "remove_task_when_completed": True,
-            "terminate_on_tasks_completed": True,
+            "remove_task_when_completed": as_d4rl,
+            "terminate_on_tasks_completed": as_d4rl,
         },
     )
+
+
+def eval_spec(env: str) -> gym.envs.registration.EnvSpec:
+    """The env D4RL scores `env` in: its four tasks, each rewarded once, 280 steps."""
+    return _spec(env, MAX_STEPS, as_d4rl=True)
 
 
 def data_spec(env: str) -> gym.envs.registration.EnvSpec:
     """The env Minari's kitchen data were recorded in (see DATA_MAX_STEPS)."""
-    _register()
-    return dataclasses.replace(
-        gym.spec(GYM_ID),
-        max_episode_steps=DATA_MAX_STEPS,
-        kwargs={
-            "tasks_to_complete": list(TASKS[check_env(env)]),
-            "remove_task_when_completed": False,
-            "terminate_on_tasks_completed": False,
-        },
-    )
+    return _spec(env, DATA_MAX_STEPS, as_d4rl=False)
 
 
 def make_env(env: str) -> gym.Env:
