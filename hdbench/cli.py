@@ -212,7 +212,7 @@ def _cmd_ui(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from hdbench.errors import ConfigError
     from hdbench.suites import load_suite
-    from hdbench.sweep import METRIC, default_storage, run_sweep, study_name
+    from hdbench.sweep import METRIC, default_storage, export_trials, run_sweep, study_name
     from hdbench.tracking import Tracker
 
     loaded = load_suite(args.suite)
@@ -249,6 +249,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             executor, loaded, trials=trials, workers=args.workers, storage=storage, runner=runner
         )
         study = optuna.load_study(study_name=study_name(loaded), storage=storage)
+        export_trials(study, loaded.suite.sweep.space, runner.store.root)
     else:
         study = run_sweep(
             loaded,

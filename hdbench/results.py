@@ -44,6 +44,11 @@ EPISODE_COLUMNS = [
 # `pruned`: a sweep stopped the cell at an evaluation checkpoint (no episodes stored); like a
 # failed or running cell it is computed again by any later run, never read as a result.
 CELL_STATUSES = ("running", "finished", "failed", "pruned")
+# A sweep's results folder also holds its Optuna study as tables (optuna.db is not committed):
+# one row per trial, and every trial's score at each checkpoint as Optuna received it (a pruned
+# trial's cell stores no episodes, so this is where its curve survives).
+SWEEP_TRIALS_FILE = "trials.csv"
+SWEEP_CURVES_FILE = "trial_curves.csv"
 
 
 def _atomic_write(path: Path, text: str) -> None:

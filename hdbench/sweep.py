@@ -8,6 +8,10 @@ us, as a run nested under one sweep run (optuna-integration's MLflowCallback is 
 holding its params, its score at every evaluation checkpoint (`score_mean` by updates) and, when
 it completes, `final_score`. A trial whose K does not fit the horizon is pruned, not failed.
 
+The study's trials are also written to `results/<suite>-sweep/trials.csv` after every trial
+(`trials_frame`), so the sweep's report renders from `results/` alone (optuna.db is not committed)
+and a killed sweep leaves the trials it finished.
+
 Pruning (`sweep.pruner`, default `median`). The trial's score at each evaluation checkpoint is
 reported to Optuna as soon as it is evaluated (`trial.report(score_mean, step=updates)`; the
 runner's `on_evaluated` callback, which makes the cell train checkpoint by checkpoint), and
@@ -19,6 +23,7 @@ trials train as plain cells and their curves are reported once they finish.
 
 from __future__ import annotations
 
+import os
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
@@ -30,7 +35,7 @@ from hdbench import families as family_registry
 from hdbench.errors import ConfigError
 from hdbench.families.base import EnvFamily
 from hdbench.paths import project_root
-from hdbench.results import ResultStore
+from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE, ResultStore
 from hdbench.runner import PlannerFactory, Runner, default_results_dir
 from hdbench.stats import mean_se
 from hdbench.suites import Baseline, Cell, LoadedSuite, expand
@@ -204,6 +209,9 @@ def run_sweep(
         sweep_run.log_metric("trial_score", value, trial.number)
         return value
 
+    def export(study: optuna.Study, _trial: optuna.trial.FrozenTrial) -> None:
+        export_trials(study, spec.space, results_dir)
+
     study = optuna.create_study(
         study_name=study_name(loaded),
         storage=storage or default_storage(),
@@ -221,7 +229,9 @@ def run_sweep(
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         study.set_metric_names([METRIC])
     try:
-        study.optimize(objective, n_trials=trials or spec.trials, catch=(RuntimeError,))
+        study.optimize(
+            objective, n_trials=trials or spec.trials, catch=(RuntimeError,), callbacks=[export]
+        )
     finally:
         if created:  # a family the caller gave is the caller's to close
             shared[family].close()
@@ -231,6 +241,56 @@ def run_sweep(
         sweep_run.log_params({f"best.{k}": v for k, v in study.best_params.items()})
     sweep_run.end("FINISHED")
     return study
+
+
+def trials_frame(study: optuna.Study, space: Mapping[str, Any]) -> pd.DataFrame:
+    """One row per trial: `trial`, `state` (COMPLETE / PRUNED / FAIL / RUNNING), one column per
+    space field (the trial's choice), `value` (the objective, completed trials only),
+    `pruned_at` (updates, for a trial stopped at a checkpoint), `pruned_because` (a trial that
+    could not run, e.g. K does not fit the horizon) and `cell_key` (its cell under
+    `results/<suite>-sweep/`)."""
+    rows = []
+    for t in study.trials:
+        attrs = t.user_attrs
+        rows.append(
+            {
+                "trial": t.number,
+                "state": t.state.name,
+                **{k: t.params.get(k) for k in space},
+                "value": t.value,
+                "pruned_at": attrs.get("pruned_at"),
+                "pruned_because": attrs.get("pruned_because", ""),
+                "cell_key": attrs.get("cell_key", ""),
+            }
+        )
+    columns = ["trial", "state", *space, "value", "pruned_at", "pruned_because", "cell_key"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def curves_frame(study: optuna.Study) -> pd.DataFrame:
+    """Every trial's intermediate values: columns `trial`, `updates`, `score_mean`."""
+    rows = [
+        {"trial": t.number, "updates": int(step), METRIC: value}
+        for t in study.trials
+        for step, value in sorted(t.intermediate_values.items())
+    ]
+    return pd.DataFrame(rows, columns=["trial", "updates", METRIC])
+
+
+def export_trials(study: optuna.Study, space: Mapping[str, Any], results_dir: Path) -> Path:
+    """Write `trials_frame` to `results_dir/trials.csv` and `curves_frame` to
+    `trial_curves.csv` beside it (each atomically); returns the trials file's path."""
+    folder = Path(results_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, frame in (
+        (SWEEP_TRIALS_FILE, trials_frame(study, space)),
+        (SWEEP_CURVES_FILE, curves_frame(study)),
+    ):
+        # Ray workers of one study export side by side: each writes its own temporary file.
+        tmp = folder / f"{name}.{os.getpid()}.tmp"
+        frame.to_csv(tmp, index=False)
+        tmp.replace(folder / name)
+    return folder / SWEEP_TRIALS_FILE
 
 
 def _report(

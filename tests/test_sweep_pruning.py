@@ -330,3 +330,56 @@ def test_the_sweep_command_prints_the_study_and_how_to_browse_it(tmp_path, monke
     assert "best of 2 completed trials (0 pruned)" in out
     study = optuna.load_study(study_name="fake-sweep", storage=storage)
     assert study.metric_names == ["score_mean"] and len(study.trials) == 2
+
+
+def test_the_study_is_exported_to_results_and_rendered_in_the_report(tmp_path):
+    """trials.csv and trial_curves.csv hold every trial (a pruned one's curve too, though its
+    cell stores no episodes), and the suite's report renders the sweep from them alone."""
+    from hdbench.report.render import render_report
+    from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE
+
+    suite = tmp_path / "sw.yaml"
+    suite.write_text(
+        (FIXTURES / "fake_suite.yaml").read_text()
+        + "sweep:\n  baseline: HD\n  env: maze2d-umaze\n  space: {K: [8, 10, 12, 15, 7]}\n"
+    )
+    loaded = load_suite(suite)
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    study = optuna.create_study(
+        study_name=study_name(loaded), storage=storage, direction="maximize"
+    )
+    for k in [15, 12, 10, 8, 7]:
+        study.enqueue_trial({"K": k})
+    folder = tmp_path / "results" / "fake-sweep"
+    run_sweep(
+        loaded,
+        trials=5,
+        storage=storage,
+        tracker=Tracker(enabled=False),
+        families={"maze2d": KScoredBackend()},
+        planner_factory=fake_factory,
+        results_dir=folder,
+        model_root=tmp_path / "models",
+        progress=False,
+    )
+    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE).set_index("K")
+    assert list(trials.index) == [15, 12, 10, 8, 7]
+    assert list(trials["state"]) == ["COMPLETE"] * 3 + ["PRUNED"] * 2
+    assert trials.loc[8, "pruned_at"] == 20 and pd.isna(trials.loc[7, "pruned_at"])
+    assert "K" in trials.loc[7, "pruned_because"]
+    curves = pd.read_csv(folder / SWEEP_CURVES_FILE)
+    by_trial = curves.groupby("trial")["updates"].apply(list).to_dict()
+    assert by_trial == {0: [20, 40], 1: [20, 40], 2: [20, 40], 3: [20]}
+    best = study.best_trial
+
+    (tmp_path / "results" / "fake").mkdir()  # the suite itself has not run: only its sweep
+    readme = render_report(suite, results_dir=tmp_path / "results" / "fake", out_dir=tmp_path / "r")
+    text = readme.read_text()
+    assert "## Sweep" in text
+    assert "- Trials: 5: 3 completed, 1 pruned at a checkpoint, 1 could not run" in text
+    assert f"- Best trial: #{best.number} (K = {best.params['K']}), score " in text
+    # Three trials ran 40 updates, the pruned one 20, of the 4 x 40 without pruning.
+    assert "- Updates trained: 140 of the 160 that the trials which ran would train" in text
+    assert "pruned at 20 updates" in text
+    table = pd.read_csv(tmp_path / "r" / "sweep_trials.csv")
+    assert len(table) == 5 and (tmp_path / "r" / "sweep_curves.png").is_file()

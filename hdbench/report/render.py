@@ -10,7 +10,6 @@ never imports the runner.
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import pandas as pd
@@ -23,6 +22,7 @@ from hdbench.report import coverage as coverage_mod
 from hdbench.report import floors as floors_mod
 from hdbench.report import ood as ood_mod
 from hdbench.report import plan_stats, plots, tables
+from hdbench.report import sweep as sweep_mod
 from hdbench.report import time_to_score as tts
 from hdbench.results import load_cells, load_episodes
 from hdbench.suites import Cell, LoadedSuite, load_suite, resolve_config
@@ -128,20 +128,7 @@ def data_table(sel: tables.Selection) -> pd.DataFrame:
     return pd.DataFrame([rows[k] for k in sorted(rows)])
 
 
-def _md_table(df: pd.DataFrame) -> str:
-    if df.empty:
-        return "_none_"
-    cols = list(df.columns)
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for _, r in df.iterrows():
-        vals = []
-        for c in cols:
-            v = r[c]
-            if isinstance(v, float):
-                v = "–" if math.isnan(v) else f"{v:,.3g}" if abs(v) < 1000 else f"{v:,.0f}"
-            vals.append(str(v).replace("|", "/"))
-        lines.append("| " + " | ".join(vals) + " |")
-    return "\n".join(lines)
+_md_table = tables.md_table
 
 
 def _compact(df: pd.DataFrame) -> pd.DataFrame:
@@ -473,9 +460,13 @@ def render_report(
     cov_lines, cov_csvs, cov_figs, cov_verdicts = coverage_mod.section(
         loaded, sel, results_dir, out_dir
     )
-    for stem, table in ood_csvs + cov_csvs:
+    # The suite's Optuna sweep, from results/<suite>-sweep/ beside this suite's results.
+    sweep_lines, sweep_csvs, sweep_figs = sweep_mod.section(
+        loaded, results_dir.parent, out_dir, _rel(sweep_mod.sweep_dir(loaded, results_dir.parent))
+    )
+    for stem, table in ood_csvs + cov_csvs + sweep_csvs:
         table.to_csv(out_dir / f"{stem}.csv", index=False)
-    figures += ood_figs + cov_figs
+    figures += ood_figs + cov_figs + sweep_figs
 
     done = len(sel.cells) - len(sel.missing)
     cost = training_cost(sel)
@@ -522,7 +513,7 @@ def render_report(
             tables.to_markdown(loaded, tables.score_table(loaded, sel.final, col.name), True),
             "",
         ]
-    lines += ood_lines + cov_lines
+    lines += ood_lines + cov_lines + sweep_lines
     lines += [
         "## Claims",
         "",

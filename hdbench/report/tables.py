@@ -249,3 +249,20 @@ def to_latex(loaded: LoadedSuite, table: pd.DataFrame, caption: str, label: str)
         lines.append(f"{_tex_escape(row.label or row.id)} & " + " & ".join(cells) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}"]
     return "\n".join(lines) + "\n"
+
+
+def md_table(df: pd.DataFrame) -> str:
+    """A frame as a Markdown table (floats to 3 significant digits, `–` for NaN)."""
+    if df.empty:
+        return "_none_"
+    cols = list(df.columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, r in df.iterrows():
+        vals = []
+        for c in cols:
+            v = r[c]
+            if isinstance(v, float):
+                v = "–" if math.isnan(v) else f"{v:,.3g}" if abs(v) < 1000 else f"{v:,.0f}"
+            vals.append(str(v).replace("|", "/"))
+        lines.append("| " + " | ".join(vals) + " |")
+    return "\n".join(lines)

@@ -1,0 +1,207 @@
+"""The sweep section of a suite's report (suites with a `sweep:` section whose study has run).
+
+Read from results only: `results/<suite>-sweep/trials.csv` and `trial_curves.csv` (the Optuna
+study as tables, written by `hdbench sweep` after every trial) and the finished trials' episodes
+under the same folder. It lists every trial (its choices, state, score at each evaluation
+checkpoint, final score with its s.e.), names the best completed trial, counts the pruned ones
+(stopped at a checkpoint, or unable to run), and says how many updates pruning saved against
+training every trial that ran to its full budget.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import pandas as pd
+
+from hdbench.report.tables import fmt, md_table
+from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE, ResultStore
+from hdbench.stats import mean_se
+from hdbench.suites import LoadedSuite
+from hdbench.suites.cells import resolve_config
+
+METRIC = "score_mean"
+
+
+def sweep_dir(loaded: LoadedSuite, results_root: Path) -> Path:
+    """Where `hdbench sweep` keeps this suite's trials (`results/<suite>-sweep/`)."""
+    return Path(results_root) / f"{loaded.name}-sweep"
+
+
+def _budget(loaded: LoadedSuite) -> int:
+    """The training budget of the sweep's baseline on its env (every trial's, unless the space
+    itself varies `train_steps`)."""
+    spec = loaded.suite.sweep
+    assert spec is not None
+    base = next(b for b in loaded.suite.baselines if b.label == spec.baseline)
+    return resolve_config(loaded, base, spec.env, spec.seed).train_steps
+
+
+def trials_table(loaded: LoadedSuite, folder: Path) -> pd.DataFrame:
+    """One row per trial: its choices, state, score (`score_mean`) at each checkpoint as
+    columns named by updates, `final` (mean ± s.e. over the finished cell's episodes, else –)
+    and `note` (where it was pruned, or why it could not run). Empty without a study."""
+    trials_path = folder / SWEEP_TRIALS_FILE
+    if loaded.suite.sweep is None or not trials_path.is_file():
+        return pd.DataFrame()
+    space = list(loaded.suite.sweep.space)
+    trials = pd.read_csv(trials_path, keep_default_na=False, na_values=[""])
+    curves_path = folder / SWEEP_CURVES_FILE
+    curves = (
+        pd.read_csv(curves_path)
+        if curves_path.is_file()
+        else pd.DataFrame(columns=["trial", "updates", METRIC])
+    )
+    steps = sorted(int(u) for u in curves["updates"].unique())
+    store = ResultStore(folder)
+    rows = []
+    for t in trials.itertuples(index=False):
+        row = {"trial": int(t.trial), **{k: getattr(t, k) for k in space}, "state": t.state}
+        mine = curves[curves["trial"] == t.trial].set_index("updates")[METRIC]
+        for u in steps:
+            row[str(u)] = fmt(float(mine[u]), None) if u in mine.index else "–"
+        final = "–"
+        key = t.cell_key if isinstance(t.cell_key, str) else ""
+        if t.state == "COMPLETE" and key:
+            eps = store.episodes(key)
+            if eps is not None and not eps.empty:
+                last = eps[eps["updates"] == eps["updates"].max()]
+                mean, se = mean_se(last["score"])
+                final = fmt(mean, se)
+        row["final"] = final
+        if t.state == "PRUNED" and pd.notna(t.pruned_at):
+            row["note"] = f"pruned at {int(t.pruned_at)} updates"
+        elif t.state == "PRUNED":
+            row["note"] = f"could not run: {_reason(str(t.pruned_because))}"
+        else:
+            row["note"] = ""
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _reason(error: str) -> str:
+    """A config error without its location and advice: `K=7 does not fit horizon=120`."""
+    return re.split(r"\] on [^:]+: ", error, maxsplit=1)[-1].split(" (", 1)[0]
+
+
+def summary(loaded: LoadedSuite, folder: Path) -> dict[str, object]:
+    """Counts for the section's text: trials, completed, pruned at a checkpoint, unable to
+    run, failed, the best completed trial (row of trials.csv or None), and the updates trained
+    against those a sweep without pruning would train."""
+    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE, keep_default_na=False, na_values=[""])
+    budget = _budget(loaded)
+    complete = trials[trials["state"] == "COMPLETE"]
+    at_checkpoint = trials[(trials["state"] == "PRUNED") & trials["pruned_at"].notna()]
+    unable = trials[(trials["state"] == "PRUNED") & trials["pruned_at"].isna()]
+    best = complete.loc[complete["value"].idxmax()] if not complete.empty else None
+    ran = len(complete) + len(at_checkpoint)
+    trained = len(complete) * budget + int(at_checkpoint["pruned_at"].sum())
+    return {
+        "trials": len(trials),
+        "complete": len(complete),
+        "pruned_at_checkpoint": len(at_checkpoint),
+        "unable": len(unable),
+        "failed": int((trials["state"] == "FAIL").sum()),
+        "best": best,
+        "budget": budget,
+        "updates_trained": trained,
+        "updates_unpruned": ran * budget,
+    }
+
+
+def curves_figure(loaded: LoadedSuite, folder: Path, path: Path) -> Path | None:
+    """Score against updates for every trial that ran; pruned trials dashed, the best bold."""
+    curves_path = folder / SWEEP_CURVES_FILE
+    if not curves_path.is_file():
+        return None
+    curves = pd.read_csv(curves_path)
+    if curves.empty:
+        return None
+    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE, keep_default_na=False, na_values=[""])
+    info = summary(loaded, folder)
+    best = None if info["best"] is None else int(info["best"]["trial"])
+    space = list(loaded.suite.sweep.space) if loaded.suite.sweep else []
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for t in trials.itertuples(index=False):
+        mine = curves[curves["trial"] == t.trial].sort_values("updates")
+        if mine.empty:
+            continue
+        label = f"#{t.trial} " + ", ".join(f"{k}={getattr(t, k)}" for k in space)
+        ax.plot(
+            mine["updates"],
+            mine[METRIC],
+            marker="o",
+            linestyle="--" if t.state == "PRUNED" else "-",
+            linewidth=2.5 if t.trial == best else 1.2,
+            label=label + (" (pruned)" if t.state == "PRUNED" else ""),
+        )
+    ax.set_xlabel("updates")
+    ax.set_ylabel("mean score")
+    ax.set_title(f"{loaded.name} sweep: {loaded.suite.sweep.baseline} on {loaded.suite.sweep.env}")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def section(
+    loaded: LoadedSuite, results_root: Path, out_dir: Path, rel: str
+) -> tuple[list[str], list[tuple[str, pd.DataFrame]], list[tuple[str, Path]]]:
+    """The report's `Sweep` lines, its CSV tables (stem, frame) and figures (title, path); all
+    empty for a suite without a sweep or whose study has not run. `rel`: the sweep folder as
+    the report names it."""
+    spec = loaded.suite.sweep
+    folder = sweep_dir(loaded, results_root)
+    table = trials_table(loaded, folder)
+    if spec is None or table.empty:
+        return [], [], []
+    info = summary(loaded, folder)
+    space = ", ".join(f"{k} ∈ {{{', '.join(map(str, v))}}}" for k, v in spec.space.items())
+    pruner = (
+        "none (every trial trains to its full budget)"
+        if spec.pruner == "none"
+        else f"median (from the {spec.prune_startup_trials + 1}th trial on, past "
+        f"{spec.prune_warmup:.0%} of the budget, never at the full budget)"
+    )
+    best = info["best"]
+    if best is None:
+        best_line = "- Best trial: none completed yet."
+    else:
+        choice = ", ".join(f"{k} = {best[k]}" for k in spec.space)
+        final = table.loc[table["trial"] == int(best["trial"]), "final"].iloc[0]
+        best_line = f"- Best trial: #{int(best['trial'])} ({choice}), score {final}."
+    saved = info["updates_unpruned"] - info["updates_trained"]
+    share = saved / info["updates_unpruned"] if info["updates_unpruned"] else 0.0
+    lines = [
+        "## Sweep",
+        "",
+        f"Optuna study `{loaded.name}-sweep`: {spec.baseline} on {spec.env}, training seed "
+        f"{spec.seed}, over {space}; TPE sampler (seed {spec.seed}); objective `{METRIC}` (the "
+        f"mean score at the full budget of {info['budget']} updates, maximised); pruner "
+        f"{pruner}. Rendered from `{rel}/{SWEEP_TRIALS_FILE}` and `{rel}/{SWEEP_CURVES_FILE}`; "
+        f"run with `hdbench sweep {loaded.name}`.",
+        "",
+        f"- Trials: {info['trials']}: {info['complete']} completed, "
+        f"{info['pruned_at_checkpoint']} pruned at a checkpoint, {info['unable']} could not "
+        f"run (pruned before training), {info['failed']} failed.",
+        best_line,
+        f"- Updates trained: {info['updates_trained']} of the {info['updates_unpruned']} that "
+        f"the trials which ran would train without pruning ({share:.0%} saved).",
+        "",
+        "Score at each evaluation checkpoint (updates) as Optuna received it; `final`: mean ± "
+        "s.e. over the finished cell's episodes.",
+        "",
+        md_table(table),
+        "",
+    ]
+    figures = []
+    path = curves_figure(loaded, folder, out_dir / "sweep_curves.png")
+    if path is not None:
+        figures.append(("Sweep: score along the budget, per trial", path))
+    return lines, [("sweep_trials", table)], figures
