@@ -53,6 +53,32 @@ def default_storage(root: Path | None = None) -> str:
     return f"sqlite:///{(root or project_root()).resolve() / 'optuna.db'}"
 
 
+# A running trial beats every HEARTBEAT_S seconds; one silent for GRACE_S (its process was
+# killed) is marked FAIL when a sweep next starts a trial, and a copy with the same choices is
+# queued, so the interrupted cell resumes from its checkpoints instead of being lost.
+HEARTBEAT_S = 60
+GRACE_S = 180
+MAX_RETRY = 3
+
+
+def open_storage(url: str) -> optuna.storages.BaseStorage | str:
+    """The study's storage: a database URL gets heartbeats and retries of killed trials (see
+    HEARTBEAT_S); other storages are passed to Optuna as they are."""
+    import optuna
+
+    if not url.startswith(("sqlite:", "postgresql", "mysql")):
+        return url
+    with warnings.catch_warnings():  # heartbeats are flagged experimental; they are the point
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        retry = optuna.storages.RetryHeartbeatStaleTrialCallback(max_retry=MAX_RETRY)
+        return optuna.storages.RDBStorage(
+            url,
+            heartbeat_interval=HEARTBEAT_S,
+            grace_period=GRACE_S,
+            heartbeat_stale_trial_callback=retry,
+        )
+
+
 def study_name(loaded: LoadedSuite) -> str:
     return f"{loaded.name}-sweep"
 
@@ -214,7 +240,7 @@ def run_sweep(
 
     study = optuna.create_study(
         study_name=study_name(loaded),
-        storage=storage or default_storage(),
+        storage=open_storage(storage or default_storage()),
         load_if_exists=True,
         direction="maximize",
         # Parallel workers on one study pass distinct seeds, so they do not propose in lockstep.
@@ -248,10 +274,16 @@ def trials_frame(study: optuna.Study, space: Mapping[str, Any]) -> pd.DataFrame:
     space field (the trial's choice), `value` (the objective, completed trials only),
     `pruned_at` (updates, for a trial stopped at a checkpoint), `pruned_because` (a trial that
     could not run, e.g. K does not fit the horizon) and `cell_key` (its cell under
-    `results/<suite>-sweep/`)."""
+    `results/<suite>-sweep/`) and `retry_of` (the killed trial this one re-runs)."""
+    import optuna
+
+    retried = optuna.storages.RetryHeartbeatStaleTrialCallback.retried_trial_number
     rows = []
     for t in study.trials:
         attrs = t.user_attrs
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            retry_of = retried(t)
         rows.append(
             {
                 "trial": t.number,
@@ -261,9 +293,13 @@ def trials_frame(study: optuna.Study, space: Mapping[str, Any]) -> pd.DataFrame:
                 "pruned_at": attrs.get("pruned_at"),
                 "pruned_because": attrs.get("pruned_because", ""),
                 "cell_key": attrs.get("cell_key", ""),
+                "retry_of": retry_of,
             }
         )
-    columns = ["trial", "state", *space, "value", "pruned_at", "pruned_because", "cell_key"]
+    columns = [
+        "trial",
+        *["state", *space, "value", "pruned_at", "pruned_because", "cell_key", "retry_of"],
+    ]
     return pd.DataFrame(rows, columns=columns)
 
 

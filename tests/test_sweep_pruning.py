@@ -383,3 +383,59 @@ def test_the_study_is_exported_to_results_and_rendered_in_the_report(tmp_path):
     assert "pruned at 20 updates" in text
     table = pd.read_csv(tmp_path / "r" / "sweep_trials.csv")
     assert len(table) == 5 and (tmp_path / "r" / "sweep_curves.png").is_file()
+
+
+def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_path, monkeypatch):
+    """A trial whose process died (its heartbeat went silent) is failed when the sweep next
+    starts a trial, and a copy with the same K runs: its cell resumes from the checkpoint the
+    killed trial left, training nothing twice."""
+    import time
+
+    import hdbench.sweep
+    from hdbench.results import SWEEP_TRIALS_FILE
+    from hdbench.sweep import open_storage
+
+    monkeypatch.setattr(hdbench.sweep, "HEARTBEAT_S", 1)
+    monkeypatch.setattr(hdbench.sweep, "GRACE_S", 1)
+    suite = _sweep_suite(tmp_path)
+    loaded = load_suite(suite)
+    cell = _cell(suite, 12)
+    # The killed trial's cell trained to its first checkpoint (20 of 40 updates), then died.
+    Runner(
+        _trial_suite(loaded, {"K": 12}),
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        families={"maze2d": KScoredBackend()},
+        planner_factory=fake_factory,
+        progress=False,
+        on_evaluated=lambda c, updates, eps: updates >= 20,
+    ).run()
+    assert _fits(tmp_path, cell) == [(0, 20)]
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    study = optuna.create_study(
+        study_name=study_name(loaded), storage=open_storage(storage), direction="maximize"
+    )
+    study.enqueue_trial({"K": 12})
+    killed = study.ask({"K": optuna.distributions.CategoricalDistribution([8, 10, 12, 15])})
+    assert killed.params == {"K": 12}
+    study._storage.record_heartbeat(killed._trial_id)
+    time.sleep(2.5)
+    run_sweep(
+        loaded,
+        trials=1,
+        storage=storage,
+        tracker=Tracker(enabled=False),
+        families={"maze2d": KScoredBackend()},
+        planner_factory=fake_factory,
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        progress=False,
+    )
+    trials = pd.read_csv(tmp_path / "results" / SWEEP_TRIALS_FILE)
+    assert list(trials["state"]) == ["FAIL", "COMPLETE"]
+    assert trials.loc[1, "retry_of"] == 0 and list(trials["K"]) == [12, 12]
+    # The retry resumed the killed trial's models at 20 updates and trained only the rest.
+    fits = _fits(tmp_path, cell)
+    assert fits[0] == (0, 20) and all(start >= 20 for start, _ in fits[1:])
+    assert fits[-1][1] == 40 and sum(end - start for start, end in fits) == 40

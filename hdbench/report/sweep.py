@@ -74,12 +74,20 @@ def trials_table(loaded: LoadedSuite, folder: Path) -> pd.DataFrame:
                 mean, se = mean_se(last["score"])
                 final = fmt(mean, se)
         row["final"] = final
+        retry_of = getattr(t, "retry_of", None)
+        retries = trials.loc[trials.get("retry_of", pd.Series(dtype=float)) == t.trial, "trial"]
+        notes = []
         if t.state == "PRUNED" and pd.notna(t.pruned_at):
-            row["note"] = f"pruned at {int(t.pruned_at)} updates"
+            notes.append(f"pruned at {int(t.pruned_at)} updates")
         elif t.state == "PRUNED":
-            row["note"] = f"could not run: {_reason(str(t.pruned_because))}"
-        else:
-            row["note"] = ""
+            notes.append(f"could not run: {_reason(str(t.pruned_because))}")
+        elif t.state == "FAIL":
+            notes.append("failed or killed")
+        if len(retries):
+            notes.append(f"re-run as #{int(retries.iloc[0])}")
+        if retry_of is not None and pd.notna(retry_of):
+            notes.append(f"re-runs killed #{int(retry_of)}, resuming its models")
+        row["note"] = "; ".join(notes)
         rows.append(row)
     return pd.DataFrame(rows)
 
