@@ -8,6 +8,10 @@ us, as a run nested under one sweep run (optuna-integration's MLflowCallback is 
 holding its params, its score at every evaluation checkpoint (`score_mean` by updates) and, when
 it completes, `final_score`. A trial whose K does not fit the horizon is pruned, not failed.
 
+Trials are scored on validation episodes, never the ones the suite's tables report: their env
+seeds start at `sweep.eval_seed` (default: the suite's eval_seed + 1,000,000), and a sweep whose
+seeds would overlap the reported ones stops with a ConfigError before its first trial.
+
 The study's trials are also written to `results/<suite>-sweep/trials.csv` after every trial
 (`trials_frame`), so the sweep's report renders from `results/` alone (optuna.db is not committed)
 and a killed sweep leaves the trials it finished.
@@ -39,7 +43,7 @@ from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE, ResultStore
 from hdbench.runner import PlannerFactory, Runner, default_results_dir
 from hdbench.stats import mean_se
 from hdbench.suites import Baseline, Cell, LoadedSuite, expand
-from hdbench.suites.schema import SweepSpec
+from hdbench.suites.schema import VALIDATION_SEED_OFFSET, SweepSpec
 from hdbench.tracking import CellRun, Tracker
 
 if TYPE_CHECKING:  # optuna is imported when a sweep runs, not with this module
@@ -93,6 +97,28 @@ def make_pruner(spec: SweepSpec) -> optuna.pruners.BasePruner:
     return optuna.pruners.MedianPruner(n_startup_trials=spec.prune_startup_trials, n_warmup_steps=0)
 
 
+def validation_seed(loaded: LoadedSuite) -> int:
+    """The first env seed of the trials' evaluation episodes (see `SweepSpec.eval_seed`)."""
+    spec = loaded.suite.sweep
+    assert spec is not None
+    return spec.validation_seed(loaded.suite.eval_seed)
+
+
+def check_validation_seeds(loaded: LoadedSuite) -> None:
+    """ConfigError when the trials' episode seeds overlap the suite's reported ones: a config
+    chosen on the episodes it is then reported on would be scored optimistically. (Trials run
+    as many episodes as the suite's cells.)"""
+    first, n = loaded.suite.eval_seed, max((c.episodes for c in expand(loaded)), default=0)
+    start = validation_seed(loaded)
+    if start < first + n and first < start + n:
+        raise ConfigError(
+            f"{loaded.path}: key sweep.eval_seed: {start} makes the trials' episodes (env seeds "
+            f"{start}..{start + n - 1}) overlap the suite's reported ones "
+            f"({first}..{first + n - 1}); pick a seed outside them, or leave it unset "
+            f"(default {loaded.suite.eval_seed + VALIDATION_SEED_OFFSET:,})"
+        )
+
+
 def _trial_suite(loaded: LoadedSuite, overrides: dict[str, Any]) -> LoadedSuite:
     """The sweep's baseline with `overrides`, alone on the sweep's env and seed."""
     spec = loaded.suite.sweep
@@ -107,6 +133,7 @@ def _trial_suite(loaded: LoadedSuite, overrides: dict[str, Any]) -> LoadedSuite:
     suite = loaded.suite.model_copy(
         update=dict(
             name=f"{loaded.name}-sweep",
+            eval_seed=validation_seed(loaded),
             envs=[spec.env],
             seeds=[spec.seed],
             baselines=[baseline],
@@ -145,6 +172,7 @@ def run_sweep(
     spec = loaded.suite.sweep
     if spec is None:
         raise ConfigError(f"{loaded.path}: no `sweep:` section; add baseline, env, space, trials")
+    check_validation_seeds(loaded)
     tracker = tracker or Tracker()
     # One family instance for every trial, so its simulators are built once and closed at the end.
     family = family_registry.env_spec(spec.env).family

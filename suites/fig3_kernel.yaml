@@ -1,9 +1,13 @@
 # Figure 3: Diffuser's score against its kernel size, with SD and HD as horizontal lines.
 # Paper values are read off the figure's plotted coordinates (averages over the three mazes).
+# The cpu tier runs U-Maze only (both panels: Multi2D evaluates the Maze2D models): a Diffuser's
+# training cost grows with its kernel (kernel 31 ~5x kernel 5), and the four new kernels on
+# U-Maze alone cost ~6 core-hours at 8k updates (23 s per 100 updates for kernel 5 here); Medium
+# and Large would add ~2x and ~3x that. Add them to `envs` and `rows` to run them.
 name: fig3_kernel
 description: "Impact of kernel size on Diffuser (paper Figure 3, Maze2D and Multi2D panels)"
 tier: cpu
-envs: [maze2d-umaze, maze2d-medium, maze2d-large, multi2d-umaze, multi2d-medium, multi2d-large]
+envs: [maze2d-umaze, multi2d-umaze]
 seeds: [0]
 baselines:
   - {label: Diffuser-KS5, planner: diffuser, overrides: {kernel_size: 5}}
@@ -14,9 +18,9 @@ baselines:
   - {label: SD, planner: sd}
   - {label: HD, planner: hd}
 rows:
-  - {id: maze2d, label: Maze2D, envs: [maze2d-umaze, maze2d-medium, maze2d-large]}
-  - {id: multi2d, label: Multi2D, envs: [multi2d-umaze, multi2d-medium, multi2d-large]}
-paper_source: "Figure 3 (plotted coordinates)"
+  - {id: maze2d, label: Maze2D U-Maze, envs: [maze2d-umaze]}
+  - {id: multi2d, label: Multi2D U-Maze, envs: [multi2d-umaze]}
+paper_source: "Figure 3 (plotted coordinates: averages over U-Maze, Medium and Large; ours are U-Maze only)"
 paper:
   maze2d:
     {Diffuser-KS5: 119.5, Diffuser-KS13: 130.4, Diffuser-KS19: 133.3, Diffuser-KS25: 136.3,

@@ -439,3 +439,17 @@ def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_p
     fits = _fits(tmp_path, cell)
     assert fits[0] == (0, 20) and all(start >= 20 for start, _ in fits[1:])
     assert fits[-1][1] == 40 and sum(end - start for start, end in fits) == 40
+
+
+def test_trials_are_scored_on_validation_episodes_never_the_reported_ones(tmp_path):
+    suite = _sweep_suite(tmp_path)
+    loaded = load_suite(suite)
+    reported = {c.eval_seed for c in expand(loaded)}
+    trial = _cell(suite, 10)
+    assert reported == {0} and trial.eval_seed == 1_000_000
+    # A sweep seed whose episodes overlap the reported ones (6 per cell from seed 0) stops
+    # before its first trial, naming the file and key.
+    clash = _sweep_suite(tmp_path, "  eval_seed: 3\n")
+    with pytest.raises(ConfigError, match=r"sw\.yaml: key sweep\.eval_seed: 3 .* overlap"):
+        _sweep(tmp_path, clash, [10])
+    assert _cell(_sweep_suite(tmp_path, "  eval_seed: 6\n"), 10).eval_seed == 6

@@ -184,6 +184,7 @@ def section(
         choice = ", ".join(f"{k} = {best[k]}" for k in spec.space)
         final = table.loc[table["trial"] == int(best["trial"]), "final"].iloc[0]
         best_line = f"- Best trial: #{int(best['trial'])} ({choice}), score {final}."
+    first_seed = spec.validation_seed(loaded.suite.eval_seed)
     saved = info["updates_unpruned"] - info["updates_trained"]
     share = saved / info["updates_unpruned"] if info["updates_unpruned"] else 0.0
     lines = [
@@ -191,7 +192,9 @@ def section(
         "",
         f"Optuna study `{loaded.name}-sweep`: {spec.baseline} on {spec.env}, training seed "
         f"{spec.seed}, over {space}; TPE sampler (seed {spec.seed}); objective `{METRIC}` (the "
-        f"mean score at the full budget of {info['budget']} updates, maximised); pruner "
+        f"mean score at the full budget of {info['budget']} updates, maximised) on validation "
+        f"episodes (env seeds from {first_seed:,}, none of them the episodes this report's "
+        f"tables show); pruner "
         f"{pruner}. Rendered from `{rel}/{SWEEP_TRIALS_FILE}` and `{rel}/{SWEEP_CURVES_FILE}`; "
         f"run with `hdbench sweep {loaded.name}`.",
         "",

@@ -230,6 +230,10 @@ class Floor(_Strict):
         return self
 
 
+# A sweep's default validation episodes start this far past the suite's reported ones.
+VALIDATION_SEED_OFFSET = 1_000_000
+
+
 class SweepSpec(_Strict):
     """An Optuna search over categorical choices of config fields for one baseline and env."""
 
@@ -246,6 +250,16 @@ class SweepSpec(_Strict):
     pruner: Literal["median", "none"] = "median"
     prune_startup_trials: int = Field(3, ge=0)
     prune_warmup: float = Field(0.25, ge=0.0, le=1.0)
+    # Trials are scored on validation episodes, not the ones the suite's tables report: env
+    # seeds from `eval_seed` (default: the suite's eval_seed + VALIDATION_SEED_OFFSET), which
+    # must not overlap the suite's own episode seeds.
+    eval_seed: int | None = None
+
+    def validation_seed(self, suite_eval_seed: int) -> int:
+        """The first env seed of the trials' evaluation episodes."""
+        if self.eval_seed is None:
+            return suite_eval_seed + VALIDATION_SEED_OFFSET
+        return self.eval_seed
 
     @field_validator("space")
     @classmethod
