@@ -363,3 +363,60 @@ def test_model_training_is_counted_once_per_model_from_its_rate():
     cells = [SimpleNamespace(kind="planner", key=k) for k, _, _ in rows]
     sel = SimpleNamespace(records=pd.DataFrame(records), cells=cells)
     assert model_train_seconds(sel) == {"hd0": 800.0 + 400.0, "sd0": 0.0, "hd1": 0.0}
+
+
+GUIDANCE_SUITE = """
+name: guidance_check
+tier: cpu
+envs: [hopper-medium]
+baselines:
+  - {label: HD, planner: hd}
+  - {label: HD-DA, planner: hd_da}
+paper:
+  j_loss.hopper-medium: {HD: 101.7, HD-DA: 88.8}
+figures:
+  - {kind: guidance, labels: [HD, HD-DA], lower: [[HD-DA, HD]]}
+"""
+
+
+def test_table4_section_reads_j_losses_from_the_cells_train_reports(tmp_path):
+    """On the committed hopper-medium cells: each planner's high-level J held-out loss, the
+    paper's beside it, and the sign of the difference per training seed."""
+    results = Path(__file__).parents[1] / "results" / "gym_hopper_medium"
+    records = [json.loads(p.read_text()) for p in (results / "cells").glob("*.json")]
+    loss = {
+        r["label"]: r["train_report"]["high"]["value_val_loss"]
+        for r in records
+        if r["label"] in ("HD", "HD-DA")
+    }
+    suite = tmp_path / "guidance_check.yaml"
+    suite.write_text(GUIDANCE_SUITE)
+    text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
+    assert "## Guidance function (Table 4)" in text
+    table = pd.read_csv(tmp_path / "r" / "guidance_loss.csv")
+    assert table.loc[0, "HD"] == pytest.approx(loss["HD"], abs=0.05)
+    assert table.loc[0, "HD-DA (paper)"] == 88.8
+    lower = pd.read_csv(tmp_path / "r" / "guidance_lower.csv")
+    expected = "lower" if loss["HD-DA"] < loss["HD"] else "higher"
+    assert list(lower["verdict"]) == [expected]
+    assert lower.loc[0, "paper: difference"] == pytest.approx(-12.9)
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        ("  - {kind: budget, lower: [[HD-DA, HD]]}\n", "`lower` is a key of guidance figures only"),
+        ("  - {kind: guidance, lower: [[HD-DA, SD]]}\n", "names column 'SD'"),
+    ],
+)
+def test_guidance_figure_keys_are_checked(tmp_path, edit, message):
+    from hdbench.errors import ConfigError
+
+    suite = tmp_path / "bad.yaml"
+    suite.write_text(GUIDANCE_SUITE.split("figures:")[0] + "figures:\n" + edit)
+    with pytest.raises(ConfigError, match=message):
+        load_suite(suite)
+    # Without a guidance figure, a j_loss paper row is no row of the table.
+    suite.write_text(GUIDANCE_SUITE.split("figures:")[0])
+    with pytest.raises(ConfigError, match="paper row 'j_loss.hopper-medium' is not a table row"):
+        load_suite(suite)

@@ -20,6 +20,7 @@ from hdbench.paths import project_root
 from hdbench.report import claims as claims_mod
 from hdbench.report import coverage as coverage_mod
 from hdbench.report import floors as floors_mod
+from hdbench.report import guidance as guidance_mod
 from hdbench.report import ood as ood_mod
 from hdbench.report import plan_stats, plots, tables
 from hdbench.report import sweep as sweep_mod
@@ -464,7 +465,8 @@ def render_report(
     sweep_lines, sweep_csvs, sweep_figs = sweep_mod.section(
         loaded, results_dir.parent, out_dir, _rel(sweep_mod.sweep_dir(loaded, results_dir.parent))
     )
-    for stem, table in ood_csvs + cov_csvs + sweep_csvs:
+    guide_lines, guide_csvs, _ = guidance_mod.section(loaded, sel)
+    for stem, table in ood_csvs + cov_csvs + sweep_csvs + guide_csvs:
         table.to_csv(out_dir / f"{stem}.csv", index=False)
     figures += ood_figs + cov_figs + sweep_figs
 
@@ -513,7 +515,7 @@ def render_report(
             tables.to_markdown(loaded, tables.score_table(loaded, sel.final, col.name), True),
             "",
         ]
-    lines += ood_lines + cov_lines + sweep_lines
+    lines += ood_lines + cov_lines + guide_lines + sweep_lines
     lines += [
         "## Claims",
         "",

@@ -119,6 +119,8 @@ class Row(_Strict):
 
 # Rows of the `paper:` block an `ood` section reads (Table 5's metrics), beside table rows.
 OOD_PAPER_ROWS = ("success", "cosine", "mse")
+# Table 4's J-loss rows of the `paper:` block (`j_loss.<row id>`), read by a `guidance` section.
+GUIDANCE_PAPER_PREFIX = "j_loss."
 
 
 class Figure(_Strict):
@@ -130,9 +132,12 @@ class Figure(_Strict):
     columns of maps with `optimal_paths`, beside the paper's `success` / `cosine` / `mse` rows;
     `plans` saved plans per planner drawn over the map) or `coverage` (Figure 4: the executed
     trajectories of `labels`, each route's share of episodes beside the data's, and for each
-    pair of `closer` whether the first planner's shares are closer to the data's)."""
+    pair of `closer` whether the first planner's shares are closer to the data's) or `guidance`
+    (Table 4: the held-out loss of the return model J that guides each planner, beside the
+    paper's `j_loss.<row id>` rows, and for each pair of `lower` whether the first planner's
+    loss is below the second's)."""
 
-    kind: Literal["budget", "plans", "param", "time_to_score", "ood", "coverage"]
+    kind: Literal["budget", "plans", "param", "time_to_score", "ood", "coverage", "guidance"]
     field: str | None = None
     # param figures: the baselines along the x axis; other planner columns become flat lines.
     # coverage: the planners whose executed trajectories are drawn (default: every planner).
@@ -144,9 +149,21 @@ class Figure(_Strict):
     plans: int | None = Field(None, ge=1)
     # coverage: [better, worse] planner pairs: better's route shares are closer to the data's.
     closer: list[list[str]] | None = None
+    # guidance: [a, b] planner pairs: a's J held-out loss is below b's.
+    lower: list[list[str]] | None = None
 
     @model_validator(mode="after")
     def _keys_of_kind(self) -> Figure:
+        if self.lower is not None:
+            if self.kind != "guidance":
+                raise ValueError(
+                    f"`lower` is a key of guidance figures only, not of {self.kind!r} ones"
+                )
+            bad = [pair for pair in self.lower if len(pair) != 2 or pair[0] == pair[1]]
+            if bad:
+                raise ValueError(
+                    f"guidance `lower` pairs are [lower, higher] (two different labels), got {bad}"
+                )
         if self.plans is not None and self.kind != "ood":
             raise ValueError(f"`plans` is a key of ood figures only, not of {self.kind!r} ones")
         if self.closer is not None:
@@ -359,6 +376,9 @@ class Suite(_Strict):
         paper_ids = row_ids + (
             list(OOD_PAPER_ROWS) if any(f.kind == "ood" for f in self.figures) else []
         )
+        # Table 4's J losses are paper rows too when a `guidance` section reads them.
+        if any(f.kind == "guidance" for f in self.figures):
+            paper_ids += [f"{GUIDANCE_PAPER_PREFIX}{r}" for r in row_ids]
         for row in self.rows or []:
             for env in row.envs:
                 if env not in self.envs:
@@ -370,7 +390,8 @@ class Suite(_Strict):
                 if label not in labels:
                     raise ValueError(f"paper[{row_id!r}] names column {label!r}; allowed: {labels}")
         for fig in self.figures:
-            for label in (fig.labels or []) + [x for pair in fig.closer or [] for x in pair]:
+            pairs = (fig.closer or []) + (fig.lower or [])
+            for label in (fig.labels or []) + [x for pair in pairs for x in pair]:
                 if label not in labels:
                     raise ValueError(
                         f"figure {fig.kind!r} names column {label!r}; allowed: {labels}"

@@ -1,0 +1,31 @@
+# Figure 3 (Gym-MuJoCo panel): Diffuser's score against its kernel size (5, 13, 21), averaged
+# over the nine Gym datasets, with SD-DA and HD-DA as horizontal lines. Kernel 5 is Diffuser's
+# default, so the `Diffuser`, `SD-DA` and `HD-DA` cells are table2_gym's (same keys; `hdbench run
+# fig3_kernel_gym --reuse-only` copies them); only the kernel 13 and 21 models are new.
+name: fig3_kernel_gym
+description: "Impact of kernel size on Diffuser (paper Figure 3, Gym-MuJoCo panel)"
+tier: cpu
+envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
+       hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
+       hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
+seeds: [0]
+baselines:
+  - {label: Diffuser, planner: diffuser}
+  - {label: Diffuser-KS13, planner: diffuser, overrides: {kernel_size: 13}}
+  - {label: Diffuser-KS21, planner: diffuser, overrides: {kernel_size: 21}}
+  - {label: SD-DA, planner: sd_da}
+  - {label: HD-DA, planner: hd_da}
+rows:
+  - id: gym
+    label: Gym-MuJoCo
+    envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
+           hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
+           hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
+paper_source: "Figure 3 (Gym-MuJoCo panel, plotted coordinates: averages over the nine datasets; Diffuser is kernel 5)"
+paper:
+  gym: {Diffuser: 77.5, Diffuser-KS13: 81.5, Diffuser-KS21: 81.2}
+claims:
+  - {better: Diffuser-KS13, worse: Diffuser}
+  - {better: HD-DA, worse: Diffuser-KS13}
+figures:
+  - {kind: param, field: kernel_size, labels: [Diffuser, Diffuser-KS13, Diffuser-KS21]}

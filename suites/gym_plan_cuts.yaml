@@ -1,0 +1,35 @@
+# Issue 13's first measurement: what each cpu-tier cut of planning cost costs in score, against
+# the official setting, on hopper-medium with the same trained weights (gym_hopper_medium's:
+# samples per plan, guidance and the re-planning interval change sampling only, so no model
+# trains here). Official: 64 guided samples per plan, re-planning every step. The cpu tier: 8
+# samples, each plan's first 4 actions executed. Fewer denoising steps (DDIM) are not a cut
+# here: hdbench refuses `sample_steps` with value guidance (guidance is defined on the DDPM
+# chain). Every cell runs the same 10 episodes (same env seeds), so the differences pair.
+name: gym_plan_cuts
+description: "Planning-cost cuts on Hopper-Medium: samples per plan and re-planning interval against the official setting"
+tier: cpu
+envs: [hopper-medium]
+seeds: [0]
+baselines:
+  - {label: Diffuser S64 R1 (official), planner: diffuser, overrides: {n_samples: 64}, eval: {replan_every: 1}}
+  - {label: Diffuser S64 R4, planner: diffuser, overrides: {n_samples: 64}}
+  - {label: Diffuser S8 R1, planner: diffuser, eval: {replan_every: 1}}
+  - {label: Diffuser S8 R4 (cpu tier), planner: diffuser}
+  - {label: HD-DA S64 R1 (official), planner: hd_da, overrides: {n_samples: 64}, eval: {replan_every: 1}}
+  - {label: HD-DA S64 R4, planner: hd_da, overrides: {n_samples: 64}}
+  - {label: HD-DA S8 R1, planner: hd_da, eval: {replan_every: 1}}
+  - {label: HD-DA S8 R4 (cpu tier), planner: hd_da}
+references: [random]
+# Not the paper's claims: "the official setting scores above this cut". Reproduced = the cut
+# costs score; inconclusive = no cost this many episodes can see; not reproduced = the cut
+# scores higher.
+claims:
+  - {better: Diffuser S64 R1 (official), worse: Diffuser S8 R4 (cpu tier)}
+  - {better: Diffuser S64 R1 (official), worse: Diffuser S64 R4}
+  - {better: Diffuser S64 R1 (official), worse: Diffuser S8 R1}
+  - {better: HD-DA S64 R1 (official), worse: HD-DA S8 R4 (cpu tier)}
+  - {better: HD-DA S64 R1 (official), worse: HD-DA S64 R4}
+  - {better: HD-DA S64 R1 (official), worse: HD-DA S8 R1}
+notes:
+  - "What each cut saves is the `cell eval s` column under Cells (the same 10 episodes per cell, one thread): planning time scales with samples x plan calls, so S64 R1 costs ~32x S8 R4 per env step; an episode that lasts longer costs more."
+  - "Expected cost before running: ~3 core-hours, most of it the two S64 R1 cells (~1 h each on one core). Run with `hdbench run gym_plan_cuts --threads 1`; the S8 R4 cells are gym_hopper_medium's Diffuser and HD-DA configs, evaluated again under these labels."

@@ -1,0 +1,49 @@
+# Table 2 (Gym rows): Diffuser vs HD-DA on the nine Gym-MuJoCo datasets, with SD-DA and HD (Table
+# 3's Gym row, suite table3_gym, copies these cells). Data: hdbench's D4RL-style datasets made
+# here by SAC (hdbench/families/locomotion), or D4RL's through `dataset:` once downloaded.
+# gym_hopper_medium's cells are this suite's hopper-medium cells (same keys).
+name: table2_gym
+description: "Offline RL on Gym-MuJoCo: Diffuser vs HD-DA (paper Table 2, Gym rows)"
+tier: cpu
+envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
+       hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
+       hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
+seeds: [0]
+baselines:
+  - {label: Diffuser, planner: diffuser}
+  - {label: SD-DA, planner: sd_da}
+  - {label: HD, planner: hd}
+  - {label: HD-DA, planner: hd_da}
+references: [random]
+rows:
+  - {id: halfcheetah-medium-expert, label: Med-Expert HalfCheetah, envs: [halfcheetah-medium-expert]}
+  - {id: hopper-medium-expert, label: Med-Expert Hopper, envs: [hopper-medium-expert]}
+  - {id: walker2d-medium-expert, label: Med-Expert Walker2d, envs: [walker2d-medium-expert]}
+  - {id: halfcheetah-medium, label: Medium HalfCheetah, envs: [halfcheetah-medium]}
+  - {id: hopper-medium, label: Medium Hopper, envs: [hopper-medium]}
+  - {id: walker2d-medium, label: Medium Walker2d, envs: [walker2d-medium]}
+  - {id: halfcheetah-medium-replay, label: Med-Replay HalfCheetah, envs: [halfcheetah-medium-replay]}
+  - {id: hopper-medium-replay, label: Med-Replay Hopper, envs: [hopper-medium-replay]}
+  - {id: walker2d-medium-replay, label: Med-Replay Walker2d, envs: [walker2d-medium-replay]}
+  - id: gym-avg
+    label: Average
+    envs: [halfcheetah-medium-expert, hopper-medium-expert, walker2d-medium-expert,
+           halfcheetah-medium, hopper-medium, walker2d-medium,
+           halfcheetah-medium-replay, hopper-medium-replay, walker2d-medium-replay]
+paper_source: "Table 2 (Gym tasks; averaged over 5 planning seeds, 1M updates)"
+paper:
+  halfcheetah-medium-expert: {Diffuser: "88.9 ± 0.3", HD-DA: "92.5 ± 0.3"}
+  hopper-medium-expert: {Diffuser: "103.3 ± 1.3", HD-DA: "115.3 ± 1.1"}
+  walker2d-medium-expert: {Diffuser: "106.9 ± 0.2", HD-DA: "107.1 ± 0.1"}
+  halfcheetah-medium: {Diffuser: "42.8 ± 0.3", HD-DA: "46.7 ± 0.2"}
+  hopper-medium: {Diffuser: "74.3 ± 1.4", HD-DA: "99.3 ± 0.3"}
+  walker2d-medium: {Diffuser: "79.6 ± 0.6", HD-DA: "84.0 ± 0.6"}
+  halfcheetah-medium-replay: {Diffuser: "37.7 ± 0.5", HD-DA: "38.1 ± 0.7"}
+  hopper-medium-replay: {Diffuser: "93.6 ± 0.4", HD-DA: "94.7 ± 0.7"}
+  walker2d-medium-replay: {Diffuser: "70.6 ± 1.6", HD-DA: "84.1 ± 2.2"}
+  gym-avg: {Diffuser: 77.5, HD-DA: 84.6}
+claims:
+  - {better: HD-DA, worse: Diffuser}
+notes:
+  - "Caveat: the cpu-tier data is SAC-made here at a cpu budget and far weaker than D4RL's (Data table), so these cells test the ordering of planners on this data, not the paper's numbers; the paper's BC column is the reference a learned planner should beat, and the Data table's data return is this data's own."
+  - "Not yet run: the planning cuts of the cpu tier (8 samples, 4 actions per plan) are measured first (suite gym_plan_cuts); each dataset costs ~0.8 core-hours for the four planners (reports/gym_hopper_medium), ~7 core-hours for the suite."

@@ -1,0 +1,40 @@
+# Table 3 (Gym-MuJoCo row): Diffuser < SD < HD averaged over the nine Gym datasets. Every cell is
+# table2_gym's (same config, env, seed and evaluation, so the same key): `hdbench run
+# table3_gym --reuse-only` copies them. On Gym, SD must emit actions to act, so Table 3's SD is
+# taken to be SD-DA (sparse states with dense actions, acting on its plan's first actions).
+name: table3_gym
+description: "Ablation on model variants: Diffuser, SD, HD (paper Table 3, Gym-MuJoCo row)"
+tier: cpu
+envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
+       hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
+       hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
+seeds: [0]
+baselines:
+  - {label: Diffuser, planner: diffuser}
+  - {label: SD-DA, planner: sd_da}
+  - {label: HD, planner: hd}
+references: [random]
+rows:
+  - {id: hopper-medium, label: Medium Hopper, envs: [hopper-medium]}
+  - {id: walker2d-medium, label: Medium Walker2d, envs: [walker2d-medium]}
+  - {id: halfcheetah-medium, label: Medium HalfCheetah, envs: [halfcheetah-medium]}
+  - {id: hopper-medium-replay, label: Med-Replay Hopper, envs: [hopper-medium-replay]}
+  - {id: walker2d-medium-replay, label: Med-Replay Walker2d, envs: [walker2d-medium-replay]}
+  - {id: halfcheetah-medium-replay, label: Med-Replay HalfCheetah, envs: [halfcheetah-medium-replay]}
+  - {id: hopper-medium-expert, label: Med-Expert Hopper, envs: [hopper-medium-expert]}
+  - {id: walker2d-medium-expert, label: Med-Expert Walker2d, envs: [walker2d-medium-expert]}
+  - {id: halfcheetah-medium-expert, label: Med-Expert HalfCheetah, envs: [halfcheetah-medium-expert]}
+  - id: gym
+    label: Gym-MuJoCo
+    envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
+           hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
+           hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
+paper_source: "Table 3 (Gym-MuJoCo average over the nine datasets; no s.e. reported; its SD column under SD-DA)"
+paper:
+  gym: {Diffuser: 77.5, SD-DA: 80.7, HD: 81.7}
+claims:
+  - {better: HD, worse: Diffuser}
+  - {better: SD-DA, worse: Diffuser}
+  - {better: HD, worse: SD-DA}
+notes:
+  - "The paper's Table 3 reports only the average; the per-dataset rows show what it is made of. An average is missing until all nine datasets have a result for that column."

@@ -1,0 +1,28 @@
+# Table 4: dense actions help learn the guidance function. HD's high level diffuses sparse states
+# only, HD-DA's sparse states with the dense actions between them; each learns a return model J
+# on its own high-level windows. Medium-replay, where J is hard to learn (mixed policies). Every
+# cell is table2_gym's (same keys): `hdbench run table4_guidance --reuse-only` copies them.
+name: table4_guidance
+description: "Guidance function learning: J's held-out loss and the score, HD vs HD-DA (paper Table 4)"
+tier: cpu
+envs: [hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay]
+seeds: [0]
+baselines:
+  - {label: HD, planner: hd}
+  - {label: HD-DA, planner: hd_da}
+rows:
+  - {id: hopper-medium-replay, label: Hopper, envs: [hopper-medium-replay]}
+  - {id: walker2d-medium-replay, label: Walker2d, envs: [walker2d-medium-replay]}
+  - {id: halfcheetah-medium-replay, label: HalfCheetah, envs: [halfcheetah-medium-replay]}
+paper_source: "Table 4 (Medium-Replay; J's validation loss, and the score, mean ± s.e.)"
+paper:
+  hopper-medium-replay: {HD: "93.4 ± 3.1", HD-DA: "94.7 ± 0.7"}
+  walker2d-medium-replay: {HD: "77.2 ± 3.3", HD-DA: "84.1 ± 2.2"}
+  halfcheetah-medium-replay: {HD: "37.5 ± 1.7", HD-DA: "38.1 ± 0.7"}
+  j_loss.hopper-medium-replay: {HD: 101.7, HD-DA: 88.8}
+  j_loss.walker2d-medium-replay: {HD: 166.1, HD-DA: 133.0}
+  j_loss.halfcheetah-medium-replay: {HD: 228.5, HD-DA: 208.2}
+claims:
+  - {better: HD-DA, worse: HD}
+figures:
+  - {kind: guidance, labels: [HD, HD-DA], lower: [[HD-DA, HD]]}

@@ -1,0 +1,47 @@
+# Table 8 (appendix C): HD-DA's jump K on the Gym datasets; K 1 is Diffuser. H 32 holds 8 jumps
+# of K 4 and 4 of K 8; HD-DA's low level spans K + 1 steps. The K1 and K4 cells are
+# table2_gym's (same keys): `hdbench run table8_k_gym --reuse-only` copies them.
+name: table8_k_gym
+description: "Ablation on K for Gym-MuJoCo (paper appendix C, Table 8)"
+tier: cpu
+envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
+       hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
+       hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
+seeds: [0]
+baselines:
+  - {label: Diffuser, planner: diffuser}
+  - {label: HD-DA, planner: hd_da}
+  - {label: HD-DA-K8, planner: hd_da, overrides: {K: 8}}
+rows:
+  - {id: halfcheetah-medium-expert, label: Med-Expert HalfCheetah, envs: [halfcheetah-medium-expert]}
+  - {id: hopper-medium-expert, label: Med-Expert Hopper, envs: [hopper-medium-expert]}
+  - {id: walker2d-medium-expert, label: Med-Expert Walker2d, envs: [walker2d-medium-expert]}
+  - {id: halfcheetah-medium, label: Medium HalfCheetah, envs: [halfcheetah-medium]}
+  - {id: hopper-medium, label: Medium Hopper, envs: [hopper-medium]}
+  - {id: walker2d-medium, label: Medium Walker2d, envs: [walker2d-medium]}
+  - {id: halfcheetah-medium-replay, label: Med-Replay HalfCheetah, envs: [halfcheetah-medium-replay]}
+  - {id: hopper-medium-replay, label: Med-Replay Hopper, envs: [hopper-medium-replay]}
+  - {id: walker2d-medium-replay, label: Med-Replay Walker2d, envs: [walker2d-medium-replay]}
+  - id: gym-avg
+    label: Average
+    envs: [halfcheetah-medium-expert, hopper-medium-expert, walker2d-medium-expert,
+           halfcheetah-medium, hopper-medium, walker2d-medium,
+           halfcheetah-medium-replay, hopper-medium-replay, walker2d-medium-replay]
+paper_source: "Table 8 (mean ± s.e. over 5 seeds; K1 is Diffuser, K4 HD-DA's default)"
+paper:
+  halfcheetah-medium-expert: {Diffuser: "88.9 ± 0.3", HD-DA: "92.5 ± 0.3", HD-DA-K8: "91.5 ± 0.3"}
+  hopper-medium-expert: {Diffuser: "103.3 ± 1.3", HD-DA: "115.3 ± 1.1", HD-DA-K8: "113.0 ± 0.5"}
+  walker2d-medium-expert: {Diffuser: "106.9 ± 0.2", HD-DA: "107.1 ± 0.1", HD-DA-K8: "107.6 ± 0.3"}
+  halfcheetah-medium: {Diffuser: "42.8 ± 0.3", HD-DA: "46.7 ± 0.2", HD-DA-K8: "45.9 ± 0.7"}
+  hopper-medium: {Diffuser: "74.3 ± 1.4", HD-DA: "99.3 ± 0.3", HD-DA-K8: "86.7 ± 7.4"}
+  walker2d-medium: {Diffuser: "79.6 ± 0.6", HD-DA: "84.0 ± 0.6", HD-DA-K8: "84.2 ± 0.5"}
+  halfcheetah-medium-replay: {Diffuser: "37.7 ± 0.5", HD-DA: "38.1 ± 0.7", HD-DA-K8: "39.5 ± 0.4"}
+  hopper-medium-replay: {Diffuser: "93.6 ± 0.4", HD-DA: "94.7 ± 0.7", HD-DA-K8: "91.3 ± 1.3"}
+  walker2d-medium-replay: {Diffuser: "70.6 ± 1.6", HD-DA: "84.1 ± 2.2", HD-DA-K8: "76.4 ± 2.7"}
+  gym-avg: {Diffuser: 77.5, HD-DA: 84.6, HD-DA-K8: 81.8}
+claims:
+  - {better: HD-DA, worse: Diffuser}
+  - {better: HD-DA-K8, worse: Diffuser}
+  - {better: HD-DA, worse: HD-DA-K8}
+figures:
+  - {kind: param, field: K, labels: [HD-DA, HD-DA-K8]}
