@@ -46,4 +46,5 @@ claims:
   - {better: HD-DA, worse: Diffuser}
 notes:
   - "Caveat: the cpu-tier data is SAC-made here at a cpu budget and far weaker than D4RL's (Data table), so these cells test the ordering of planners on this data, not the paper's numbers; the paper's BC column is the reference a learned planner should beat, and the Data table's data return is this data's own."
+  - "Guide scales: chosen per dataset and planner on validation episodes by suite gym_guide_select (its report's Selection section); its choices become these baselines' per-env `guide_scale` overrides (and those of table3_gym, table4_guidance, table8_k_gym, fig3_kernel_gym), which tests/test_committed.py keeps equal to them. Until it has run, the tier's values stand (the official config's per-dataset ones)."
   - "Not yet run: the planning cuts of the cpu tier (8 samples, 4 actions per plan) are measured first (suite gym_plan_cuts); each dataset costs ~0.8 core-hours for the four planners (reports/gym_hopper_medium), ~7 core-hours for the suite."

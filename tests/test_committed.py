@@ -136,3 +136,27 @@ def test_committed_wallclock_report_re_renders_unchanged(tmp_path):
     for name in ("README.md", "train.csv", "plan.csv"):
         assert (tmp_path / name).read_text() == (committed / name).read_text(), name
     assert readme.name == "README.md"
+
+
+SELECT_SUITES = sorted(
+    p.stem
+    for p in (ROOT / "suites").glob("*.yaml")
+    if p.stem != "tiers"
+    and any(f.kind == "select" for f in load_suite(p, missing_data_ok=True).suite.figures)
+)
+
+
+@pytest.mark.parametrize("suite", SELECT_SUITES)
+def test_reporting_suites_hold_exactly_the_committed_choices(suite):
+    """The suites in a select figure's `used_by` set its field per env to exactly the values
+    chosen from the committed validation results (none before a choice exists)."""
+    from hdbench.report import selection, tables
+    from hdbench.results import load_cells, load_episodes
+
+    loaded = load_suite(suite)
+    spec = selection.figure_spec(loaded)
+    assert spec.used_by, f"{suite}: name the suites that report with the choices (`used_by`)"
+    results = ROOT / "results" / suite
+    sel = tables.select(loaded, load_cells(results), load_episodes(results))
+    users = [load_suite(name) for name in spec.used_by]
+    assert selection.mismatches(loaded, selection.choices_table(loaded, sel), users) == []

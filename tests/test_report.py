@@ -420,3 +420,81 @@ def test_guidance_figure_keys_are_checked(tmp_path, edit, message):
     suite.write_text(GUIDANCE_SUITE.split("figures:")[0])
     with pytest.raises(ConfigError, match="paper row 'j_loss.hopper-medium' is not a table row"):
         load_suite(suite)
+
+
+SELECT_SUITE = """
+name: pick
+tier: smoke
+envs: [maze2d-umaze, multi2d-umaze]
+episodes: 4
+eval_seed: 1000
+eval_checkpoints: [1.0]
+baselines:
+  - {label: HD n1, planner: hd, overrides: {train_steps: 20, checkpoint_every: 10, n_samples: 1}}
+  - {label: HD n2, planner: hd, overrides: {train_steps: 20, checkpoint_every: 10, n_samples: 2}}
+  - {label: HD n4, planner: hd, overrides: {train_steps: 20, checkpoint_every: 10, n_samples: 4}}
+figures:
+  - kind: select
+    field: n_samples
+    groups: {HD: [HD n1, HD n2, HD n4]}
+    used_by: [user]
+"""
+
+
+def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_users(tmp_path):
+    """Per env, the candidate with the highest mean validation score; the reporting suite must
+    hold exactly those values as per-env overrides of every baseline of that planner."""
+    from hdbench.report import selection, tables
+    from hdbench.results import load_cells, load_episodes
+    from hdbench.runner import Runner
+    from hdbench.tracking import Tracker
+    from tests.fixtures.fakes import FakeBackend, fake_factory
+
+    # n_samples 2 wins on maze2d-umaze, 4 on multi2d-umaze (by 20 points: beyond the noise).
+    best = {"maze2d-umaze": 2, "multi2d-umaze": 4}
+
+    class Scored(FakeBackend):
+        def evaluate(self, policy, env, info, episodes, seed, spec):
+            rows = super().evaluate(policy, env, info, episodes, seed, spec)
+            n = getattr(policy, "policy", policy).config.n_samples
+            return [{**r, "score": r["score"] + 20.0 * (n == best[env])} for r in rows]
+
+    suite = tmp_path / "pick.yaml"
+    suite.write_text(SELECT_SUITE)
+    results = tmp_path / "results"
+    Runner(
+        load_suite(suite),
+        results_dir=results,
+        model_root=tmp_path / "models",
+        tracker=Tracker(enabled=False),
+        families={"maze2d": Scored()},
+        planner_factory=fake_factory,
+        progress=False,
+    ).run()
+    text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
+    assert "## Selection" in text and "2 of 2 rows chosen" in text
+    choices = pd.read_csv(tmp_path / "r" / "choices.csv")
+    assert dict(zip(choices["row"], choices["chosen"], strict=True)) == best
+    assert "n_samples:\n    maze2d-umaze: 2\n    multi2d-umaze: 4" in text
+
+    loaded = load_suite(suite)
+    table = selection.choices_table(
+        loaded, tables.select(loaded, load_cells(results), load_episodes(results))
+    )
+    user = tmp_path / "user.yaml"
+    body = "name: user\ntier: smoke\nenvs: [maze2d-umaze, multi2d-umaze]\nbaselines:\n"
+    user.write_text(
+        body + "  - {label: HD, planner: hd, overrides: {n_samples: {maze2d-umaze: 2, "
+        "multi2d-umaze: 4}}}\n  - {label: Diffuser, planner: diffuser}\n"
+    )
+    assert selection.mismatches(loaded, table, [load_suite(user)]) == []
+    user.write_text(body + "  - {label: HD, planner: hd, overrides: {n_samples: 2}}\n")
+    (problem,) = selection.mismatches(loaded, table, [load_suite(user)])
+    assert "baselines[HD] overrides n_samples: 2" in problem
+    # A reporting suite evaluated on the validation episodes is flagged too.
+    user.write_text(
+        body.replace("tier: smoke\n", "tier: smoke\neval_seed: 1002\n")
+        + "  - {label: Diffuser, planner: diffuser}\n"
+    )
+    (problem,) = selection.mismatches(loaded, table, [load_suite(user)])
+    assert "eval_seed 1002" in problem and "overlaps the validation episodes" in problem

@@ -23,6 +23,7 @@ from hdbench.report import floors as floors_mod
 from hdbench.report import guidance as guidance_mod
 from hdbench.report import ood as ood_mod
 from hdbench.report import plan_stats, plots, tables
+from hdbench.report import selection as selection_mod
 from hdbench.report import sweep as sweep_mod
 from hdbench.report import time_to_score as tts
 from hdbench.results import load_cells, load_episodes
@@ -466,7 +467,8 @@ def render_report(
         loaded, results_dir.parent, out_dir, _rel(sweep_mod.sweep_dir(loaded, results_dir.parent))
     )
     guide_lines, guide_csvs, _ = guidance_mod.section(loaded, sel)
-    for stem, table in ood_csvs + cov_csvs + sweep_csvs + guide_csvs:
+    select_lines, select_csvs = selection_mod.section(loaded, sel)
+    for stem, table in ood_csvs + cov_csvs + sweep_csvs + guide_csvs + select_csvs:
         table.to_csv(out_dir / f"{stem}.csv", index=False)
     figures += ood_figs + cov_figs + sweep_figs
 
@@ -515,7 +517,7 @@ def render_report(
             tables.to_markdown(loaded, tables.score_table(loaded, sel.final, col.name), True),
             "",
         ]
-    lines += ood_lines + cov_lines + guide_lines + sweep_lines
+    lines += ood_lines + cov_lines + guide_lines + select_lines + sweep_lines
     lines += [
         "## Claims",
         "",

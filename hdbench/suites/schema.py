@@ -135,9 +135,13 @@ class Figure(_Strict):
     pair of `closer` whether the first planner's shares are closer to the data's) or `guidance`
     (Table 4: the held-out loss of the return model J that guides each planner, beside the
     paper's `j_loss.<row id>` rows, and for each pair of `lower` whether the first planner's
-    loss is below the second's)."""
+    loss is below the second's) or `select` (a hyperparameter chosen on validation episodes:
+    for each of `groups`, baselines that differ only in `field`, the value whose mean score is
+    highest on each row, for other suites to use)."""
 
-    kind: Literal["budget", "plans", "param", "time_to_score", "ood", "coverage", "guidance"]
+    kind: Literal[
+        "budget", "plans", "param", "time_to_score", "ood", "coverage", "guidance", "select"
+    ]
     field: str | None = None
     # param figures: the baselines along the x axis; other planner columns become flat lines.
     # coverage: the planners whose executed trajectories are drawn (default: every planner).
@@ -151,6 +155,11 @@ class Figure(_Strict):
     closer: list[list[str]] | None = None
     # guidance: [a, b] planner pairs: a's J held-out loss is below b's.
     lower: list[list[str]] | None = None
+    # select: group name -> its candidate baselines (the same planner and overrides except
+    # `field`, one value each).
+    groups: dict[str, list[str]] | None = None
+    # select: the suites that report with the choices (each group names a baseline of theirs).
+    used_by: list[str] | None = None
 
     @model_validator(mode="after")
     def _keys_of_kind(self) -> Figure:
@@ -189,9 +198,19 @@ class Figure(_Strict):
 
     @model_validator(mode="after")
     def _field_for_param(self) -> Figure:
-        if self.kind == "param" and self.field not in PlannerConfig.model_fields:
+        if self.kind in ("param", "select") and self.field not in PlannerConfig.model_fields:
             raise ValueError(
-                f"a param figure needs `field`, one of: {', '.join(PlannerConfig.model_fields)}"
+                f"a {self.kind} figure needs `field`, one of: "
+                f"{', '.join(PlannerConfig.model_fields)}"
+            )
+        if self.used_by is not None and self.kind != "select":
+            raise ValueError(
+                f"`used_by` is a key of select figures only, not of {self.kind!r} ones"
+            )
+        if (self.groups is not None) != (self.kind == "select"):
+            raise ValueError(
+                "`groups` is the key of select figures (group name -> candidate baselines), "
+                f"and they need it; got kind {self.kind!r} with groups {self.groups!r}"
             )
         return self
 
@@ -390,12 +409,14 @@ class Suite(_Strict):
                 if label not in labels:
                     raise ValueError(f"paper[{row_id!r}] names column {label!r}; allowed: {labels}")
         for fig in self.figures:
-            pairs = (fig.closer or []) + (fig.lower or [])
+            pairs = (fig.closer or []) + (fig.lower or []) + list((fig.groups or {}).values())
             for label in (fig.labels or []) + [x for pair in pairs for x in pair]:
                 if label not in labels:
                     raise ValueError(
                         f"figure {fig.kind!r} names column {label!r}; allowed: {labels}"
                     )
+            for name, members in (fig.groups or {}).items():
+                self._check_select_group(name, members, str(fig.field))
         if self.sweep is not None:
             if self.sweep.baseline not in [b.label for b in self.baselines]:
                 raise ValueError(
@@ -427,6 +448,26 @@ class Suite(_Strict):
                 if label not in labels:
                     raise ValueError(f"floor names column {label!r}; allowed: {labels}")
         return self
+
+    def _check_select_group(self, name: str, members: list[str], field: str) -> None:
+        """A select group's candidates: the same planner and overrides but for `field`, which
+        each sets to a value of its own."""
+        by_label = {b.label: b for b in self.baselines}
+        if not members or any(m not in by_label for m in members):
+            raise ValueError(f"select group {name!r}: {members} must name baselines")
+        chosen = [by_label[m] for m in members]
+        rest = [({k: v for k, v in b.overrides.items() if k != field}, b.planner) for b in chosen]
+        values = [b.overrides.get(field) for b in chosen]
+        if any(r != rest[0] for r in rest) or any(b.eval != chosen[0].eval for b in chosen):
+            raise ValueError(
+                f"select group {name!r}: its baselines must differ only in {field!r} (same "
+                "planner, other overrides and eval)"
+            )
+        if None in values or len({repr(v) for v in values}) < len(values):
+            raise ValueError(
+                f"select group {name!r}: every baseline sets its own {field!r} override "
+                f"(got {dict(zip(members, values, strict=True))})"
+            )
 
     def episode_metrics(self) -> list[str]:
         """Episode columns a claim may compare: `score`, then each of the suite's families'

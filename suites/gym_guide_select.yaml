@@ -1,0 +1,44 @@
+# The guide scale of every guided planner, chosen per Gym dataset from the official grid
+# {0.1, 0.01, 0.001, 0.0001} on validation episodes: env seeds from 1,000,000, which no reporting
+# suite evaluates (they start at 0), 5 episodes per candidate. Guidance changes sampling only, so
+# every candidate reuses its planner's trained models (table2_gym's) and costs evaluations
+# alone. The report's Selection section lists the choice per planner and dataset and the
+# `overrides:` each reporting baseline takes; tests/test_committed.py checks that the suites in
+# `used_by` hold exactly those values (and none before a choice exists).
+name: gym_guide_select
+description: "Guide scale per Gym dataset and guided planner, chosen on validation episodes"
+tier: cpu
+envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
+       hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
+       hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
+seeds: [0]
+episodes: 5
+eval_seed: 1000000
+baselines:
+  - {label: Diffuser g0.1, planner: diffuser, overrides: {guide_scale: 0.1}}
+  - {label: Diffuser g0.01, planner: diffuser, overrides: {guide_scale: 0.01}}
+  - {label: Diffuser g0.001, planner: diffuser, overrides: {guide_scale: 0.001}}
+  - {label: Diffuser g0.0001, planner: diffuser, overrides: {guide_scale: 0.0001}}
+  - {label: SD-DA g0.1, planner: sd_da, overrides: {guide_scale: 0.1}}
+  - {label: SD-DA g0.01, planner: sd_da, overrides: {guide_scale: 0.01}}
+  - {label: SD-DA g0.001, planner: sd_da, overrides: {guide_scale: 0.001}}
+  - {label: SD-DA g0.0001, planner: sd_da, overrides: {guide_scale: 0.0001}}
+  - {label: HD g0.1, planner: hd, overrides: {guide_scale: 0.1}}
+  - {label: HD g0.01, planner: hd, overrides: {guide_scale: 0.01}}
+  - {label: HD g0.001, planner: hd, overrides: {guide_scale: 0.001}}
+  - {label: HD g0.0001, planner: hd, overrides: {guide_scale: 0.0001}}
+  - {label: HD-DA g0.1, planner: hd_da, overrides: {guide_scale: 0.1}}
+  - {label: HD-DA g0.01, planner: hd_da, overrides: {guide_scale: 0.01}}
+  - {label: HD-DA g0.001, planner: hd_da, overrides: {guide_scale: 0.001}}
+  - {label: HD-DA g0.0001, planner: hd_da, overrides: {guide_scale: 0.0001}}
+figures:
+  - kind: select
+    field: guide_scale
+    groups:
+      Diffuser: [Diffuser g0.1, Diffuser g0.01, Diffuser g0.001, Diffuser g0.0001]
+      SD-DA: [SD-DA g0.1, SD-DA g0.01, SD-DA g0.001, SD-DA g0.0001]
+      HD: [HD g0.1, HD g0.01, HD g0.001, HD g0.0001]
+      HD-DA: [HD-DA g0.1, HD-DA g0.01, HD-DA g0.001, HD-DA g0.0001]
+    used_by: [table2_gym, table3_gym, table4_guidance, table8_k_gym, fig3_kernel_gym]
+notes:
+  - "Not yet run. Cost: 144 evaluation cells of 5 episodes on trained models, ~2.5 core-hours at the cpu tier's planning settings (8 samples, 4 actions per plan)."
