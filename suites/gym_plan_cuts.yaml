@@ -5,6 +5,9 @@
 # samples, each plan's first 4 actions executed. Fewer denoising steps (DDIM) are not a cut
 # here: hdbench refuses `sample_steps` with value guidance (guidance is defined on the DDPM
 # chain). Every cell runs the same 10 episodes (same env seeds), so the differences pair.
+# The `x_t` rows test the guidance step itself: the cpu tier moves each step's posterior mean
+# (classifier guidance), the official code (and so the paper tier) moves x_t before denoising
+# it; the official rows here use the cpu tier's step, so only the x_t rows change it.
 name: gym_plan_cuts
 description: "Planning-cost cuts on Hopper-Medium: samples per plan and re-planning interval against the official setting"
 tier: cpu
@@ -15,10 +18,12 @@ baselines:
   - {label: Diffuser S64 R4, planner: diffuser, overrides: {n_samples: 64}}
   - {label: Diffuser S8 R1, planner: diffuser, eval: {replan_every: 1}}
   - {label: Diffuser S8 R4 (cpu tier), planner: diffuser}
+  - {label: Diffuser S8 R4 x_t, planner: diffuser, overrides: {guide_target: x_t}}
   - {label: HD-DA S64 R1 (official), planner: hd_da, overrides: {n_samples: 64}, eval: {replan_every: 1}}
   - {label: HD-DA S64 R4, planner: hd_da, overrides: {n_samples: 64}}
   - {label: HD-DA S8 R1, planner: hd_da, eval: {replan_every: 1}}
   - {label: HD-DA S8 R4 (cpu tier), planner: hd_da}
+  - {label: HD-DA S8 R4 x_t, planner: hd_da, overrides: {guide_target: x_t}}
 references: [random]
 # Not the paper's claims: "the official setting scores above this cut". Reproduced = the cut
 # costs score; inconclusive = no cost this many episodes can see; not reproduced = the cut
@@ -30,6 +35,9 @@ claims:
   - {better: HD-DA S64 R1 (official), worse: HD-DA S8 R4 (cpu tier)}
   - {better: HD-DA S64 R1 (official), worse: HD-DA S64 R4}
   - {better: HD-DA S64 R1 (official), worse: HD-DA S8 R1}
+  # Does the official guidance step (x_t) score higher than the posterior-mean step?
+  - {better: Diffuser S8 R4 x_t, worse: Diffuser S8 R4 (cpu tier)}
+  - {better: HD-DA S8 R4 x_t, worse: HD-DA S8 R4 (cpu tier)}
 notes:
   - "What each cut saves is the `cell eval s` column under Cells (the same 10 episodes per cell, one thread): planning time scales with samples x plan calls, so S64 R1 costs ~32x S8 R4 per env step; an episode that lasts longer costs more."
   - "Expected cost before running: ~3 core-hours, most of it the two S64 R1 cells (~1 h each on one core). Run with `hdbench run gym_plan_cuts --threads 1`; the S8 R4 cells are gym_hopper_medium's Diffuser and HD-DA configs, evaluated again under these labels."

@@ -74,6 +74,8 @@ paper:
         n_guide_steps: 2
         t_stopgrad: 2
         scale_grad_by_std: true
+        # jannerm/diffuser's n_step_guided_p_sample moves x_t, then denoises it.
+        guide_target: x_t
         n_samples: 64
       hierarchical:
         K: 4
@@ -123,6 +125,7 @@ paper:
         n_guide_steps: 2
         t_stopgrad: 2
         scale_grad_by_std: true
+        guide_target: x_t
         n_samples: 64
       hierarchical:
         K: 4

@@ -97,7 +97,10 @@ def test_loss_falls_and_samples_follow_the_data(trained_toy) -> None:
     assert (untrained - x).abs().mean() > 0.2
 
 
-def test_guided_samples_score_higher_under_the_guide(trained_toy) -> None:
+@pytest.mark.parametrize("target", ["mean", "x_t"])
+def test_guided_samples_score_higher_under_the_guide(trained_toy, target: str) -> None:
+    """Moving the posterior mean (classifier guidance) or x_t before denoising (the official
+    Diffuser step) both move samples uphill, pins kept."""
     diffusion, _ = trained_toy
 
     def j(x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
@@ -108,7 +111,8 @@ def test_guided_samples_score_higher_under_the_guide(trained_toy) -> None:
     torch.manual_seed(2)
     plain = diffusion.sample(cond, 64)
     torch.manual_seed(2)
-    guided = diffusion.sample(cond, 64, guidance=Guidance(j, scale=50.0, n_steps=2, t_stopgrad=0))
+    guide = Guidance(j, scale=50.0, n_steps=2, t_stopgrad=0, target=target)
+    guided = diffusion.sample(cond, 64, guidance=guide)
     zero = torch.zeros(64, dtype=torch.long)
     assert j(guided, zero).mean() > j(plain, zero).mean() + 0.05
     assert torch.equal(guided[:, 0], x[:, 0])
@@ -116,12 +120,12 @@ def test_guided_samples_score_higher_under_the_guide(trained_toy) -> None:
 
 def test_return_guidance_rescales_z_scored_j_by_the_return_std() -> None:
     net = ValueNet(2, dim=8, dim_mults=(1, 2))
-    fields = dict(n_guide_steps=3, t_stopgrad=1, scale_grad_by_std=False)
+    fields = dict(n_guide_steps=3, t_stopgrad=1, scale_grad_by_std=False, target="x_t")
     assert return_guidance(net, 4.0, guide_scale=0.0, **fields) is None
     assert return_guidance(None, 4.0, guide_scale=0.1, **fields) is None
     guide = return_guidance(net, 4.0, guide_scale=0.1, **fields)
     assert (guide.scale, guide.n_steps, guide.t_stopgrad) == (0.1, 3, 1)
-    assert guide.scale_grad_by_std is False
+    assert guide.scale_grad_by_std is False and guide.target == "x_t"
     x, t = torch.randn(3, TOY_H, 2), torch.tensor([0, 1, 2])
     with torch.no_grad():
         torch.testing.assert_close(guide.value_fn(x, t), 4.0 * net(x, t))

@@ -152,8 +152,9 @@ class GaussianDiffusion(nn.Module):
     ) -> torch.Tensor:
         """Batched DDPM ancestral sampling -> the chain's final x0: (batch, horizon, dim).
 
-        `guidance` shifts each step's posterior mean (`Guidance.apply`, given sigma_t^2 as
-        (batch, 1, 1)). With `return_chain`, returns (n_timesteps + 1, batch, horizon, dim).
+        `guidance` shifts each step's posterior mean, or x_t before it is denoised
+        (`Guidance.target`; `Guidance.apply`, given sigma_t^2 as (batch, 1, 1)). With
+        `return_chain`, returns (n_timesteps + 1, batch, horizon, dim).
         """
         device = self.betas.device
         shape = (batch, self.horizon, self.transition_dim)
@@ -161,8 +162,12 @@ class GaussianDiffusion(nn.Module):
         chain = [x] if return_chain else None
         for step in reversed(range(self.n_timesteps)):
             t = torch.full((batch,), step, device=device, dtype=torch.long)
+            guided = guidance is not None and guidance.scale != 0
+            if guided and guidance.target == "x_t":
+                variance = _extract(self.posterior_variance, t, x.ndim)
+                x = guidance.apply(x, t, variance, cond)
             mean = self.p_mean(x, t)
-            if guidance is not None and guidance.scale != 0:
+            if guided and guidance.target == "mean":
                 variance = _extract(self.posterior_variance, t, mean.ndim)
                 mean = guidance.apply(mean, t, variance, cond)
             if step > 0:

@@ -80,7 +80,8 @@ def value_loss(
 
 @dataclass(frozen=True)
 class Guidance:
-    """Value guidance: mu~ = mu + scale * sigma_t^2 * grad J(mu, t), `n_steps` times.
+    """Value guidance: y~ = y + scale * sigma_t^2 * grad J(y, t), `n_steps` times, where y is
+    the posterior mean mu (`target` "mean") or the noisy sample x_t (`target` "x_t").
 
     `value_fn(x, t) -> (batch,)` is a return model; gradients are zeroed for t < t_stopgrad.
     Without `scale_grad_by_std` the raw gradient is used (no sigma_t^2 factor).
@@ -91,13 +92,16 @@ class Guidance:
     n_steps: int = 2
     t_stopgrad: int = 2
     scale_grad_by_std: bool = True
+    # `mean`: the sampler moves each step's posterior mean; `x_t`: it moves x_t before denoising
+    # (the same update, `apply`, on the other tensor; see PlannerConfig.guide_target).
+    target: str = "mean"
 
     def apply(
         self, mean: torch.Tensor, t: torch.Tensor, variance: torch.Tensor, cond: Conditioning
     ) -> torch.Tensor:
-        """Guide a posterior mean: mean: (batch, horizon, dim), t: (batch,), variance: sigma_t^2
-        as (batch, 1, 1) -> the guided mean, same shape, with `cond` re-applied after each step.
-        """
+        """Guide `mean` (a posterior mean or x_t): (batch, horizon, dim), t: (batch,), variance:
+        sigma_t^2 as (batch, 1, 1) -> the guided tensor, same shape, with `cond` re-applied
+        after each step."""
         active = (t >= self.t_stopgrad).float().reshape(-1, 1, 1)
         for _ in range(self.n_steps):
             with torch.enable_grad():
@@ -117,6 +121,7 @@ def return_guidance(
     n_guide_steps: int,
     t_stopgrad: int,
     scale_grad_by_std: bool,
+    target: str = "mean",
 ) -> Guidance | None:
     """The Guidance of a planner config's fields with a trained return model, or None.
 
@@ -137,4 +142,5 @@ def return_guidance(
         n_steps=n_guide_steps,
         t_stopgrad=t_stopgrad,
         scale_grad_by_std=scale_grad_by_std,
+        target=target,
     )

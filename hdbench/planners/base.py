@@ -133,6 +133,7 @@ class DiffusionPlanner:
             n_guide_steps=c.n_guide_steps,
             t_stopgrad=c.t_stopgrad,
             scale_grad_by_std=c.scale_grad_by_std,
+            target=c.guide_target,
         )
 
     def component_keys(self, data_key: str) -> dict[str, str]:

@@ -8,6 +8,8 @@ Multi2D, or SD alone and HD's high level, share one trained model. How a planner
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel, ConfigDict, Field
 
 from hdbench.errors import ConfigError
@@ -62,6 +64,11 @@ class PlannerConfig(BaseModel):
     n_guide_steps: int = Field(2, ge=1)
     t_stopgrad: int = Field(2, ge=0)
     scale_grad_by_std: bool = True
+    # What the guidance step moves: `mean`, the posterior mean mu(x_t) (classifier guidance, J's
+    # gradient taken at mu), or `x_t`, the noisy sample before it is denoised (jannerm/diffuser's
+    # n_step_guided_p_sample: J's gradient at x_t, the input J was trained on; the mean then
+    # comes from the moved x_t).
+    guide_target: Literal["mean", "x_t"] = "mean"
     value_train_steps: int = Field(0, ge=0)
     discount: float = Field(0.99, gt=0, le=1)
     # Added to a terminated episode's last reward in J's targets (Diffuser: -100 on MuJoCo).
