@@ -32,7 +32,8 @@ Early stopping. `on_evaluated(cell, updates, episodes) -> bool` (the sweep's pru
 as soon as each evaluation checkpoint of a cell is evaluated; True stops the cell there: nothing
 more is trained or evaluated, its record says `pruned` with `pruned_at` (the updates reached) and
 no episodes are stored, so every later run computes it again like any unfinished cell (training
-resumes from its checkpoints). With a callback a planner cell trains in stages, to each
+resumes from its checkpoints); a finished cell evaluated again (`reeval`) is reported but never
+stopped. With a callback a planner cell trains in stages, to each
 evaluation step in turn, evaluating in between; component keys leave out the budget and
 training resumes exactly, so the stages are the same run as one fit to the full budget. Without
 a callback a cell trains to its full budget, then evaluates every checkpoint.
@@ -571,7 +572,7 @@ class Runner:
         if cell.kind == "reference":
             policy = family.reference_policy(cell.planner, cell.env, cell.eval_seed)
             frame = self._evaluate(cell, info, policy, 0, run)
-            if self.on_evaluated is not None and self.on_evaluated(cell, 0, frame):
+            if self.on_evaluated is not None and self.on_evaluated(cell, 0, frame) and train:
                 raise CellPruned(0)
             return [frame]
 
@@ -656,7 +657,9 @@ class Runner:
             record["eval_seconds"] = round(eval_seconds, 3)
             # The cell's MLflow run shows this checkpoint's scores while the next stage trains.
             run.flush()
-            if self.on_evaluated(cell, step, frames[-1]):
+            # A finished cell evaluated again (--reeval) reports its checkpoints but is never
+            # stopped: its stored result must not turn into a pruned, unfinished one.
+            if self.on_evaluated(cell, step, frames[-1]) and train:
                 raise CellPruned(step)
         return frames
 

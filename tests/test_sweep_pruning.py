@@ -234,9 +234,9 @@ def test_no_trial_is_pruned_before_its_warmup_or_at_its_full_budget(tmp_path):
 # its episodes and of its records' key fields (timings, dates and the commit left out). If the
 # fakes change on purpose, print the new digests with _digests and update these (the fake model
 # key hashes every PlannerConfig field, so a new field changes PLAIN_RECORDS: low_sample_steps did,
-# then val_fraction).
+# then val_fraction, then guide_target).
 PLAIN_EPISODES = "28ec22874d9b67a71205fdc823ccc28b773f8722794a5e1831600ec4f5e6adf4"
-PLAIN_RECORDS = "f553d6aa0b90ba6414c7c4763d23cc0f6c21eac9d9b27dbd915e48d7065e5642"
+PLAIN_RECORDS = "b556189f262d50b5a3424994c294b619632aa869cfa343a6b79043664f768cca"
 EPISODE_FIELDS = ["cell_key", "label", "env", "seed", "updates", "episode", "return", "score"]
 RECORD_FIELDS = ("key", "status", "error", "eval_steps", "train_keys", "train_report")
 
@@ -453,3 +453,35 @@ def test_trials_are_scored_on_validation_episodes_never_the_reported_ones(tmp_pa
     with pytest.raises(ConfigError, match=r"sw\.yaml: key sweep\.eval_seed: 3 .* overlap"):
         _sweep(tmp_path, clash, [10])
     assert _cell(_sweep_suite(tmp_path, "  eval_seed: 6\n"), 10).eval_seed == 6
+
+
+def test_reevaluating_a_finished_sweep_never_prunes_a_finished_trial(tmp_path):
+    """Every trial finished without a pruner; the same trials re-evaluated under the median
+    pruner report their curves, and K = 8's (below the median) stays finished."""
+    plain = _sweep_suite(tmp_path, "  pruner: none\n")
+    _sweep(tmp_path, plain, [15, 12, 10, 8])
+    suite = _sweep_suite(tmp_path)
+    loaded = load_suite(suite)
+    storage = f"sqlite:///{tmp_path / 'again.db'}"
+    study = optuna.create_study(
+        study_name=study_name(loaded), storage=storage, direction="maximize"
+    )
+    for k in (15, 12, 10, 8):
+        study.enqueue_trial({"K": k})
+    study = run_sweep(
+        loaded,
+        trials=4,
+        storage=storage,
+        tracker=Tracker(enabled=False),
+        families={"maze2d": KScoredBackend()},
+        planner_factory=fake_factory,
+        results_dir=tmp_path / "results",
+        model_root=tmp_path / "models",
+        progress=False,
+        reeval=True,
+    )
+    store_records = {r["key"]: r for r in load_cell_records(tmp_path / "results")}
+    cell = _cell(suite, 8)
+    assert store_records[cell.key]["status"] == "finished"
+    assert "reevaluated" in store_records[cell.key]
+    assert [t.state.name for t in study.trials] == ["COMPLETE"] * 4
