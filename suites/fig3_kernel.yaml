@@ -28,8 +28,13 @@ paper:
   multi2d:
     {Diffuser-KS5: 129.4, Diffuser-KS13: 139.6, Diffuser-KS19: 141.2, Diffuser-KS25: 142.9,
      Diffuser-KS31: 141.6, SD: 145.4, HD: 149.9}
+# "Diffuser's performance generally improves as the kernel size increases up to a certain
+# threshold [...] Its best performance is comparable to SD, but remains inferior to HD": the
+# paper's best kernel is 25 on both panels, and 31 falls below it.
 claims:
   - {better: Diffuser-KS25, worse: Diffuser-KS5}
+  - {better: Diffuser-KS13, worse: Diffuser-KS5}
+  - {better: Diffuser-KS25, worse: Diffuser-KS31}
   - {better: HD, worse: Diffuser-KS25}
 figures:
   - {kind: param, field: kernel_size,
