@@ -49,25 +49,36 @@ def _sweep_suite(tmp_path: Path, extra: str = "") -> Path:
     return suite
 
 
-def _sweep(tmp_path: Path, suite: Path, order: list[int]) -> optuna.Study:
-    """Run the sweep with its trials' K in `order` (enqueued in the study it resumes)."""
+def _sweep(
+    tmp_path: Path,
+    suite: Path,
+    order: list[int],
+    *,
+    db: str = "optuna.db",
+    results: Path | None = None,
+    trials: int | None = None,
+    reeval: bool = False,
+) -> optuna.Study:
+    """Run the sweep with its trials' K in `order` (enqueued in the study it resumes) and
+    `trials` trials (default: one per K), into `results` (default tmp_path / "results")."""
     loaded = load_suite(suite)
-    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    storage = f"sqlite:///{tmp_path / db}"
     study = optuna.create_study(
-        study_name=study_name(loaded), storage=storage, direction="maximize"
+        study_name=study_name(loaded), storage=storage, direction="maximize", load_if_exists=True
     )
     for k in order:
         study.enqueue_trial({"K": k})
     return run_sweep(
         loaded,
-        trials=len(order),
+        trials=len(order) if trials is None else trials,
         storage=storage,
         tracker=Tracker(enabled=False),
         families={"maze2d": KScoredBackend()},
         planner_factory=fake_factory,
-        results_dir=tmp_path / "results",
+        results_dir=results or tmp_path / "results",
         model_root=tmp_path / "models",
         progress=False,
+        reeval=reeval,
     )
 
 
@@ -343,25 +354,8 @@ def test_the_study_is_exported_to_results_and_rendered_in_the_report(tmp_path):
         (FIXTURES / "fake_suite.yaml").read_text()
         + "sweep:\n  baseline: HD\n  env: maze2d-umaze\n  space: {K: [8, 10, 12, 15, 7]}\n"
     )
-    loaded = load_suite(suite)
-    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
-    study = optuna.create_study(
-        study_name=study_name(loaded), storage=storage, direction="maximize"
-    )
-    for k in [15, 12, 10, 8, 7]:
-        study.enqueue_trial({"K": k})
     folder = tmp_path / "results" / "fake-sweep"
-    run_sweep(
-        loaded,
-        trials=5,
-        storage=storage,
-        tracker=Tracker(enabled=False),
-        families={"maze2d": KScoredBackend()},
-        planner_factory=fake_factory,
-        results_dir=folder,
-        model_root=tmp_path / "models",
-        progress=False,
-    )
+    study = _sweep(tmp_path, suite, [15, 12, 10, 8, 7], results=folder)
     trials = pd.read_csv(folder / SWEEP_TRIALS_FILE).set_index("K")
     assert list(trials.index) == [15, 12, 10, 8, 7]
     assert list(trials["state"]) == ["COMPLETE"] * 3 + ["PRUNED"] * 2
@@ -421,17 +415,7 @@ def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_p
     assert killed.params == {"K": 12}
     study._storage.record_heartbeat(killed._trial_id)
     time.sleep(2.5)
-    run_sweep(
-        loaded,
-        trials=1,
-        storage=storage,
-        tracker=Tracker(enabled=False),
-        families={"maze2d": KScoredBackend()},
-        planner_factory=fake_factory,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        progress=False,
-    )
+    _sweep(tmp_path, suite, [], trials=1)
     trials = pd.read_csv(tmp_path / "results" / SWEEP_TRIALS_FILE)
     assert list(trials["state"]) == ["FAIL", "COMPLETE"]
     assert trials.loc[1, "retry_of"] == 0 and list(trials["K"]) == [12, 12]
@@ -461,25 +445,7 @@ def test_reevaluating_a_finished_sweep_never_prunes_a_finished_trial(tmp_path):
     plain = _sweep_suite(tmp_path, "  pruner: none\n")
     _sweep(tmp_path, plain, [15, 12, 10, 8])
     suite = _sweep_suite(tmp_path)
-    loaded = load_suite(suite)
-    storage = f"sqlite:///{tmp_path / 'again.db'}"
-    study = optuna.create_study(
-        study_name=study_name(loaded), storage=storage, direction="maximize"
-    )
-    for k in (15, 12, 10, 8):
-        study.enqueue_trial({"K": k})
-    study = run_sweep(
-        loaded,
-        trials=4,
-        storage=storage,
-        tracker=Tracker(enabled=False),
-        families={"maze2d": KScoredBackend()},
-        planner_factory=fake_factory,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        progress=False,
-        reeval=True,
-    )
+    study = _sweep(tmp_path, suite, [15, 12, 10, 8], db="again.db", reeval=True)
     store_records = {r["key"]: r for r in load_cell_records(tmp_path / "results")}
     cell = _cell(suite, 8)
     assert store_records[cell.key]["status"] == "finished"
