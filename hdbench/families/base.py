@@ -172,6 +172,28 @@ def normalized_score(ret: float | np.ndarray, ref_min: float, ref_max: float) ->
     return 100.0 * (np.asarray(ret, dtype=np.float64) - ref_min) / (ref_max - ref_min)
 
 
+def dataset_info(
+    family: EnvFamily,
+    spec: DatasetSpec,
+    generate: Any,
+    progress: bool,
+    *,
+    obs_dim: int,
+    act_dim: int,
+    summarize: Any = None,
+) -> DatasetInfo:
+    """A family's `dataset()`: the dataset `locate_or_generate` finds or makes, with the env's
+    dimensions and `summarize(metadata)` (the report's Data-table entry, or None)."""
+    dataset_id, meta, digest = locate_or_generate(family, spec, generate, progress)
+    return DatasetInfo(
+        dataset_id=dataset_id,
+        data_hash=digest,
+        obs_dim=obs_dim,
+        act_dim=act_dim,
+        summary=summarize(meta) if summarize is not None else None,
+    )
+
+
 def locate_or_generate(
     family: EnvFamily, spec: DatasetSpec, generate: Any, progress: bool = True
 ) -> tuple[str, dict[str, Any], str]:

@@ -22,7 +22,7 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
-    locate_or_generate,
+    dataset_info,
 )
 
 
@@ -104,13 +104,14 @@ class KitchenFamily:
         from hdbench.families.kitchen.datasets import generate_dataset
         from hdbench.families.kitchen.envs import ACT_DIM, OBS_DIM
 
-        dataset_id, meta, digest = locate_or_generate(self, spec, generate_dataset, progress)
-        return DatasetInfo(
-            dataset_id=dataset_id,
-            data_hash=digest,
+        return dataset_info(
+            self,
+            spec,
+            generate_dataset,
+            progress,
             obs_dim=OBS_DIM,
             act_dim=ACT_DIM,
-            summary=_data_summary(meta),
+            summarize=_data_summary,
         )
 
     def episodes(self, info: DatasetInfo) -> list:

@@ -21,7 +21,7 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
-    locate_or_generate,
+    dataset_info,
 )
 
 _TITLES = {"hopper": "Hopper", "walker2d": "Walker2d", "halfcheetah": "HalfCheetah"}
@@ -163,15 +163,16 @@ class LocomotionFamily:
         from hdbench.families.locomotion.datasets import generate_dataset
         from hdbench.families.locomotion.envs import dims, split_name
 
-        dataset_id, meta, digest = locate_or_generate(self, spec, generate_dataset, progress)
         robot = split_name(spec.name)[0]
         obs_dim, act_dim = dims(robot)
-        return DatasetInfo(
-            dataset_id=dataset_id,
-            data_hash=digest,
+        return dataset_info(
+            self,
+            spec,
+            generate_dataset,
+            progress,
             obs_dim=obs_dim,
             act_dim=act_dim,
-            summary=_data_summary(meta, robot),
+            summarize=lambda meta: _data_summary(meta, robot),
         )
 
     def episodes(self, info: DatasetInfo) -> list:

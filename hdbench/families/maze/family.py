@@ -22,7 +22,7 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
-    locate_or_generate,
+    dataset_info,
 )
 
 # task (the env name's prefix) -> how goals are drawn
@@ -127,16 +127,20 @@ class MazeFamily:
     def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
         from hdbench.families.maze.datasets import generate_dataset
 
-        dataset_id, meta, digest = locate_or_generate(self, spec, generate_dataset, progress)
-        # A map that shapes its data's legs (data_goals / data_via) says what its data holds of
-        # the test tasks (`legs.route_legs`); D4RL's mazes report nothing, as before.
-        legs = (meta.get("hdbench") or {}).get("legs")
-        return DatasetInfo(
-            dataset_id=dataset_id,
-            data_hash=digest,
+        def summarize(meta: dict) -> dict | None:
+            # A map that shapes its data's legs (data_goals / data_via) says what its data holds
+            # of the test tasks (`legs.route_legs`); D4RL's mazes report nothing, as before.
+            legs = (meta.get("hdbench") or {}).get("legs")
+            return _legs_summary(legs) if legs else None
+
+        return dataset_info(
+            self,
+            spec,
+            generate_dataset,
+            progress,
             obs_dim=self.obs_dim,
             act_dim=self.act_dim,
-            summary=_legs_summary(legs) if legs else None,
+            summarize=summarize,
         )
 
     def episodes(self, info: DatasetInfo) -> list:
