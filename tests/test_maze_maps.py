@@ -290,3 +290,31 @@ def test_a_user_map_builds_its_pointmaze_and_draws_its_cells(tmp_path, monkeypat
     assert reset_options(MAZES["umaze"], 3, True) is None
     text = reference_table({"ring": ReferenceScores("ring", 0.0, 50.0, 1.0, 60.0)})
     assert text.splitlines()[-1].split()[-2:] == ["-", "-"]
+
+
+def test_an_edited_user_map_makes_new_cell_keys_and_d4rls_keep_theirs(tmp_path, monkeypatch):
+    """A cell key takes a user map's content: edit the map and its cells are new ones (no old
+    result stands for them); restore it and the old keys return. D4RL's mazes have no digest,
+    so their keys (and every committed result) stay as they were."""
+    from hdbench.suites import expand, load_suite
+
+    maps = tmp_path / "mine.yaml"
+    monkeypatch.setenv(ENV_VAR, str(maps))
+    suite = tmp_path / "s.yaml"
+    suite.write_text(
+        "name: s\ntier: smoke\nenvs: [maze2d-ring, maze2d-umaze]\n"
+        "baselines:\n  - {label: D, planner: diffuser}\n"
+    )
+
+    def keys() -> dict[str, str]:
+        return {c.env: c.key for c in expand(load_suite(suite)) if c.kind == "planner"}
+
+    maps.write_text(RING)
+    before = keys()
+    assert get_maze("umaze").digest == "" and len(get_maze("ring").digest) == 16
+    maps.write_text(RING.replace("goals: [[1, 1]]", "goals: [[1, 3]]"))
+    after = keys()
+    assert after["maze2d-ring"] != before["maze2d-ring"]
+    assert after["maze2d-umaze"] == before["maze2d-umaze"]
+    maps.write_text(RING)
+    assert keys() == before

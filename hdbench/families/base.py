@@ -30,6 +30,9 @@ class EnvSpec(_Frozen):
     dataset: str
     title: str
     options: dict[str, Any] = Field(default_factory=dict)
+    # A digest of the env's definition where a user may edit it (a maze map); "" where it is
+    # fixed. Cell keys take it, so an edited env never reuses the old one's results.
+    digest: str = ""
 
 
 class EvalSpec(_Frozen):

@@ -49,6 +49,8 @@ class Cell(BaseModel):
     # The family's scoring version (`EnvFamily.scoring`): a family that changes what its
     # episode rows hold bumps it, so results scored the old way are never reused.
     scoring: str = ""
+    # The env's definition digest (`EnvSpec.digest`: a user maze's map), "" for fixed envs.
+    env_digest: str = ""
 
     @property
     def key(self) -> str:
@@ -192,6 +194,7 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
             family=family,
             scoring=getattr(families.create(family), "scoring", ""),
             env=env,
+            env_digest=families.env_spec(env).digest,
             dataset=dataset_spec(loaded, env),
             episodes=suite.episodes or tier.for_family(family, "episodes"),
             eval_seed=suite.eval_seed,

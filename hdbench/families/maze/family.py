@@ -90,6 +90,7 @@ class MazeFamily:
                     dataset=f"maze2d-{maze}",
                     title=f"{task.capitalize().replace('2d', '2D')} {title}",
                     options={"maze": maze, "task": task, "goals": goals},
+                    digest=spec.digest,
                 )
         return envs
 

@@ -63,6 +63,7 @@ the user measured for that reward.
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
 import os
 import re
@@ -160,6 +161,21 @@ class MazeSpec:
     def custom(self) -> bool:
         """True for a maze from a user maps file."""
         return self.source != SHIPPED
+
+    @property
+    def digest(self) -> str:
+        """16 hex characters of everything in the map that decides a cell's results (the map,
+        its tasks and data shaping, its D4RL normalisers, its plan scoring); "" for D4RL's
+        mazes, whose cell keys predate maps as data. Cell keys take it, so editing a user map
+        makes its cells new ones instead of leaving old results standing for them."""
+        if self.d4rl:
+            return ""
+        blob = {
+            **self.describe(),
+            "d4rl_ref": list(self.d4rl_ref) if self.d4rl_ref else None,
+            "optimal_paths": self.optimal_paths,
+        }
+        return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:16]
 
     @property
     def d4rl(self) -> bool:
