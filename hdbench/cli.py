@@ -68,6 +68,38 @@ def _cmd_results_migrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_results_status(args: argparse.Namespace) -> int:
+    from collections import Counter
+
+    from hdbench.results import ResultStore
+    from hdbench.runner import default_results_dir
+    from hdbench.suites import expand, load_suite
+
+    loaded = load_suite(args.suite, missing_data_ok=True)
+    store = ResultStore(args.results_dir or default_results_dir(loaded.name))
+    counts: Counter[str] = Counter()
+    for cell in expand(loaded):
+        record = store.record(cell.key) or {}
+        status = record.get("status")
+        if status is None:
+            done = [
+                other.root.name
+                for other in store.siblings_with(cell.key)
+                if (other.record(cell.key) or {}).get("status") == "finished"
+            ]
+            status = f"copyable from {done[0]}" if done else "not run"
+        detail = {
+            "running": f" since {record.get('started', '?')} (or killed: a rerun resumes it)",
+            "failed": f": {str(record.get('error', ''))[:120]}",
+            "pruned": f" at {record.get('pruned_at')} updates",
+        }.get(str(status), "")
+        counts[str(status).split(" from ")[0]] += 1
+        print(f"{cell.label} / {cell.env} / seed {cell.seed}: {status}{detail}")
+    summary = ", ".join(f"{n} {what}" for what, n in sorted(counts.items()))
+    print(f"{loaded.name}: {sum(counts.values())} cells: {summary} ({store.root})")
+    return 0
+
+
 def _cmd_results_prune(args: argparse.Namespace) -> int:
     from hdbench.results import ResultStore, load_cell_records
     from hdbench.runner import default_results_dir
@@ -546,6 +578,17 @@ def build_parser() -> argparse.ArgumentParser:
     prune.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
     prune.add_argument("--yes", action="store_true", help="delete them (default: only list)")
     prune.set_defaults(func=_cmd_results_prune)
+    status = results_sub.add_parser(
+        "status",
+        help="where each cell of a suite stands: finished, running, failed, pruned, not run",
+        description="One line per cell of the suite (from results/ alone: nothing is computed): "
+        "finished, running (or killed mid-run: a rerun resumes it), failed (with its error), "
+        "pruned (by a sweep), copyable from another suite's finished cell (`hdbench run "
+        "--reuse-only`), or not run; then the counts.",
+    )
+    status.add_argument("suite", help="suite name or path")
+    status.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
+    status.set_defaults(func=_cmd_results_status)
     _add_harness_commands(sub)
     return parser
 

@@ -48,3 +48,30 @@ def test_results_prune_lists_then_removes_only_stale_cells(tmp_path, capsys):
     assert [r["key"] for r in load_cell_records(tmp_path)] == [current.key]
     assert not (tmp_path / "plans" / "0123456789abcdef").exists()
     assert (tmp_path / "plans" / current.key).exists()
+
+
+def test_results_status_says_where_each_cell_stands(tmp_path, capsys):
+    from pathlib import Path
+
+    from hdbench.results import ResultStore
+    from hdbench.suites import expand, load_suite
+
+    suite = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
+    cells = expand(load_suite(suite))
+    mine, sibling = ResultStore(tmp_path / "fake"), ResultStore(tmp_path / "other")
+    mine.write_record({"key": cells[0].key, "status": "finished"})
+    mine.write_record({"key": cells[1].key, "status": "running", "started": "2026-12-13T01:02"})
+    mine.write_record({"key": cells[2].key, "status": "failed", "error": "ValueError: boom"})
+    sibling.write_record({"key": cells[3].key, "status": "finished"})
+    assert main(["results", "status", str(suite), "--results-dir", str(tmp_path / "fake")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    name = [f"{c.label} / {c.env} / seed {c.seed}" for c in cells]
+    assert lines[0] == f"{name[0]}: finished"
+    assert lines[1].startswith(f"{name[1]}: running since 2026-12-13T01:02")
+    assert lines[2] == f"{name[2]}: failed: ValueError: boom"
+    assert lines[3] == f"{name[3]}: copyable from other"
+    assert lines[4] == f"{name[4]}: not run"
+    rest = len(cells) - 4
+    assert lines[-1].startswith(
+        f"fake: {len(cells)} cells: 1 copyable, 1 failed, 1 finished, {rest} not run, 1 running"
+    )
