@@ -355,28 +355,29 @@ def test_the_study_is_exported_to_results_and_rendered_in_the_report(tmp_path):
         + "sweep:\n  baseline: HD\n  env: maze2d-umaze\n  space: {K: [8, 10, 12, 15, 7]}\n"
     )
     folder = tmp_path / "results" / "fake-sweep"
-    study = _sweep(tmp_path, suite, [15, 12, 10, 8, 7], results=folder)
+    # The last trial repeats the first's choice: it finds that cell finished, training nothing.
+    study = _sweep(tmp_path, suite, [15, 12, 10, 8, 7, 15], results=folder)
     trials = pd.read_csv(folder / SWEEP_TRIALS_FILE).set_index("K")
-    assert list(trials.index) == [15, 12, 10, 8, 7]
-    assert list(trials["state"]) == ["COMPLETE"] * 3 + ["PRUNED"] * 2
+    assert list(trials.index) == [15, 12, 10, 8, 7, 15]
+    assert list(trials["state"]) == ["COMPLETE"] * 3 + ["PRUNED"] * 2 + ["COMPLETE"]
     assert trials.loc[8, "pruned_at"] == 20 and pd.isna(trials.loc[7, "pruned_at"])
     assert "K" in trials.loc[7, "pruned_because"]
     curves = pd.read_csv(folder / SWEEP_CURVES_FILE)
     by_trial = curves.groupby("trial")["updates"].apply(list).to_dict()
-    assert by_trial == {0: [20, 40], 1: [20, 40], 2: [20, 40], 3: [20]}
+    assert by_trial == {0: [20, 40], 1: [20, 40], 2: [20, 40], 3: [20], 5: [20, 40]}
     best = study.best_trial
 
     (tmp_path / "results" / "fake").mkdir()  # the suite itself has not run: only its sweep
     readme = render_report(suite, results_dir=tmp_path / "results" / "fake", out_dir=tmp_path / "r")
     text = readme.read_text()
     assert "## Sweep" in text
-    assert "- Trials: 5: 3 completed, 1 pruned at a checkpoint, 1 could not run" in text
+    assert "- Trials: 6: 4 completed, 1 pruned at a checkpoint, 1 could not run" in text
     assert f"- Best trial: #{best.number} (K = {best.params['K']}), score " in text
-    # Three trials ran 40 updates, the pruned one 20, of the 4 x 40 without pruning.
-    assert "- Updates trained: 140 of the 160 that the trials which ran would train" in text
+    # Three distinct configs ran 40 updates, the pruned one 20, of the 4 x 40 without pruning.
+    assert "- Updates trained: 140 of the 160 that the distinct configs which ran" in text
     assert "pruned at 20 updates" in text
     table = pd.read_csv(tmp_path / "r" / "sweep_trials.csv")
-    assert len(table) == 5 and (tmp_path / "r" / "sweep_curves.png").is_file()
+    assert len(table) == 6 and (tmp_path / "r" / "sweep_curves.png").is_file()
 
 
 def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_path, monkeypatch):

@@ -100,15 +100,22 @@ def _reason(error: str) -> str:
 def summary(loaded: LoadedSuite, folder: Path) -> dict[str, object]:
     """Counts for the section's text: trials, completed, pruned at a checkpoint, unable to
     run, failed, the best completed trial (row of trials.csv or None), and the updates trained
-    against those a sweep without pruning would train."""
+    (per distinct cell) against those a sweep without pruning would train."""
     trials = pd.read_csv(folder / SWEEP_TRIALS_FILE, keep_default_na=False, na_values=[""])
     budget = _budget(loaded)
     complete = trials[trials["state"] == "COMPLETE"]
     at_checkpoint = trials[(trials["state"] == "PRUNED") & trials["pruned_at"].notna()]
     unable = trials[(trials["state"] == "PRUNED") & trials["pruned_at"].isna()]
     best = complete.loc[complete["value"].idxmax()] if not complete.empty else None
-    ran = len(complete) + len(at_checkpoint)
-    trained = len(complete) * budget + int(at_checkpoint["pruned_at"].sum())
+    # Per distinct cell: a choice proposed twice trains once (the second trial finds it done),
+    # and a pruned cell that a later trial finished counts once, at the full budget.
+    reached: dict[str, int] = {}
+    for t in at_checkpoint.itertuples():
+        reached[str(t.cell_key)] = max(reached.get(str(t.cell_key), 0), int(t.pruned_at))
+    for t in complete.itertuples():
+        reached[str(t.cell_key)] = budget
+    ran = len(reached)
+    trained = sum(reached.values())
     return {
         "trials": len(trials),
         "complete": len(complete),
@@ -203,7 +210,7 @@ def section(
         f"run (pruned before training), {info['failed']} failed.",
         best_line,
         f"- Updates trained: {info['updates_trained']} of the {info['updates_unpruned']} that "
-        f"the trials which ran would train without pruning ({share:.0%} saved).",
+        f"the distinct configs which ran would train without pruning ({share:.0%} saved).",
         "",
         "Score at each evaluation checkpoint (updates) as Optuna received it; `final`: mean ± "
         "s.e. over the finished cell's episodes.",
