@@ -11,6 +11,10 @@ v1 -> v2 (the env-family seam): `PlannerConfig.replan_every` and `sd_waypoint_mo
 planner config (the first became `EvalSpec.replan_every`, the second was never read), cells
 gained `family` and `evaluation`, a dataset may name a real Minari id, and the key leaves out
 fields at their default value (so adding a field with a default needs no migration again).
+
+v2 -> v3: the key leaves out the baseline's label, so a relabelled baseline (Table 7's
+"K1 (Diffuser)", Figure 3's "Diffuser-KS5") is the same cell as Table 1's "Diffuser" and is copied
+from it instead of trained and evaluated again. Their stored results were already identical.
 """
 
 from __future__ import annotations
@@ -42,17 +46,31 @@ def legacy_key_v1(cell: Cell) -> str | None:
     return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:16]
 
 
+def legacy_key_v2(cell: Cell) -> str:
+    """The key `cell` had while keys held the baseline's label."""
+    blob = cell.model_dump(mode="json", exclude={"suite"}, exclude_defaults=True)
+    return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _stored_legacy_key(cell: Cell, store: ResultStore) -> str | None:
+    """The newest legacy key of `cell` that `store` holds, if any."""
+    for old in (legacy_key_v2(cell), legacy_key_v1(cell)):
+        if old is not None and old != cell.key and store.record(old) is not None:
+            return old
+    return None
+
+
 def migrate(loaded: LoadedSuite, store: ResultStore) -> list[tuple[str, str]]:
-    """Rename every stored cell of the suite whose key is a v1 key of a current cell; returns the
-    (old, new) pairs. Idempotent: a cell already under its current key is left alone."""
+    """Rename every stored cell of the suite whose key is a legacy key of a current cell; returns
+    the (old, new) pairs. Idempotent: a cell already under its current key is left alone."""
     moved = []
     for cell in expand(loaded):
-        old = legacy_key_v1(cell)
-        if old is None or old == cell.key or store.record(old) is None:
+        old = _stored_legacy_key(cell, store)
+        if old is None:
             continue
         if store.record(cell.key) is not None:
             raise RuntimeError(
-                f"{store.root}: both the v1 key {old} and the current key {cell.key} of "
+                f"{store.root}: both the legacy key {old} and the current key {cell.key} of "
                 f"{cell.label} / {cell.env} / seed {cell.seed} are stored; remove one"
             )
         updates = {**cell.identity(), **cell.settings(), "previous_key": old}

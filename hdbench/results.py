@@ -124,17 +124,18 @@ class ResultStore:
             if p.parent.parent.resolve() != self.root.resolve()
         ]
 
-    def copy_cell(self, src: ResultStore, key: str, suite: str) -> bool:
-        """Copy a finished cell (record, episodes, plans) from `src`, relabelled to `suite`;
-        False (nothing copied) unless `src` holds it finished with its episodes."""
+    def copy_cell(self, src: ResultStore, key: str, suite: str, label: str) -> bool:
+        """Copy a finished cell (record, episodes, plans) from `src`, relabelled to this `suite`
+        and its baseline `label`; False (nothing copied) unless `src` holds it finished with its
+        episodes."""
         record = src.record(key)
         episodes = src.episodes(key)
         if not record or record.get("status") != "finished" or episodes is None:
             return False
-        self.write_episodes(key, episodes.assign(suite=suite))
+        self.write_episodes(key, episodes.assign(suite=suite, label=label))
         for updates, saved in src.plans(key).items():
             self.save_plans(key, updates, saved["starts"], saved["goals"], saved["plans"])
-        self.write_record({**record, "suite": suite, "reused_from": src.root.name})
+        self.write_record({**record, "suite": suite, "label": label, "reused_from": src.root.name})
         return True
 
     def rename_cell(self, old: str, new: str, updates: dict[str, Any]) -> None:

@@ -449,7 +449,7 @@ class Runner:
         """Copy a finished cell with the same key from a sibling suite's results (e.g. Table 3
         shares Table 1's cells): same config, env, seed and evaluation, so the same result."""
         for src in self.store.siblings_with(cell.key):
-            if self.store.copy_cell(src, cell.key, suite=cell.suite):
+            if self.store.copy_cell(src, cell.key, suite=cell.suite, label=cell.label):
                 self.echo(f"{cell.label} {cell.env} seed {cell.seed}: copied from {src.root.name}")
                 return True
         return False

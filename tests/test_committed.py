@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hdbench.migrate import legacy_key_v1, migrate
+from hdbench.migrate import legacy_key_v1, legacy_key_v2, migrate
 from hdbench.paths import project_root
 from hdbench.report.render import render_report
 from hdbench.results import ResultStore, load_cell_records
@@ -105,6 +105,41 @@ def test_migration_moves_a_v1_cell_and_a_rerun_recomputes_nothing(tmp_path, monk
     )
     summary = runner.run()
     assert cell.key in summary.skipped and cell.key not in summary.finished
+
+
+def test_migration_moves_a_label_keyed_cell_to_its_label_free_key(tmp_path):
+    # v2 keys held the baseline's label; a stored v2 cell keeps its files and its label.
+    loaded = load_suite(ROOT / "tests" / "fixtures" / "fake_suite.yaml")
+    cell = next(c for c in expand(loaded) if c.kind == "planner")
+    old = legacy_key_v2(cell)
+    assert old != cell.key
+    store = ResultStore(tmp_path / "results")
+    store.write_record({"key": old, "status": "finished", "label": cell.label, "error": ""})
+    store.write_episodes(
+        old,
+        pd.DataFrame(
+            {
+                "cell_key": old,
+                "suite": "fake",
+                "label": cell.label,
+                "kind": "planner",
+                "planner": cell.planner,
+                "family": cell.family,
+                "env": cell.env,
+                "seed": cell.seed,
+                "tier": "smoke",
+                "updates": [20, 40],
+                "episode": 0,
+                "return": 1.0,
+                "score": 2.0,
+            }
+        ),
+    )
+    assert migrate(loaded, store) == [(old, cell.key)]
+    assert store.record(cell.key)["previous_key"] == old
+    assert store.record(cell.key)["label"] == cell.label
+    assert list(store.episodes(cell.key)["score"]) == [2.0, 2.0]
+    assert store.record(old) is None and migrate(loaded, store) == []
 
 
 def test_a_cell_scored_on_d4rls_scale_has_no_v1_key():

@@ -231,6 +231,35 @@ def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
     assert set(eps.suite) == {"b"} and len(eps) == len(load_episodes(tmp_path / "results"))
 
 
+def test_a_relabelled_baseline_is_copied_under_its_own_label(tmp_path):
+    # Table 7's "K1 (Diffuser)" is Table 1's "Diffuser": the label is not part of the key.
+    make_runner(tmp_path).run()
+    other = tmp_path / "other.yaml"
+    text = (FIXTURES / "fake_suite.yaml").read_text().replace("name: fake", "name: b")
+    other.write_text(text.replace("Diffuser", "K1 (Diffuser)"))
+    summary = make_runner(tmp_path, suite=other, results="b", only=["K1 (Diffuser)"]).run()
+    assert len(summary.reused) == 4 and not summary.finished
+    cells, eps = load_cells(tmp_path / "b"), load_episodes(tmp_path / "b")
+    assert set(cells.label) == {"K1 (Diffuser)"} and set(eps.label) == {"K1 (Diffuser)"}
+    source = load_episodes(tmp_path / "results")
+    ours = eps.drop(columns=["suite", "label"]).sort_values(["cell_key", "updates", "episode"])
+    theirs = source[source.label == "Diffuser"].drop(columns=["suite", "label"])
+    theirs = theirs.sort_values(["cell_key", "updates", "episode"])
+    pd.testing.assert_frame_equal(ours.reset_index(drop=True), theirs.reset_index(drop=True))
+
+
+def test_two_labels_for_one_cell_are_a_suite_error(tmp_path):
+    from hdbench.errors import ConfigError
+
+    suite = tmp_path / "dup.yaml"
+    suite.write_text(
+        "name: dup\ntier: smoke\nenvs: [maze2d-umaze]\nbaselines:\n"
+        "  - {label: HD, planner: hd}\n  - {label: HD-K15, planner: hd, overrides: {K: 15}}\n"
+    )
+    with pytest.raises(ConfigError, match=r"dup.yaml: baselines 'HD' and 'HD-K15' are the same"):
+        expand(load_suite(suite))
+
+
 def test_reuse_only_copies_finished_cells_and_computes_nothing(tmp_path):
     first = make_runner(tmp_path, only=["HD"]).run()
     other = tmp_path / "other.yaml"

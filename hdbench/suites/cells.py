@@ -54,14 +54,15 @@ class Cell(BaseModel):
 
     @property
     def key(self) -> str:
-        """Hash of everything that determines this cell's results (not the suite's name).
+        """Hash of everything that determines this cell's results (not the suite's name, nor the
+        baseline's label: Table 7's "K1 (Diffuser)" is Table 1's "Diffuser", and reuses it).
 
         Fields at their default value are left out, so a new field with a default (a new planner
         option, say) leaves every existing key, and so every stored result, valid. Changing a
         default would silently change what old keys mean: tests/test_suites.py pins the defaults,
         and such a change needs a migration (hdbench/migrate.py).
         """
-        blob = self.model_dump(mode="json", exclude={"suite"}, exclude_defaults=True)
+        blob = self.model_dump(mode="json", exclude={"suite", "label"}, exclude_defaults=True)
         return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:16]
 
     def identity(self) -> dict[str, Any]:
@@ -229,4 +230,18 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
                     **common,
                 )
             )
+    _check_distinct(loaded, cells)
     return cells
+
+
+def _check_distinct(loaded: LoadedSuite, cells: list[Cell]) -> None:
+    """Two labels that resolve to the same cell would share one stored result: a suite error."""
+    seen: dict[str, Cell] = {}
+    for cell in cells:
+        other = seen.setdefault(cell.key, cell)
+        if other is not cell:
+            raise ConfigError(
+                f"{loaded.path}: baselines {other.label!r} and {cell.label!r} are the same cell on "
+                f"{cell.env} (seed {cell.seed}): same planner, config and evaluation; give one "
+                "of them different overrides or remove it"
+            )
