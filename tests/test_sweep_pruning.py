@@ -245,9 +245,9 @@ def test_no_trial_is_pruned_before_its_warmup_or_at_its_full_budget(tmp_path):
 # its episodes and of its records' key fields (timings, dates and the commit left out). If the
 # fakes change on purpose, print the new digests with _digests and update these (the fake model
 # key hashes every PlannerConfig field, so a new field changes PLAIN_RECORDS: low_sample_steps did,
-# then val_fraction, then guide_target).
-PLAIN_EPISODES = "28ec22874d9b67a71205fdc823ccc28b773f8722794a5e1831600ec4f5e6adf4"
-PLAIN_RECORDS = "b556189f262d50b5a3424994c294b619632aa869cfa343a6b79043664f768cca"
+# then val_fraction, then guide_target; cell keys left out the label).
+PLAIN_EPISODES = "f502356d7870e43537d13bc071ab0ab7d7dce8915d7bac2b804420ddb0bf9303"
+PLAIN_RECORDS = "8e6c7a6fbd4c39c133677dcf0a009bf94c1d3feed76699264ba4217dd8b96788"
 EPISODE_FIELDS = ["cell_key", "label", "env", "seed", "updates", "episode", "return", "score"]
 RECORD_FIELDS = ("key", "status", "error", "eval_steps", "train_keys", "train_report")
 
