@@ -25,6 +25,7 @@ claims:
   - {better: HD-K15, worse: HD-K21}
 figures:
   - {kind: param, field: K, labels: [HD-K7, HD-K15, HD-K21]}
+  - {kind: budget}
 sweep:
   baseline: HD-K15
   env: maze2d-umaze
