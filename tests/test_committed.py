@@ -48,6 +48,27 @@ def test_committed_reports_re_render_unchanged(suite, tmp_path):
     assert readme.read_text() == (committed / "README.md").read_text()
 
 
+def _stored_episodes(key: str, cell, **columns) -> pd.DataFrame:
+    """Two episode rows of `cell` as an older schema stored them under `key` (plus `columns`)."""
+    return pd.DataFrame(
+        {
+            "cell_key": key,
+            "suite": "fake",
+            "label": cell.label,
+            "kind": "planner",
+            "planner": cell.planner,
+            **columns,
+            "env": cell.env,
+            "seed": cell.seed,
+            "tier": "smoke",
+            "updates": [20, 40],
+            "episode": 0,
+            "return": 1.0,
+            "score": 2.0,
+        }
+    )
+
+
 def test_migration_moves_a_v1_cell_and_a_rerun_recomputes_nothing(tmp_path, monkeypatch):
     from hdbench.families.maze.family import MazeFamily
 
@@ -61,22 +82,7 @@ def test_migration_moves_a_v1_cell_and_a_rerun_recomputes_nothing(tmp_path, monk
     # A cell as v1 stored it: under its old key, no `family` column.
     store = ResultStore(tmp_path / "results")
     store.write_record({"key": old, "status": "finished", "label": cell.label, "error": ""})
-    eps = pd.DataFrame(
-        {
-            "cell_key": old,
-            "suite": "fake",
-            "label": cell.label,
-            "kind": "planner",
-            "planner": cell.planner,
-            "env": cell.env,
-            "seed": cell.seed,
-            "tier": "smoke",
-            "updates": [20, 40],
-            "episode": 0,
-            "return": 1.0,
-            "score": 2.0,
-        }
-    )
+    eps = _stored_episodes(old, cell)
     (store.root / "episodes").mkdir(parents=True)
     eps.to_csv(store.root / "episodes" / f"{old}.csv", index=False)
     store.save_plans(old, 40, np.zeros((1, 4)), np.zeros((1, 4)), np.zeros((1, 3, 4)))
@@ -115,26 +121,7 @@ def test_migration_moves_a_label_keyed_cell_to_its_label_free_key(tmp_path):
     assert old != cell.key
     store = ResultStore(tmp_path / "results")
     store.write_record({"key": old, "status": "finished", "label": cell.label, "error": ""})
-    store.write_episodes(
-        old,
-        pd.DataFrame(
-            {
-                "cell_key": old,
-                "suite": "fake",
-                "label": cell.label,
-                "kind": "planner",
-                "planner": cell.planner,
-                "family": cell.family,
-                "env": cell.env,
-                "seed": cell.seed,
-                "tier": "smoke",
-                "updates": [20, 40],
-                "episode": 0,
-                "return": 1.0,
-                "score": 2.0,
-            }
-        ),
-    )
+    store.write_episodes(old, _stored_episodes(old, cell, family=cell.family))
     assert migrate(loaded, store) == [(old, cell.key)]
     assert store.record(cell.key)["previous_key"] == old
     assert store.record(cell.key)["label"] == cell.label

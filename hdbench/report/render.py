@@ -130,9 +130,6 @@ def data_table(sel: tables.Selection) -> pd.DataFrame:
     return pd.DataFrame([rows[k] for k in sorted(rows)])
 
 
-_md_table = tables.md_table
-
-
 def _compact(df: pd.DataFrame) -> pd.DataFrame:
     """Rows of identical fields collapse: one line per (baseline, field) listing its groups."""
     if df.empty:
@@ -555,7 +552,7 @@ def render_report(
             "The datasets the cells trained on, as their provenance describes them (returns are "
             "per episode; `a / b`: medium-expert's two halves).",
             "",
-            _md_table(data),
+            tables.md_table(data),
             "",
         ]
     if any(spec.kind == "budget" for spec in loaded.suite.figures):
@@ -568,7 +565,7 @@ def render_report(
                 "(updates), every checkpoint evaluated on the same episodes with the same "
                 "sampling noise; the last column is the table's. `–`: not evaluated there.",
                 "",
-                _md_table(budget),
+                tables.md_table(budget),
                 "",
             ]
     tts_lines = _time_to_score(loaded, sel, scales[0], out_dir)
@@ -595,7 +592,7 @@ def render_report(
         "",
         "Resolved config fields that differ from the `paper` tier (the official hyperparameters):",
         "",
-        _md_table(_compact(diffs)) if not diffs.empty else "_none: this is the paper tier_",
+        tables.md_table(_compact(diffs)) if not diffs.empty else "_none: this is the paper tier_",
         "",
         "## Cells",
         "",
@@ -629,15 +626,15 @@ def render_report(
             "",
             _cost_text(sel, cost),
             "",
-            _md_table(totals),
+            tables.md_table(totals),
             "",
             "Per cell and component:",
             "",
-            _md_table(cost),
+            tables.md_table(cost),
             "",
         ]
     else:
-        lines += ["Training cost (this machine):", "", _md_table(cost), ""]
+        lines += ["Training cost (this machine):", "", tables.md_table(cost), ""]
     files = (
         "`table.tex`, `table.csv`, `claims.csv`"
         + (", `floors.csv`" if not floors.empty else "")
