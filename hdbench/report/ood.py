@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from hdbench import families
-from hdbench.report.tables import Selection, fmt
+from hdbench.report.tables import Selection, fmt, md_table
 from hdbench.results import ResultStore
 from hdbench.stats import mean_se
 from hdbench.suites import LoadedSuite
@@ -214,7 +214,7 @@ def section(
                 "the task's paths, those that had already arrived and were interpolated "
                 "instead.",
                 "",
-                _md(tasks),
+                md_table(tasks, _ood_number),
                 "",
             ]
         path = plans_figure(loaded, sel, results_dir, out_dir, env, spec.plans or DEFAULT_PLANS)
@@ -223,15 +223,6 @@ def section(
     return lines, csvs, figures
 
 
-def _md(df: pd.DataFrame) -> str:
-    cols = list(df.columns)
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for _, r in df.iterrows():
-        vals = []
-        for c in cols:
-            v = r[c]
-            if isinstance(v, float):
-                v = "–" if math.isnan(v) else f"{v:.3g}" if abs(v) < 10 else f"{v:.1f}"
-            vals.append(str(v))
-        lines.append("| " + " | ".join(vals) + " |")
-    return "\n".join(lines)
+def _ood_number(column: str, v: float) -> str:
+    # Cosines and MSEs are small: three significant digits; step counts one decimal.
+    return f"{v:.3g}" if abs(v) < 10 else f"{v:.1f}"

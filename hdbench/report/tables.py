@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -251,8 +252,13 @@ def to_latex(loaded: LoadedSuite, table: pd.DataFrame, caption: str, label: str)
     return "\n".join(lines) + "\n"
 
 
-def md_table(df: pd.DataFrame) -> str:
-    """A frame as a Markdown table (floats to 3 significant digits, `–` for NaN)."""
+def _three_digits(column: str, v: float) -> str:
+    return f"{v:,.3g}" if abs(v) < 1000 else f"{v:,.0f}"
+
+
+def md_table(df: pd.DataFrame, number: Callable[[str, float], str] = _three_digits) -> str:
+    """A frame as a Markdown table: floats through `number(column, value)` (default 3
+    significant digits), `–` for NaN, `|` inside a value written as `/`."""
     if df.empty:
         return "_none_"
     cols = list(df.columns)
@@ -262,7 +268,7 @@ def md_table(df: pd.DataFrame) -> str:
         for c in cols:
             v = r[c]
             if isinstance(v, float):
-                v = "–" if math.isnan(v) else f"{v:,.3g}" if abs(v) < 1000 else f"{v:,.0f}"
+                v = "–" if math.isnan(v) else number(c, v)
             vals.append(str(v).replace("|", "/"))
         lines.append("| " + " | ".join(vals) + " |")
     return "\n".join(lines)

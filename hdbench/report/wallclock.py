@@ -22,6 +22,7 @@ import pandas as pd
 import yaml
 
 from hdbench.paths import project_root
+from hdbench.report.tables import md_table
 from hdbench.results import load_cells, load_episodes
 from hdbench.stats import mean_se
 
@@ -260,24 +261,9 @@ def plan_table(
     return pd.DataFrame(rows)
 
 
-def _md(df: pd.DataFrame) -> str:
-    if df.empty:
-        return "_none_"
-    lines = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
-    for _, r in df.iterrows():
-        cells = []
-        for c in df.columns:
-            v = r[c]
-            if isinstance(v, float):
-                if math.isnan(v):
-                    v = "–"
-                elif "/" in c:
-                    v = f"{v:.1f}x"
-                else:
-                    v = f"{v:.3g}"
-            cells.append(str(v))
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+def _wallclock_number(column: str, v: float) -> str:
+    # Ratio columns (named "HD/Diffuser" and the like) read as multiples.
+    return f"{v:.1f}x" if "/" in column else f"{v:.3g}"
 
 
 def _runs_text(runs: list[dict]) -> list[str]:
@@ -343,7 +329,7 @@ def render(
         "at once (one process each, the threads split; `hdbench run --parallel-levels`), their "
         "sum when in turn.",
         "",
-        _md(train),
+        md_table(train, _wallclock_number),
         "",
         "## Planning: seconds per plan (batch 1) and the score each recipe reaches",
         "",
@@ -355,7 +341,7 @@ def render(
         f"training seed 0, the same episodes for every column; `score 32k`: `results/"
         f"{SCORE_SUITE_32K}`, the same models trained on to 32k updates).",
         "",
-        _md(plan),
+        md_table(plan, _wallclock_number),
         "",
         "Files: `train.csv`, `plan.csv`.",
         "",
