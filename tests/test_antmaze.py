@@ -13,6 +13,7 @@ import pytest
 
 from hdbench.errors import ConfigError
 from hdbench.families.base import DatasetInfo, EvalSpec
+from tests.fixtures.fakes import quiet_runner
 
 KILL_AT, EVERY = 200, 200
 
@@ -231,9 +232,7 @@ def test_the_smoke_suite_trains_and_scores_closed_loop(tiny, tmp_path) -> None:
     rows scored 0 or 100 -> report."""
     from hdbench.report.render import render_report
     from hdbench.results import load_episodes
-    from hdbench.runner import Runner
     from hdbench.suites import expand, load_suite
-    from hdbench.tracking import Tracker
 
     suite = tmp_path / "antmaze_smoke.yaml"
     suite.write_text(SMOKE_SUITE)
@@ -241,13 +240,7 @@ def test_the_smoke_suite_trains_and_scores_closed_loop(tiny, tmp_path) -> None:
     cells = expand(loaded)
     spec = next(c for c in cells if c.kind == "planner").evaluation
     assert (spec.mode, spec.replan_every, spec.max_steps) == ("closed", 5, 10)
-    runner = Runner(
-        loaded,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        progress=False,
-    )
+    runner = quiet_runner(loaded, tmp_path)
     summary = runner.run()
     assert len(summary.finished) == len(cells) == 3 and not summary.failed
     eps = load_episodes(tmp_path / "results")

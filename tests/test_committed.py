@@ -12,10 +12,8 @@ from hdbench.migrate import legacy_key_v1, legacy_key_v2, migrate
 from hdbench.paths import project_root
 from hdbench.report.render import render_report
 from hdbench.results import ResultStore, load_cell_records
-from hdbench.runner import Runner
 from hdbench.suites import expand, load_suite
-from hdbench.tracking import Tracker
-from tests.fixtures.fakes import FakeBackend, fake_factory
+from tests.fixtures.fakes import FakeBackend, quiet_runner
 
 ROOT = project_root()
 # Results a run writes but git ignores (the demo's) are not committed results.
@@ -98,14 +96,12 @@ def test_migration_moves_a_v1_cell_and_a_rerun_recomputes_nothing(tmp_path, monk
     assert migrate(loaded, store) == []  # idempotent
 
     backend = FakeBackend()
-    runner = Runner(
+    runner = quiet_runner(
         loaded,
+        tmp_path,
+        fake=True,
         results_dir=store.root,
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
         families={"maze2d": backend},
-        planner_factory=fake_factory,
-        progress=False,
         only=[cell.label],
         seeds=[cell.seed],
     )

@@ -10,9 +10,8 @@ from hdbench import families
 from hdbench.errors import ConfigError
 from hdbench.report.render import render_report
 from hdbench.results import load_episodes
-from hdbench.runner import Runner
 from hdbench.suites import expand, load_suite
-from hdbench.tracking import Tracker
+from tests.fixtures.fakes import quiet_runner
 
 LINE_SUITE = """\
 name: line
@@ -41,13 +40,7 @@ def test_a_new_family_is_one_module_and_one_registry_line(tmp_path, monkeypatch)
     assert [(c.family, c.kind) for c in cells] == [("line", "planner"), ("line", "reference")]
     # The family's default protocol reaches the cell (its episode length).
     assert cells[0].evaluation.max_steps == 30
-    runner = Runner(
-        loaded,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        progress=False,
-    )
+    runner = quiet_runner(loaded, tmp_path)
     summary = runner.run()  # the real Diffuser, trained on the family's 2-d observations
     assert len(summary.finished) == 2 and not summary.failed
     assert runner.family("line").closed  # released when the run ends
@@ -112,13 +105,7 @@ def test_closed_loop_hd_on_umaze_through_the_real_runner(tmp_path, monkeypatch):
         "checkpoint_every: 5}}\n"
     )
     loaded = load_suite(suite)
-    runner = Runner(
-        loaded,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        progress=False,
-    )
+    runner = quiet_runner(loaded, tmp_path)
     calls = []
     real_build = runner.planner_factory
 

@@ -10,6 +10,7 @@ import pytest
 
 from hdbench.errors import ConfigError
 from hdbench.families.base import DatasetInfo, EvalSpec
+from tests.fixtures.fakes import quiet_runner
 
 SMOKE_SUITE = """\
 name: kitchen_smoke
@@ -159,9 +160,7 @@ def test_the_smoke_path_trains_and_scores_closed_loop_hd_da(tmp_path, monkeypatc
     FrankaKitchen-v1 -> rows scored 25 x tasks -> report."""
     from hdbench.report.render import render_report
     from hdbench.results import load_episodes
-    from hdbench.runner import Runner
     from hdbench.suites import expand, load_suite
-    from hdbench.tracking import Tracker
 
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     suite = tmp_path / "kitchen_smoke.yaml"
@@ -170,13 +169,7 @@ def test_the_smoke_path_trains_and_scores_closed_loop_hd_da(tmp_path, monkeypatc
     cells = expand(loaded)
     spec = cells[0].evaluation
     assert (spec.mode, spec.replan_every, spec.max_steps) == ("closed", 4, 8)
-    runner = Runner(
-        loaded,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        progress=False,
-    )
+    runner = quiet_runner(loaded, tmp_path)
     summary = runner.run()
     assert len(summary.finished) == len(cells) == 2 and not summary.failed
     eps = load_episodes(tmp_path / "results")

@@ -8,6 +8,7 @@ import pytest
 
 from hdbench.families.base import EvalSpec
 from hdbench.families.locomotion.rollout import rollout
+from tests.fixtures.fakes import quiet_runner
 
 
 class _FallingEnv:
@@ -118,22 +119,14 @@ def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
     from hdbench.families.locomotion import sac
     from hdbench.report.render import render_report
     from hdbench.results import load_episodes
-    from hdbench.runner import Runner
     from hdbench.suites import expand, load_suite
-    from hdbench.tracking import Tracker
 
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     monkeypatch.setattr(sac, "runs_dir", lambda: tmp_path / "sac")
     loaded = load_suite("smoke_locomotion")
     cells = expand(loaded)
     assert {c.planner for c in cells} == {"diffuser", "sd", "sd_da", "hd", "hd_da", "random"}
-    runner = Runner(
-        loaded,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        progress=False,
-    )
+    runner = quiet_runner(loaded, tmp_path)
     summary = runner.run()
     assert len(summary.finished) == len(cells) and not summary.failed
     eps = load_episodes(tmp_path / "results")

@@ -17,6 +17,7 @@ from hdbench.families.maze import datasets
 from hdbench.families.maze.env import MAZES, get_maze, mazes
 from hdbench.families.maze.family import MazeFamily
 from hdbench.families.maze.maps import ENV_VAR, SHIPPED, load_maps
+from tests.fixtures.fakes import quiet_runner
 
 # sha256 of repr((name, env_id, max_steps, goal_cell, maze_map, d4rl_ref)), recorded from the
 # hard-coded MazeSpecs before the maps became data.
@@ -208,9 +209,7 @@ def test_user_maps_extend_the_catalogue_and_fail_at_suite_load(tmp_path, monkeyp
 
 def test_a_user_maze_runs_end_to_end_through_the_real_runner(tmp_path, monkeypatch, capsys):
     from hdbench.cli import main
-    from hdbench.runner import Runner
     from hdbench.suites import expand, load_suite
-    from hdbench.tracking import Tracker
 
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     maps = tmp_path / "mine.yaml"
@@ -237,13 +236,7 @@ def test_a_user_maze_runs_end_to_end_through_the_real_runner(tmp_path, monkeypat
     )
     loaded = load_suite(suite)
     assert {c.dataset.name for c in expand(loaded)} == {"maze2d-ring"}
-    runner = Runner(
-        loaded,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        progress=False,
-    )
+    runner = quiet_runner(loaded, tmp_path)
     # Multi2D's Diffuser would only reuse Maze2D's model; the runner currently fails a cell
     # whose model was trained before (its report's final loss is NaN), so Multi2D runs its
     # reference cell only.

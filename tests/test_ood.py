@@ -25,7 +25,7 @@ from hdbench.families.maze.maps import ENV_VAR
 from hdbench.families.maze.optimal_paths import resample, stop_at_length
 from hdbench.families.maze.plan_metrics import cosine, d4rl_frame, score_plans, squared_deviation
 from hdbench.families.maze.routes import NO_ROUTE, first_via
-from tests.fixtures.fakes import FakePlanner
+from tests.fixtures.fakes import FakePlanner, quiet_runner
 
 ROOT = Path(__file__).resolve().parents[1]
 # Env coordinates of a step of the OOD map's expert (0.05 units per step per axis, ~5 / s).
@@ -299,18 +299,14 @@ def _tiny(name: str, tmp_path: Path, **over) -> Path:
 
 
 def _run(path: Path, tmp_path: Path) -> Path:
-    from hdbench.runner import Runner
     from hdbench.suites import load_suite
-    from hdbench.tracking import Tracker
 
     results = tmp_path / "results" / path.stem
-    summary = Runner(
+    summary = quiet_runner(
         load_suite(path),
+        tmp_path,
         results_dir=results,
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
         planner_factory=lambda c, o, a: MapPlanner(c, o, a),
-        progress=False,
     ).run()
     assert not summary.failed, summary
     return results

@@ -24,7 +24,7 @@ from hdbench.errors import ConfigError
 from hdbench.runner import Runner
 from hdbench.suites import load_suite
 from hdbench.tracking import Tracker
-from tests.fixtures.fakes import FakeBackend, fake_factory
+from tests.fixtures.fakes import quiet_runner
 
 FAKE_SUITE = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
 
@@ -40,14 +40,11 @@ def ray_cluster():
 
 
 def make_runner(tmp_path: Path, name: str, **kw) -> Runner:
-    return Runner(
+    return quiet_runner(
         load_suite(FAKE_SUITE),
-        results_dir=tmp_path / name / "results",
-        model_root=tmp_path / name / "models",
+        tmp_path / name,
+        fake=True,
         tracker=Tracker(uri=f"sqlite:///{tmp_path / name / 'mlflow.db'}"),
-        families={"maze2d": FakeBackend()},
-        planner_factory=fake_factory,
-        progress=False,
         **kw,
     )
 
@@ -175,14 +172,8 @@ def test_sweep_trials_run_in_parallel_on_ray(tmp_path, ray_cluster):
     )
     loaded = load_suite(suite)
     storage = f"sqlite:///{tmp_path / 'optuna.db'}"
-    runner = Runner(
-        loaded,
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(uri=f"sqlite:///{tmp_path / 'mlflow.db'}"),
-        families={"maze2d": FakeBackend()},
-        planner_factory=fake_factory,
-        progress=False,
+    runner = quiet_runner(
+        loaded, tmp_path, fake=True, tracker=Tracker(uri=f"sqlite:///{tmp_path / 'mlflow.db'}")
     )
     sweep_on_ray(RayExecutor(), loaded, trials=4, workers=2, storage=storage, runner=runner)
     study = optuna.load_study(study_name="fake-sweep", storage=storage)

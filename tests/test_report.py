@@ -14,7 +14,7 @@ import pytest
 from hdbench.report.claims import difference_ci, verdict
 from hdbench.report.render import render_report
 from hdbench.suites import load_suite
-from tests.fixtures.fakes import run_fake_suite_once
+from tests.fixtures.fakes import quiet_runner, run_fake_suite_once
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -446,9 +446,7 @@ def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_user
     hold exactly those values as per-env overrides of every baseline of that planner."""
     from hdbench.report import selection, tables
     from hdbench.results import load_cells, load_episodes
-    from hdbench.runner import Runner
-    from hdbench.tracking import Tracker
-    from tests.fixtures.fakes import FakeBackend, fake_factory
+    from tests.fixtures.fakes import FakeBackend
 
     # n_samples 2 wins on maze2d-umaze, 4 on multi2d-umaze (by 20 points: beyond the noise).
     best = {"maze2d-umaze": 2, "multi2d-umaze": 4}
@@ -462,14 +460,8 @@ def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_user
     suite = tmp_path / "pick.yaml"
     suite.write_text(SELECT_SUITE)
     results = tmp_path / "results"
-    Runner(
-        load_suite(suite),
-        results_dir=results,
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        families={"maze2d": Scored()},
-        planner_factory=fake_factory,
-        progress=False,
+    quiet_runner(
+        load_suite(suite), tmp_path, fake=True, results_dir=results, families={"maze2d": Scored()}
     ).run()
     text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
     assert "## Selection" in text and "2 of 2 rows chosen" in text

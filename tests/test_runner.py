@@ -15,10 +15,8 @@ import pandas as pd
 import pytest
 
 from hdbench.results import ResultStore, load_cell_records, load_cells, load_episodes
-from hdbench.runner import Runner
 from hdbench.suites import expand, load_suite
-from hdbench.tracking import Tracker
-from tests.fixtures.fakes import FakeBackend, fake_factory
+from tests.fixtures.fakes import FakeBackend, fake_factory, quiet_runner
 
 FIXTURES = Path(__file__).parent / "fixtures"
 ROOT = Path(__file__).parent.parent
@@ -27,14 +25,12 @@ ROOT = Path(__file__).parent.parent
 def make_runner(
     tmp_path, suite=FIXTURES / "fake_suite.yaml", backend=None, results="results", **kw
 ):
-    return Runner(
+    return quiet_runner(
         load_suite(suite),
+        tmp_path,
+        fake=True,
         results_dir=tmp_path / results,
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
         families={"maze2d": backend or FakeBackend()},
-        planner_factory=fake_factory,
-        progress=False,
         echo=kw.pop("echo", lambda msg: None),
         **kw,
     )

@@ -21,7 +21,7 @@ from hdbench.runner import Runner
 from hdbench.suites import Cell, expand, load_suite
 from hdbench.sweep import _trial_suite, run_sweep, study_name
 from hdbench.tracking import Tracker
-from tests.fixtures.fakes import FakeBackend, fake_factory, fake_key
+from tests.fixtures.fakes import FakeBackend, fake_factory, fake_key, quiet_runner
 
 FIXTURES = Path(__file__).parent / "fixtures"
 # K = 8 scores far below the others, so the median pruner has a clear loser.
@@ -137,14 +137,12 @@ def test_a_pruned_cell_is_never_reused_as_finished(tmp_path):
     assert cell.key not in set(load_episodes(results)["cell_key"])
 
     # A plain run of the same trial suite computes the cell, resuming its model at 20 updates.
-    runner = Runner(
+    runner = quiet_runner(
         _trial_suite(load_suite(suite), {"K": 8}),
+        tmp_path,
+        fake=True,
         results_dir=results,
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
         families={"maze2d": KScoredBackend()},
-        planner_factory=fake_factory,
-        progress=False,
         echo=lambda _: None,
     )
     summary = runner.run()
@@ -253,14 +251,10 @@ RECORD_FIELDS = ("key", "status", "error", "eval_steps", "train_keys", "train_re
 
 
 def _run_fake_suite(tmp_path: Path, on_evaluated=None) -> Runner:
-    runner = Runner(
+    runner = quiet_runner(
         load_suite(FIXTURES / "fake_suite.yaml"),
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
-        families={"maze2d": FakeBackend()},
-        planner_factory=fake_factory,
-        progress=False,
+        tmp_path,
+        fake=True,
         echo=lambda _: None,
         on_evaluated=on_evaluated,
     )
@@ -396,14 +390,11 @@ def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_p
     loaded = load_suite(suite)
     cell = _cell(suite, 12)
     # The killed trial's cell trained to its first checkpoint (20 of 40 updates), then died.
-    Runner(
+    quiet_runner(
         _trial_suite(loaded, {"K": 12}),
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(enabled=False),
+        tmp_path,
+        fake=True,
         families={"maze2d": KScoredBackend()},
-        planner_factory=fake_factory,
-        progress=False,
         on_evaluated=lambda c, updates, eps: updates >= 20,
     ).run()
     assert _fits(tmp_path, cell) == [(0, 20)]

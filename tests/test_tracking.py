@@ -8,10 +8,9 @@ import mlflow
 import pandas as pd
 import pytest
 
-from hdbench.runner import Runner
 from hdbench.suites import load_suite
 from hdbench.tracking import Tracker, artifact_root_for, default_tracking_uri
-from tests.fixtures.fakes import FakeBackend, fake_factory
+from tests.fixtures.fakes import FakeBackend, fake_factory, quiet_runner
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -24,15 +23,7 @@ def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
         .read_text()
         .replace("envs: [maze2d-umaze, multi2d-umaze]", "envs: [maze2d-umaze]")
     )
-    runner = Runner(
-        load_suite(suite),
-        results_dir=tmp_path / "results",
-        model_root=tmp_path / "models",
-        tracker=Tracker(uri),
-        families={"maze2d": FakeBackend()},
-        planner_factory=fake_factory,
-        progress=False,
-    )
+    runner = quiet_runner(load_suite(suite), tmp_path, fake=True, tracker=Tracker(uri))
     summary = runner.run()
     assert len(summary.finished) == 6
 
