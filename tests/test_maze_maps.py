@@ -237,14 +237,11 @@ def test_a_user_maze_runs_end_to_end_through_the_real_runner(tmp_path, monkeypat
     loaded = load_suite(suite)
     assert {c.dataset.name for c in expand(loaded)} == {"maze2d-ring"}
     runner = quiet_runner(loaded, tmp_path)
-    # Multi2D's Diffuser would only reuse Maze2D's model; the runner currently fails a cell
-    # whose model was trained before (its report's final loss is NaN), so Multi2D runs its
-    # reference cell only.
-    cells = [c for c in expand(loaded) if c.env == "maze2d-ring" or c.kind == "reference"]
-    summary = runner.run(cells)
-    assert len(summary.finished) == 3 and not summary.failed, summary
+    # Multi2D's Diffuser evaluates the model Maze2D's trained (one dataset, one model).
+    summary = runner.run()
+    assert len(summary.finished) == 4 and not summary.failed, summary
     eps = pd.read_csv(tmp_path / "results" / "episodes.csv")
-    assert len(eps) == 9 and (eps["length"] == 120).all()
+    assert len(eps) == 12 and (eps["length"] == 120).all()
     # No D4RL reference returns for this map: no D4RL-scale score; hdbench's own scale is there.
     assert eps["score"].isna().all() and eps["score_own"].notna().all()
     # Maze2D starts in the map's start cell [3, 3] (centre (1, -1)) and heads for [1, 1].
