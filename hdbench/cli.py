@@ -244,7 +244,14 @@ def _cmd_ui(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from hdbench.errors import ConfigError
     from hdbench.suites import load_suite
-    from hdbench.sweep import METRIC, default_storage, export_trials, run_sweep, study_name
+    from hdbench.sweep import (
+        METRIC,
+        default_storage,
+        export_trials,
+        run_sweep,
+        study_name,
+        worker_seed,
+    )
     from hdbench.tracking import Tracker
 
     loaded = load_suite(args.suite)
@@ -253,6 +260,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     executor = _executor(args)
     if loaded.suite.sweep is None:
         raise ConfigError(f"{loaded.path}: no `sweep:` section; add baseline, env, space")
+    if args.worker is not None and (executor.name == "ray" or args.worker < 0):
+        raise ConfigError(
+            f"--worker {args.worker}: a local worker's index is >= 0, and Ray numbers its own "
+            "workers (use --workers with --executor ray)"
+        )
     storage = args.storage or default_storage()
     pruner = loaded.suite.sweep.pruner
     # Said first, so the study can be watched while the trials run.
@@ -290,6 +302,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             tracker=tracker,
             force=args.force,
             reeval=args.reeval,
+            sampler_seed=None if args.worker is None else worker_seed(loaded, args.worker),
         )
     done = [t for t in study.trials if t.value is not None]
     pruned = sum(t.state.name == "PRUNED" for t in study.trials)
@@ -474,6 +487,15 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         type=int,
         default=2,
         help="with --executor ray: parallel Ray workers asking one Optuna study for trials",
+    )
+    sweep.add_argument(
+        "--worker",
+        type=int,
+        default=None,
+        metavar="I",
+        help="this process is local worker I (0, 1, ...) of several `hdbench sweep` processes "
+        "sharing one study, e.g. one per core with --threads 1; each worker proposes from its "
+        "own sampler seed (default: the suite's seed, for a sweep run by one process)",
     )
     sweep.add_argument(
         "--storage",

@@ -83,6 +83,12 @@ def open_storage(url: str) -> optuna.storages.BaseStorage | str:
         )
 
 
+def worker_seed(loaded: LoadedSuite, worker: int) -> int:
+    """The TPE sampler seed of parallel worker `worker` (0, 1, ...) on one study: distinct per
+    worker, so workers started together do not propose the same trials in lockstep."""
+    return (loaded.suite.sweep.seed if loaded.suite.sweep else 0) + 1000 * (worker + 1)
+
+
 def study_name(loaded: LoadedSuite) -> str:
     return f"{loaded.name}-sweep"
 

@@ -443,3 +443,41 @@ def test_reevaluating_a_finished_sweep_never_prunes_a_finished_trial(tmp_path):
     assert store_records[cell.key]["status"] == "finished"
     assert "reevaluated" in store_records[cell.key]
     assert [t.state.name for t in study.trials] == ["COMPLETE"] * 4
+
+
+def test_local_workers_of_one_study_propose_from_their_own_seeds(tmp_path, monkeypatch, capsys):
+    import hdbench.sweep
+    from hdbench.cli import main
+    from hdbench.sweep import worker_seed
+
+    seeds = []
+    real = hdbench.sweep.run_sweep
+
+    def with_fakes(loaded, **kwargs):
+        seeds.append(kwargs["sampler_seed"])
+        return real(
+            loaded,
+            **kwargs,
+            families={"maze2d": KScoredBackend()},
+            planner_factory=fake_factory,
+            results_dir=tmp_path / "results",
+            model_root=tmp_path / "models",
+            progress=False,
+        )
+
+    monkeypatch.setattr(hdbench.sweep, "run_sweep", with_fakes)
+    storage = f"sqlite:///{tmp_path / 'optuna.db'}"
+    suite = _sweep_suite(tmp_path)
+    base = ["sweep", str(suite), "--storage", storage, "--no-mlflow", "--trials", "1"]
+    for worker in ([], ["--worker", "0"], ["--worker", "1"]):
+        assert main(base + worker) == 0
+    loaded = load_suite(suite)
+    # One process alone keeps the suite's seed; each worker of a shared study has its own.
+    assert seeds == [None, worker_seed(loaded, 0), worker_seed(loaded, 1)]
+    assert len({loaded.suite.sweep.seed, *seeds[1:]}) == 3
+    # The three processes added their trials to the one study.
+    assert len(optuna.load_study(study_name="fake-sweep", storage=storage).trials) == 3
+    capsys.readouterr()
+    for bad in (["--worker", "-1"], ["--worker", "0", "--executor", "ray"]):
+        assert main(base + bad) == 2
+        assert "hdbench: error: --worker" in capsys.readouterr().err

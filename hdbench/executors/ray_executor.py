@@ -322,7 +322,7 @@ def run_sweep_task(
     trial's cell is computed and recorded by the same runner code as locally. -> trials run."""
     import torch
 
-    from hdbench.sweep import run_sweep
+    from hdbench.sweep import run_sweep, worker_seed
     from hdbench.tracking import Tracker
 
     torch.set_num_threads(max(1, task.threads))
@@ -338,7 +338,7 @@ def run_sweep_task(
         progress=False,
         force=task.force,
         reeval=task.reeval,
-        sampler_seed=(loaded.suite.sweep.seed if loaded.suite.sweep else 0) + 1000 * (worker + 1),
+        sampler_seed=worker_seed(loaded, worker),
     )
     return len(study.trials)
 
