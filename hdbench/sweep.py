@@ -27,9 +27,10 @@ trials train as plain cells and their curves are reported once they finish.
 
 from __future__ import annotations
 
+import math
 import os
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -63,6 +64,17 @@ def default_storage(root: Path | None = None) -> str:
 HEARTBEAT_S = 60
 GRACE_S = 180
 MAX_RETRY = 3
+# A space of a few categorical choices soon leads TPE to propose choices tried before. Such a
+# proposal reuses the earlier trial's result and does not count towards `trials`; a sweep stops
+# once every choice was tried, or after this many proposals in a row repeated one.
+MAX_REPEATS = 20
+# Trials whose choices a new trial does not run again: their result stands, or (RUNNING)
+# another worker is computing it.
+_TRIED = ("COMPLETE", "PRUNED", "RUNNING")
+
+
+class RepeatsRunningTrial(RuntimeError):
+    """The proposal repeats a trial another worker is running: this one fails at once."""
 
 
 def open_storage(url: str) -> optuna.storages.BaseStorage | str:
@@ -167,12 +179,14 @@ def run_sweep(
     force: bool = False,
     reeval: bool = False,
     sampler_seed: int | None = None,
+    echo: Callable[[str], None] = print,
 ) -> optuna.Study:
     """Run (or continue) the suite's sweep; returns the optuna Study. Objective (`score_mean`):
     mean normalised score at the full budget over the cell's evaluation episodes (maximised);
     the score at every evaluation checkpoint is reported on the way, for the suite's pruner
-    (module docstring). `force` retrains and re-evaluates each trial's cell, `reeval`
-    re-evaluates it (the runner's meanings)."""
+    (module docstring). `trials` counts new choices: a proposal that repeats a tried one reuses
+    its result (`repeat_of`) and the sweep asks again (see MAX_REPEATS). `force` retrains and
+    re-evaluates each trial's cell, `reeval` re-evaluates it (the runner's meanings)."""
     import optuna
 
     spec = loaded.suite.sweep
@@ -199,8 +213,14 @@ def run_sweep(
     )
     sweep_run.log_params({f"space.{k}": v for k, v in spec.space.items()})
 
+    proposal: dict[str, bool] = {}
+
     def objective(trial: optuna.Trial) -> float:
         overrides = {k: trial.suggest_categorical(k, list(v)) for k, v in spec.space.items()}
+        earlier = repeated_trial(trial.study.get_trials(deepcopy=False), trial.number, overrides)
+        proposal["repeat"] = earlier is not None
+        if earlier is not None:
+            return _repeat(trial, earlier)
         try:
             trial_loaded = _trial_suite(loaded, overrides)
             cells = expand(trial_loaded)
@@ -288,10 +308,23 @@ def run_sweep(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         study.set_metric_names([METRIC])
+    wanted, ran, repeats = trials or spec.trials, 0, 0
     try:
-        study.optimize(
-            objective, n_trials=trials or spec.trials, catch=(RuntimeError,), callbacks=[export]
-        )
+        while ran < wanted:
+            if not untried(study, spec.space):
+                echo(f"{study.study_name}: every choice of the space was tried; stopping")
+                break
+            study.optimize(objective, n_trials=1, catch=(RuntimeError,), callbacks=[export])
+            if not proposal.get("repeat"):
+                ran, repeats = ran + 1, 0
+                continue
+            repeats += 1
+            if repeats >= MAX_REPEATS:
+                echo(
+                    f"{study.study_name}: the last {repeats} proposals all repeated tried "
+                    f"choices; stopping after {ran} new trials"
+                )
+                break
     finally:
         if created:  # a family the caller gave is the caller's to close
             shared[family].close()
@@ -303,17 +336,71 @@ def run_sweep(
     return study
 
 
+def repeated_trial(
+    trials: Sequence[optuna.trial.FrozenTrial], number: int, params: Mapping[str, Any]
+) -> optuna.trial.FrozenTrial | None:
+    """The first trial before trial `number` with the same choices whose result stands (or is
+    being computed), else None. A killed (FAIL) trial is no such trial: its retry runs."""
+    for t in trials:
+        if t.number < number and t.state.name in _TRIED and t.params == dict(params):
+            return t
+    return None
+
+
+def _repeat(trial: optuna.Trial, earlier: optuna.trial.FrozenTrial) -> float:
+    """Close `trial`, a repeat of `earlier`, with `earlier`'s outcome, computing nothing. It
+    reports no curve: the pruner's medians are over distinct choices."""
+    import optuna
+
+    trial.set_user_attr("repeat_of", earlier.number)
+    for name in ("cell_key", "pruned_at", "pruned_because"):
+        if name in earlier.user_attrs:
+            trial.set_user_attr(name, earlier.user_attrs[name])
+    if earlier.state.name == "RUNNING":
+        raise RepeatsRunningTrial(f"trial {trial.number} repeats running trial {earlier.number}")
+    if earlier.state.name == "PRUNED":
+        raise optuna.TrialPruned(f"repeats pruned trial {earlier.number}")
+    return float(earlier.value)
+
+
+def untried(study: optuna.Study, space: Mapping[str, Any]) -> int:
+    """How many choices of the (categorical) space no trial has tried or is running."""
+    tried = {
+        tuple(sorted(t.params.items()))
+        for t in study.get_trials(deepcopy=False)
+        if t.state.name in _TRIED and set(t.params) == set(space)
+    }
+    return math.prod(len(v) for v in space.values()) - len(tried)
+
+
+def _repeat_of(trials: Sequence[optuna.trial.FrozenTrial], t: optuna.trial.FrozenTrial) -> Any:
+    """The trial `t` repeats: its `repeat_of` attribute, or for a trial of a sweep from before
+    that attribute, an earlier trial with the same choices, state and value (a proposal that
+    found the earlier one's cell finished)."""
+    if "repeat_of" in t.user_attrs:
+        return t.user_attrs["repeat_of"]
+    if t.state.name not in ("COMPLETE", "PRUNED"):
+        return None
+    for e in trials:
+        if e.number < t.number and e.params == t.params and e.state == t.state:
+            if e.value == t.value and "repeat_of" not in e.user_attrs:
+                return e.number
+    return None
+
+
 def trials_frame(study: optuna.Study, space: Mapping[str, Any]) -> pd.DataFrame:
     """One row per trial: `trial`, `state` (COMPLETE / PRUNED / FAIL / RUNNING), one column per
     space field (the trial's choice), `value` (the objective, completed trials only),
     `pruned_at` (updates, for a trial stopped at a checkpoint), `pruned_because` (a trial that
     could not run, e.g. K does not fit the horizon) and `cell_key` (its cell under
-    `results/<suite>-sweep/`) and `retry_of` (the killed trial this one re-runs)."""
+    `results/<suite>-sweep/`), `retry_of` (the killed trial this one re-runs) and `repeat_of`
+    (the earlier trial whose choices and result this proposal repeated)."""
     import optuna
 
     retried = optuna.storages.RetryHeartbeatStaleTrialCallback.retried_trial_number
     rows = []
-    for t in study.trials:
+    every = study.get_trials(deepcopy=False)
+    for t in every:
         attrs = t.user_attrs
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
@@ -328,11 +415,13 @@ def trials_frame(study: optuna.Study, space: Mapping[str, Any]) -> pd.DataFrame:
                 "pruned_because": attrs.get("pruned_because", ""),
                 "cell_key": attrs.get("cell_key", ""),
                 "retry_of": retry_of,
+                "repeat_of": _repeat_of(every, t),
             }
         )
     columns = [
         "trial",
         *["state", *space, "value", "pruned_at", "pruned_because", "cell_key", "retry_of"],
+        "repeat_of",
     ]
     return pd.DataFrame(rows, columns=columns)
 

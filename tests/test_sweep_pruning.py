@@ -19,7 +19,7 @@ from hdbench.errors import ConfigError
 from hdbench.results import load_cell_records, load_episodes
 from hdbench.runner import Runner
 from hdbench.suites import Cell, expand, load_suite
-from hdbench.sweep import _trial_suite, run_sweep, study_name
+from hdbench.sweep import _trial_suite, repeated_trial, run_sweep, study_name, untried
 from hdbench.tracking import Tracker
 from tests.fixtures.fakes import FakeBackend, fake_factory, fake_key, quiet_runner
 
@@ -201,13 +201,40 @@ def test_a_pruned_trial_has_its_mlflow_run_with_the_curve_so_far(tmp_path):
 
 
 def test_a_cached_trial_reports_its_curve_and_counts_for_the_median(tmp_path):
-    # The same K three times: one computed cell, then two trials that find it finished. Their
-    # curves still reach Optuna, so they are the startup trials K = 8 is compared with.
+    # A new study over finished cells (another storage, same results): its trials find their
+    # cells done, train nothing, and still report their curves, so they are the startup
+    # trials K = 8 is compared with.
     suite = _sweep_suite(tmp_path)
-    study = _sweep(tmp_path, suite, [15, 15, 15, 8])
+    _sweep(tmp_path, suite, [15, 12, 10])
+    study = _sweep(tmp_path, suite, [15, 12, 10, 8], db="again.db")
     assert [t.state.name for t in study.trials] == ["COMPLETE"] * 3 + ["PRUNED"]
     assert all(sorted(t.intermediate_values) == [20, 40] for t in study.trials[:3])
     assert _fits(tmp_path, _cell(suite, 15)) == [(0, 20), (20, 40)]
+
+
+def test_a_repeated_choice_reuses_its_trial_and_is_not_counted(tmp_path, capsys):
+    suite = tmp_path / "sw.yaml"
+    suite.write_text(
+        (FIXTURES / "fake_suite.yaml").read_text()
+        + "sweep:\n  baseline: HD\n  env: maze2d-umaze\n  space: {K: [8, 10, 12, 15, 7]}\n"
+    )
+    # Five new choices asked for; two proposals repeat earlier ones (K = 7 does not fit).
+    study = _sweep(tmp_path, suite, [15, 15, 12, 10, 8, 8, 7], trials=5)
+    states = [t.state.name for t in study.trials]
+    assert states == ["COMPLETE"] * 4 + ["PRUNED"] * 3
+    repeat, pruned_repeat = study.trials[1], study.trials[5]
+    assert repeat.user_attrs["repeat_of"] == 0 and repeat.value == study.trials[0].value
+    # A repeat reports no curve (the medians are over distinct choices) and trains nothing.
+    assert not repeat.intermediate_values and not pruned_repeat.intermediate_values
+    assert _fits(tmp_path, _cell(suite, 15)) == [(0, 20), (20, 40)]
+    assert pruned_repeat.user_attrs["repeat_of"] == 4
+    assert pruned_repeat.user_attrs["pruned_at"] == 20
+    assert _fits(tmp_path, _cell(suite, 8)) == [(0, 20)]
+    assert repeated_trial(study.trials, 9, {"K": 12}).number == 2
+    # Every choice is tried: a further sweep stops instead of proposing repeats.
+    assert untried(study, {"K": [8, 10, 12, 15, 7]}) == 0
+    assert len(_sweep(tmp_path, suite, [], trials=3).trials) == 7
+    assert "every choice of the space was tried; stopping" in capsys.readouterr().out
 
 
 def test_no_pruner_trains_plain_cells_and_still_reports_curves(tmp_path):
@@ -349,29 +376,32 @@ def test_the_study_is_exported_to_results_and_rendered_in_the_report(tmp_path):
         + "sweep:\n  baseline: HD\n  env: maze2d-umaze\n  space: {K: [8, 10, 12, 15, 7]}\n"
     )
     folder = tmp_path / "results" / "fake-sweep"
-    # The last trial repeats the first's choice: it finds that cell finished, training nothing.
-    study = _sweep(tmp_path, suite, [15, 12, 10, 8, 7, 15], results=folder)
-    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE).set_index("K")
-    assert list(trials.index) == [15, 12, 10, 8, 7, 15]
-    assert list(trials["state"]) == ["COMPLETE"] * 3 + ["PRUNED"] * 2 + ["COMPLETE"]
+    # The second trial repeats the first's choice: it reuses that result, training nothing.
+    study = _sweep(tmp_path, suite, [15, 15, 12, 10, 8, 7], results=folder, trials=5)
+    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE)
+    assert list(trials["K"]) == [15, 15, 12, 10, 8, 7]
+    assert list(trials["state"]) == ["COMPLETE"] * 4 + ["PRUNED"] * 2
+    assert list(trials["repeat_of"].fillna(-1)) == [-1, 0, -1, -1, -1, -1]
+    trials = trials.set_index("K")
     assert trials.loc[8, "pruned_at"] == 20 and pd.isna(trials.loc[7, "pruned_at"])
     assert "K" in trials.loc[7, "pruned_because"]
     curves = pd.read_csv(folder / SWEEP_CURVES_FILE)
     by_trial = curves.groupby("trial")["updates"].apply(list).to_dict()
-    assert by_trial == {0: [20, 40], 1: [20, 40], 2: [20, 40], 3: [20], 5: [20, 40]}
+    assert by_trial == {0: [20, 40], 2: [20, 40], 3: [20, 40], 4: [20]}
     best = study.best_trial
 
     (tmp_path / "results" / "fake").mkdir()  # the suite itself has not run: only its sweep
     readme = render_report(suite, results_dir=tmp_path / "results" / "fake", out_dir=tmp_path / "r")
     text = readme.read_text()
     assert "## Sweep" in text
-    assert "- Trials: 6: 4 completed, 1 pruned at a checkpoint, 1 could not run" in text
+    assert "- Trials: 5: 3 completed, 1 pruned at a checkpoint, 1 could not run" in text
+    assert "0 failed; besides them, 1 proposal repeated a tried choice" in text
     assert f"- Best trial: #{best.number} (K = {best.params['K']}), score " in text
     # Three distinct configs ran 40 updates, the pruned one 20, of the 4 x 40 without pruning.
     assert "- Updates trained: 140 of the 160 that the distinct configs which ran" in text
     assert "pruned at 20 updates" in text
     table = pd.read_csv(tmp_path / "r" / "sweep_trials.csv")
-    assert len(table) == 6 and (tmp_path / "r" / "sweep_curves.png").is_file()
+    assert len(table) == 5 and (tmp_path / "r" / "sweep_curves.png").is_file()
 
 
 def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_path, monkeypatch):

@@ -5,7 +5,8 @@ study as tables, written by `hdbench sweep` after every trial) and the finished 
 under the same folder. It lists every trial (its choices, state, score at each evaluation
 checkpoint, final score with its s.e.), names the best completed trial, counts the pruned ones
 (stopped at a checkpoint, or unable to run), and says how many updates pruning saved against
-training every trial that ran to its full budget.
+training every trial that ran to its full budget. A proposal that repeated an earlier trial's
+choices (`repeat_of`) reused that trial's result: it is counted, not listed.
 """
 
 from __future__ import annotations
@@ -42,6 +43,15 @@ def _budget(loaded: LoadedSuite) -> int:
     return resolve_config(loaded, base, spec.env, spec.seed).train_steps
 
 
+def _read_trials(folder: Path) -> tuple[pd.DataFrame, int]:
+    """trials.csv without the proposals that repeated an earlier trial -> (trials, repeats)."""
+    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE, keep_default_na=False, na_values=[""])
+    if "repeat_of" not in trials.columns:  # a study exported before repeats were marked
+        return trials, 0
+    repeat = trials["repeat_of"].notna()
+    return trials[~repeat].reset_index(drop=True), int(repeat.sum())
+
+
 def trials_table(loaded: LoadedSuite, folder: Path) -> pd.DataFrame:
     """One row per trial: its choices, state, score (`score_mean`) at each checkpoint as
     columns named by updates, `final` (mean ± s.e. over the finished cell's episodes, else –)
@@ -50,7 +60,7 @@ def trials_table(loaded: LoadedSuite, folder: Path) -> pd.DataFrame:
     if loaded.suite.sweep is None or not trials_path.is_file():
         return pd.DataFrame()
     space = list(loaded.suite.sweep.space)
-    trials = pd.read_csv(trials_path, keep_default_na=False, na_values=[""])
+    trials, _ = _read_trials(folder)
     curves_path = folder / SWEEP_CURVES_FILE
     curves = (
         pd.read_csv(curves_path)
@@ -100,8 +110,9 @@ def _reason(error: str) -> str:
 def summary(loaded: LoadedSuite, folder: Path) -> dict[str, object]:
     """Counts for the section's text: trials, completed, pruned at a checkpoint, unable to
     run, failed, the best completed trial (row of trials.csv or None), and the updates trained
-    (per distinct cell) against those a sweep without pruning would train."""
-    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE, keep_default_na=False, na_values=[""])
+    (per distinct cell) against those a sweep without pruning would train, and `repeats`:
+    proposals that repeated a tried choice (in none of the other counts)."""
+    trials, repeats = _read_trials(folder)
     budget = _budget(loaded)
     complete = trials[trials["state"] == "COMPLETE"]
     at_checkpoint = trials[(trials["state"] == "PRUNED") & trials["pruned_at"].notna()]
@@ -122,6 +133,7 @@ def summary(loaded: LoadedSuite, folder: Path) -> dict[str, object]:
         "pruned_at_checkpoint": len(at_checkpoint),
         "unable": len(unable),
         "failed": int((trials["state"] == "FAIL").sum()),
+        "repeats": repeats,
         "best": best,
         "budget": budget,
         "updates_trained": trained,
@@ -137,7 +149,7 @@ def curves_figure(loaded: LoadedSuite, folder: Path, path: Path) -> Path | None:
     curves = pd.read_csv(curves_path)
     if curves.empty:
         return None
-    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE, keep_default_na=False, na_values=[""])
+    trials, _ = _read_trials(folder)
     info = summary(loaded, folder)
     best = None if info["best"] is None else int(info["best"]["trial"])
     space = list(loaded.suite.sweep.space) if loaded.suite.sweep else []
@@ -207,7 +219,14 @@ def section(
         "",
         f"- Trials: {info['trials']}: {info['complete']} completed, "
         f"{info['pruned_at_checkpoint']} pruned at a checkpoint, {info['unable']} could not "
-        f"run (pruned before training), {info['failed']} failed.",
+        f"run (pruned before training), {info['failed']} failed"
+        + (
+            f"; besides them, {info['repeats']} "
+            + ("proposal" if info["repeats"] == 1 else "proposals")
+            + " repeated a tried choice and reused its result (not listed)."
+            if info["repeats"]
+            else "."
+        ),
         best_line,
         f"- Updates trained: {info['updates_trained']} of the {info['updates_unpruned']} that "
         f"the distinct configs which ran would train without pruning ({share:.0%} saved).",
