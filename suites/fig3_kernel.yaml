@@ -40,3 +40,7 @@ figures:
   - {kind: param, field: kernel_size,
      labels: [Diffuser-KS5, Diffuser-KS13, Diffuser-KS19, Diffuser-KS25, Diffuser-KS31]}
   - {kind: budget}
+notes:
+  - "Caveat: one training seed, U-Maze only, 8k updates (the paper: 2M), 100 episodes per cell on env seeds 0-99 shared by every column (the claims are paired). Diffuser-KS5, SD and HD are Table 1's cells, copied from results/table1_maze2d (same cell keys); Multi2D evaluates the Maze2D models, so each kernel trains one model."
+  - "Finding (kernel 13): at 8k updates kernel 13 scores below kernel 5 on both panels (claims table), not above it as in the paper. Both kernels' budget curves stay near 0-10 up to 4k updates and jump by 8k (kernel 5 to 119.4, kernel 13 to 105.9), so at 8k the larger, slower-to-train kernel may only be behind in learning; not tested (a longer budget for both kernels would test it)."
+  - "Compute (one thread per cell): kernel 13 trained in 4,211 s (52.5 s per 100 updates, beside a sweep on the other core) and took 212 s + 215 s to evaluate (Maze2D, Multi2D); table1_maze2d's kernel-5 model records 23.1 s per 100 updates, measured on an earlier machine. The copied cells cost nothing here."
