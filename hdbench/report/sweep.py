@@ -210,7 +210,8 @@ def section(
         "## Sweep",
         "",
         f"Optuna study `{loaded.name}-sweep`: {spec.baseline} on {spec.env}, training seed "
-        f"{spec.seed}, over {space}; TPE sampler (seed {spec.seed}); objective `{METRIC}` (the "
+        f"{spec.seed}, over {space}; TPE sampler (seed {spec.seed}; worker i of a parallel sweep: "
+        f"{spec.seed} + 1000 (i + 1)); objective `{METRIC}` (the "
         f"mean score at the full budget of {info['budget']} updates, maximised) on validation "
         f"episodes (env seeds from {first_seed:,}, none of them the episodes this report's "
         f"tables show); pruner "
