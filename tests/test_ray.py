@@ -160,7 +160,8 @@ def test_cli_ray_flags_need_the_ray_executor(capsys):
 
 def test_sweep_trials_run_in_parallel_on_ray(tmp_path, ray_cluster):
     # Optuna's own parallel mode: two Ray workers ask one study (sqlite here, one machine) for
-    # trials; each trial is an ordinary cell, computed once even when both propose the same K.
+    # trials; each trial is an ordinary cell, computed once even when both propose the same K
+    # (a repeat of a finished trial reuses it, of a running one fails at once).
     import optuna
 
     from hdbench.executors.ray_executor import RayExecutor, sweep_on_ray
@@ -177,10 +178,13 @@ def test_sweep_trials_run_in_parallel_on_ray(tmp_path, ray_cluster):
     )
     sweep_on_ray(RayExecutor(), loaded, trials=4, workers=2, storage=storage, runner=runner)
     study = optuna.load_study(study_name="fake-sweep", storage=storage)
-    assert len(study.trials) == 4
-    assert {t.state.name for t in study.trials} <= {"COMPLETE", "PRUNED"}
+    new = [t for t in study.trials if "repeat_of" not in t.user_attrs]
+    # Four new choices asked of a space of three: the workers stop once all three are tried.
+    assert sorted(t.params["K"] for t in new) == [5, 8, 15]
+    assert {t.state.name for t in new} <= {"COMPLETE", "PRUNED"}
+    assert all(t.state.name != "FAIL" or "repeat_of" in t.user_attrs for t in study.trials)
     records = list((tmp_path / "results" / "cells").glob("*.json"))
-    distinct_k = {t.params["K"] for t in study.trials if t.state.name == "COMPLETE"}
+    distinct_k = {t.params["K"] for t in new if t.state.name == "COMPLETE"}
     assert len(records) == len(distinct_k)  # one cell per distinct trial config, never twice
     # Each model folder was trained by one process only (the fake logs each training run).
     for log in (tmp_path / "models").glob("*/updates_log.txt"):

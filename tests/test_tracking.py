@@ -112,7 +112,10 @@ def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
         progress=False,
     )
     states = {t.state.name for t in study.trials}
-    assert len(study.trials) == 4 and "COMPLETE" in states
+    # Four new choices asked of a space of three: the sweep stops once all three are tried
+    # (proposals that repeated one reuse its result and are no new trials).
+    new = [t for t in study.trials if "repeat_of" not in t.user_attrs]
+    assert sorted(t.params["K"] for t in new) == [7, 8, 15] and "COMPLETE" in states
     # K=7 does not fit horizon 120: pruned with the reason, never trained.
     for t in study.trials:
         if t.params["K"] == 7:
@@ -122,8 +125,8 @@ def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
     runs = mlflow.search_runs([exp.experiment_id])
     sweep_id = runs.loc[runs["tags.hdbench.role"] == "sweep", "run_id"].iloc[0]
     trials = runs[runs["tags.hdbench.role"] == "trial"]
-    # A run per trial that got as far as a cell (the K=7 ones never did).
-    assert len(trials) == sum("pruned_because" not in t.user_attrs for t in study.trials)
+    # A run per new trial that got as far as a cell (the K=7 one never did).
+    assert len(trials) == sum("pruned_because" not in t.user_attrs for t in new) == 2
     assert set(trials["tags.mlflow.parentRunId"]) == {sweep_id}
     assert trials["metrics.score_mean"].notna().all()
     # Each holds its params, its score curve (one point per evaluation checkpoint) and, once
