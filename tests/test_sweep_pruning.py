@@ -402,6 +402,12 @@ def test_the_study_is_exported_to_results_and_rendered_in_the_report(tmp_path):
     assert "pruned at 20 updates" in text
     table = pd.read_csv(tmp_path / "r" / "sweep_trials.csv")
     assert len(table) == 5 and (tmp_path / "r" / "sweep_curves.png").is_file()
+    # A study exported while a worker still runs a trial says so.
+    running = pd.read_csv(folder / SWEEP_TRIALS_FILE)
+    running.loc[len(running)] = {"trial": 6, "state": "RUNNING", "K": 12, "cell_key": "x"}
+    running.to_csv(folder / SWEEP_TRIALS_FILE, index=False)
+    readme = render_report(suite, results_dir=tmp_path / "results" / "fake", out_dir=tmp_path / "r")
+    assert "0 failed, 1 still running when exported; besides them" in readme.read_text()
 
 
 def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_path, monkeypatch):

@@ -109,9 +109,10 @@ def _reason(error: str) -> str:
 
 def summary(loaded: LoadedSuite, folder: Path) -> dict[str, object]:
     """Counts for the section's text: trials, completed, pruned at a checkpoint, unable to
-    run, failed, the best completed trial (row of trials.csv or None), and the updates trained
-    (per distinct cell) against those a sweep without pruning would train, and `repeats`:
-    proposals that repeated a tried choice (in none of the other counts)."""
+    run, failed, running (when the study was exported), the best completed trial (row of
+    trials.csv or None), the updates trained (per distinct cell) against those a sweep without
+    pruning would train, and `repeats`: proposals that repeated a tried choice (in none of the
+    other counts)."""
     trials, repeats = _read_trials(folder)
     budget = _budget(loaded)
     complete = trials[trials["state"] == "COMPLETE"]
@@ -133,6 +134,7 @@ def summary(loaded: LoadedSuite, folder: Path) -> dict[str, object]:
         "pruned_at_checkpoint": len(at_checkpoint),
         "unable": len(unable),
         "failed": int((trials["state"] == "FAIL").sum()),
+        "running": int((trials["state"] == "RUNNING").sum()),
         "repeats": repeats,
         "best": best,
         "budget": budget,
@@ -221,6 +223,7 @@ def section(
         f"- Trials: {info['trials']}: {info['complete']} completed, "
         f"{info['pruned_at_checkpoint']} pruned at a checkpoint, {info['unable']} could not "
         f"run (pruned before training), {info['failed']} failed"
+        + (f", {info['running']} still running when exported" if info["running"] else "")
         + (
             f"; besides them, {info['repeats']} "
             + ("proposal" if info["repeats"] == 1 else "proposals")
