@@ -167,6 +167,7 @@ class CellRun:
     def log_dataset(self, name: str, digest: str, source: str, context: str = "training") -> None:
         """The training data as an MLflow dataset input (the UI's Datasets column)."""
         from mlflow.entities import Dataset, DatasetInput, InputTag
+        from mlflow.exceptions import MlflowException
 
         dataset = Dataset(
             name=name,
@@ -175,7 +176,13 @@ class CellRun:
             source=json.dumps({"dataset_id": source}),
         )
         tags = [InputTag("mlflow.data.context", context)]
-        self.client.log_inputs(self.run_id, datasets=[DatasetInput(dataset, tags=tags)])
+        inputs = [DatasetInput(dataset, tags=tags)]
+        try:
+            self.client.log_inputs(self.run_id, datasets=inputs)
+        except MlflowException:
+            # Processes logging one new dataset into one experiment at once race on its row
+            # (unique per experiment, name and digest): the loser's retry finds the row made.
+            self.client.log_inputs(self.run_id, datasets=inputs)
 
     def end(self, status: str = "FINISHED") -> None:
         self.flush()

@@ -140,3 +140,29 @@ def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
         if row["tags.hdbench.trial_state"] == "COMPLETE":
             assert row["metrics.final_score"] == pytest.approx(values[int(row["params.trial"])])
             assert row["status"] == "FINISHED"
+
+
+def test_a_dataset_input_lost_to_a_concurrent_process_is_logged_on_retry(tmp_path):
+    # Two processes logging one new dataset into one experiment race on its row; the loser's
+    # insert fails (UNIQUE constraint). Simulated: the other process's run logs the dataset
+    # just before this one's first insert, which then fails as the real race does.
+    from mlflow.exceptions import MlflowException
+
+    tracker = Tracker(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    other = tracker.start_run("race", run_name="other", tags={})
+    mine = tracker.start_run("race", run_name="mine", tags={})
+    real = mine.client.log_inputs
+    calls = []
+
+    def lose_the_race_once(run_id, datasets):
+        calls.append(run_id)
+        if len(calls) == 1:
+            other.log_dataset("hdbench/d-v1", "abc", "hdbench/d-v1")
+            raise MlflowException("UNIQUE constraint failed: datasets.experiment_id, ...")
+        return real(run_id, datasets=datasets)
+
+    mine.client = type("Client", (), {"log_inputs": staticmethod(lose_the_race_once)})()
+    mine.log_dataset("hdbench/d-v1", "abc", "hdbench/d-v1")
+    assert calls == [mine.run_id, mine.run_id]
+    run = mlflow.MlflowClient(tracker.uri).get_run(mine.run_id)
+    assert [d.dataset.name for d in run.inputs.dataset_inputs] == ["hdbench/d-v1"]
