@@ -335,13 +335,16 @@ def test_staged_training_gives_the_plain_results(tmp_path):
     assert _fits(tmp_path, planner) == [(0, 20), (20, 40), (40, 20), (40, 40)]
 
 
-def test_the_sweep_command_prints_the_study_and_how_to_browse_it(tmp_path, monkeypatch, capsys):
+def _cli_sweeps_with_fakes(monkeypatch, tmp_path: Path) -> list[dict]:
+    """Make `hdbench sweep` run its trials on the fakes under `tmp_path`; -> the keyword
+    arguments of each run_sweep call the command makes, as they arrive."""
     import hdbench.sweep
-    from hdbench.cli import main
 
+    calls: list[dict] = []
     real = hdbench.sweep.run_sweep
 
     def with_fakes(loaded, **kwargs):
+        calls.append(kwargs)
         return real(
             loaded,
             **kwargs,
@@ -353,6 +356,13 @@ def test_the_sweep_command_prints_the_study_and_how_to_browse_it(tmp_path, monke
         )
 
     monkeypatch.setattr(hdbench.sweep, "run_sweep", with_fakes)
+    return calls
+
+
+def test_the_sweep_command_prints_the_study_and_how_to_browse_it(tmp_path, monkeypatch, capsys):
+    from hdbench.cli import main
+
+    _cli_sweeps_with_fakes(monkeypatch, tmp_path)
     storage = f"sqlite:///{tmp_path / 'optuna.db'}"
     suite = _sweep_suite(tmp_path)
     assert main(["sweep", str(suite), "--storage", storage, "--no-mlflow", "--trials", "2"]) == 0
@@ -482,26 +492,10 @@ def test_reevaluating_a_finished_sweep_never_prunes_a_finished_trial(tmp_path):
 
 
 def test_local_workers_of_one_study_propose_from_their_own_seeds(tmp_path, monkeypatch, capsys):
-    import hdbench.sweep
     from hdbench.cli import main
     from hdbench.sweep import worker_seed
 
-    seeds = []
-    real = hdbench.sweep.run_sweep
-
-    def with_fakes(loaded, **kwargs):
-        seeds.append(kwargs["sampler_seed"])
-        return real(
-            loaded,
-            **kwargs,
-            families={"maze2d": KScoredBackend()},
-            planner_factory=fake_factory,
-            results_dir=tmp_path / "results",
-            model_root=tmp_path / "models",
-            progress=False,
-        )
-
-    monkeypatch.setattr(hdbench.sweep, "run_sweep", with_fakes)
+    calls = _cli_sweeps_with_fakes(monkeypatch, tmp_path)
     storage = f"sqlite:///{tmp_path / 'optuna.db'}"
     suite = _sweep_suite(tmp_path)
     base = ["sweep", str(suite), "--storage", storage, "--no-mlflow", "--trials", "1"]
@@ -509,6 +503,7 @@ def test_local_workers_of_one_study_propose_from_their_own_seeds(tmp_path, monke
         assert main(base + worker) == 0
     loaded = load_suite(suite)
     # One process alone keeps the suite's seed; each worker of a shared study has its own.
+    seeds = [kwargs["sampler_seed"] for kwargs in calls]
     assert seeds == [None, worker_seed(loaded, 0), worker_seed(loaded, 1)]
     assert len({loaded.suite.sweep.seed, *seeds[1:]}) == 3
     # The three processes added their trials to the one study.
