@@ -243,15 +243,9 @@ def _cmd_ui(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from hdbench.errors import ConfigError
+    from hdbench.study_tables import METRIC, export_trials
     from hdbench.suites import load_suite
-    from hdbench.sweep import (
-        METRIC,
-        default_storage,
-        export_trials,
-        run_sweep,
-        study_name,
-        worker_seed,
-    )
+    from hdbench.sweep import default_storage, run_sweep, study_name, worker_seed
     from hdbench.tracking import Tracker
 
     loaded = load_suite(args.suite)

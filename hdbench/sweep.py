@@ -13,8 +13,9 @@ seeds start at `sweep.eval_seed` (default: the suite's eval_seed + 1,000,000), a
 seeds would overlap the reported ones stops with a ConfigError before its first trial.
 
 The study's trials are also written to `results/<suite>-sweep/trials.csv` after every trial
-(`trials_frame`), so the sweep's report renders from `results/` alone (optuna.db is not committed)
-and a killed sweep leaves the trials it finished.
+(`study_tables.trials_frame`), so the sweep's report renders from `results/` alone (optuna.db is
+not committed) and a killed sweep leaves the trials it finished. A sweep whose storage has no
+such study (a fresh clone) restores it from those files first, and continues it.
 
 Pruning (`sweep.pruner`, default `median`). The trial's score at each evaluation checkpoint is
 reported to Optuna as soon as it is evaluated (`trial.report(score_mean, step=updates)`; the
@@ -28,30 +29,28 @@ trials train as plain cells and their curves are reported once they finish.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pandas as pd
+from filelock import FileLock
 
 from hdbench import families as family_registry
 from hdbench.errors import ConfigError
 from hdbench.families.base import EnvFamily
 from hdbench.paths import project_root
-from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE, ResultStore
+from hdbench.results import SWEEP_TRIALS_FILE, ResultStore
 from hdbench.runner import PlannerFactory, Runner, default_results_dir
 from hdbench.stats import mean_se
+from hdbench.study_tables import METRIC, export_trials, restore_study
 from hdbench.suites import Baseline, Cell, LoadedSuite, expand
 from hdbench.suites.schema import VALIDATION_SEED_OFFSET, SweepSpec
 from hdbench.tracking import CellRun, Tracker
 
 if TYPE_CHECKING:  # optuna is imported when a sweep runs, not with this module
     import optuna
-
-# The study's objective, as the dashboard names it: a trial's mean normalised score.
-METRIC = "score_mean"
 
 
 def default_storage(root: Path | None = None) -> str:
@@ -303,6 +302,12 @@ def run_sweep(
         ),
         pruner=make_pruner(spec),
     )
+    restored = _restore_once(study, spec.space, results_dir)
+    if restored:
+        echo(
+            f"{study.study_name}: its storage had no trials; restored {restored} from "
+            f"{results_dir / SWEEP_TRIALS_FILE} (trials running at export are retried)"
+        )
     # The objective's name for the dashboard; Optuna flags the call experimental, which is no
     # news to a user running a sweep.
     with warnings.catch_warnings():
@@ -334,6 +339,18 @@ def run_sweep(
         sweep_run.log_params({f"best.{k}": v for k, v in study.best_params.items()})
     sweep_run.end("FINISHED")
     return study
+
+
+def _restore_once(study: optuna.Study, space: Mapping[str, Any], results_dir: Path) -> int:
+    """Restore the committed trials into a study with none (see `restore_study`), under a
+    lock on the results folder so workers starting together on a fresh storage restore once."""
+    folder = Path(results_dir)
+    if study.get_trials(deepcopy=False) or not (folder / SWEEP_TRIALS_FILE).is_file():
+        return 0
+    with FileLock(str(folder / ".restore.lock")):
+        if study.get_trials(deepcopy=False):  # another worker restored it meanwhile
+            return 0
+        return restore_study(study, space, folder, max_retry=MAX_RETRY)
 
 
 def repeated_trial(
@@ -371,85 +388,6 @@ def untried(study: optuna.Study, space: Mapping[str, Any]) -> int:
         if t.state.name in _TRIED and set(t.params) == set(space)
     }
     return math.prod(len(v) for v in space.values()) - len(tried)
-
-
-def _repeat_of(trials: Sequence[optuna.trial.FrozenTrial], t: optuna.trial.FrozenTrial) -> Any:
-    """The trial `t` repeats: its `repeat_of` attribute, or for a trial of a sweep from before
-    that attribute, an earlier trial with the same choices, state and value (a proposal that
-    found the earlier one's cell finished)."""
-    if "repeat_of" in t.user_attrs:
-        return t.user_attrs["repeat_of"]
-    if t.state.name not in ("COMPLETE", "PRUNED"):
-        return None
-    for e in trials:
-        if e.number < t.number and e.params == t.params and e.state == t.state:
-            if e.value == t.value and "repeat_of" not in e.user_attrs:
-                return e.number
-    return None
-
-
-def trials_frame(study: optuna.Study, space: Mapping[str, Any]) -> pd.DataFrame:
-    """One row per trial: `trial`, `state` (COMPLETE / PRUNED / FAIL / RUNNING), one column per
-    space field (the trial's choice), `value` (the objective, completed trials only),
-    `pruned_at` (updates, for a trial stopped at a checkpoint), `pruned_because` (a trial that
-    could not run, e.g. K does not fit the horizon) and `cell_key` (its cell under
-    `results/<suite>-sweep/`), `retry_of` (the killed trial this one re-runs) and `repeat_of`
-    (the earlier trial whose choices and result this proposal repeated)."""
-    import optuna
-
-    retried = optuna.storages.RetryHeartbeatStaleTrialCallback.retried_trial_number
-    rows = []
-    every = study.get_trials(deepcopy=False)
-    for t in every:
-        attrs = t.user_attrs
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-            retry_of = retried(t)
-        rows.append(
-            {
-                "trial": t.number,
-                "state": t.state.name,
-                **{k: t.params.get(k) for k in space},
-                "value": t.value,
-                "pruned_at": attrs.get("pruned_at"),
-                "pruned_because": attrs.get("pruned_because", ""),
-                "cell_key": attrs.get("cell_key", ""),
-                "retry_of": retry_of,
-                "repeat_of": _repeat_of(every, t),
-            }
-        )
-    columns = [
-        "trial",
-        *["state", *space, "value", "pruned_at", "pruned_because", "cell_key", "retry_of"],
-        "repeat_of",
-    ]
-    return pd.DataFrame(rows, columns=columns)
-
-
-def curves_frame(study: optuna.Study) -> pd.DataFrame:
-    """Every trial's intermediate values: columns `trial`, `updates`, `score_mean`."""
-    rows = [
-        {"trial": t.number, "updates": int(step), METRIC: value}
-        for t in study.trials
-        for step, value in sorted(t.intermediate_values.items())
-    ]
-    return pd.DataFrame(rows, columns=["trial", "updates", METRIC])
-
-
-def export_trials(study: optuna.Study, space: Mapping[str, Any], results_dir: Path) -> Path:
-    """Write `trials_frame` to `results_dir/trials.csv` and `curves_frame` to
-    `trial_curves.csv` beside it (each atomically); returns the trials file's path."""
-    folder = Path(results_dir)
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, frame in (
-        (SWEEP_TRIALS_FILE, trials_frame(study, space)),
-        (SWEEP_CURVES_FILE, curves_frame(study)),
-    ):
-        # Ray workers of one study export side by side: each writes its own temporary file.
-        tmp = folder / f"{name}.{os.getpid()}.tmp"
-        frame.to_csv(tmp, index=False)
-        tmp.replace(folder / name)
-    return folder / SWEEP_TRIALS_FILE
 
 
 def _report(

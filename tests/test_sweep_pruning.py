@@ -512,3 +512,52 @@ def test_local_workers_of_one_study_propose_from_their_own_seeds(tmp_path, monke
     for bad in (["--worker", "-1"], ["--worker", "0", "--executor", "ray"]):
         assert main(base + bad) == 2
         assert "hdbench: error: --worker" in capsys.readouterr().err
+
+
+def test_a_sweep_without_its_study_database_continues_the_committed_trials(tmp_path, capsys):
+    """A fresh clone has results/<suite>-sweep/trials.csv but no optuna.db: the sweep restores
+    the study from the tables (numbers, choices, states, values, curves, attributes), retries a
+    trial that was running at export, and its next export keeps every committed row."""
+    from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE
+    from hdbench.study_tables import restore_study, trials_frame
+
+    suite = _sweep_suite(tmp_path)
+    folder = tmp_path / "results"
+    _sweep(tmp_path, suite, [15, 15, 12, 10, 8], trials=4, results=folder)
+    committed = pd.read_csv(folder / SWEEP_TRIALS_FILE)
+    assert list(committed["state"]) == ["COMPLETE"] * 4 + ["PRUNED"]
+    # Trial 3's process was killed after an export that caught it running (a session ended).
+    committed.loc[3, ["state", "value"]] = ["RUNNING", None]
+    committed.to_csv(folder / SWEEP_TRIALS_FILE, index=False)
+    curves = pd.read_csv(folder / SWEEP_CURVES_FILE)
+
+    study = _sweep(tmp_path, suite, [], db="fresh.db", trials=1, results=folder)
+    assert "restored 5 from" in capsys.readouterr().out
+    after = pd.read_csv(folder / SWEEP_TRIALS_FILE)
+    keep = ["trial", "K", "value", "pruned_at", "cell_key", "repeat_of"]
+    pd.testing.assert_frame_equal(after.loc[:4, keep], committed[keep])
+    assert list(after["state"]) == ["COMPLETE"] * 3 + ["FAIL", "PRUNED", "COMPLETE"]
+    # The retry re-ran trial 3's choice (its cell had finished: nothing was trained again).
+    assert after.loc[5, "retry_of"] == 3 and after.loc[5, "K"] == 10
+    assert _fits(tmp_path, _cell(suite, 10)) == [(0, 20), (20, 40)]
+    # The committed curves are the study's again, the retry's beside them.
+    restored_curves = pd.read_csv(folder / SWEEP_CURVES_FILE)
+    pd.testing.assert_frame_equal(restored_curves[restored_curves["trial"] < 5], curves)
+    assert set(restored_curves["trial"]) == {0, 2, 3, 4, 5}
+    assert study.best_value == after["value"].max()
+    # The sampler knows every choice was tried: the next sweep proposes nothing new.
+    assert untried(study, {"K": [8, 10, 12, 15]}) == 0
+
+    # Restoring needs the space it ran in, and an empty study.
+    empty = optuna.create_study(direction="maximize")
+    with pytest.raises(ConfigError, match=r"trials.csv: trial 4 has K = 8, not among"):
+        restore_study(empty, {"K": [10, 12, 15]}, folder)
+    assert restore_study(empty, {"K": [8, 10, 12, 15]}, tmp_path / "nothing") == 0
+    with pytest.raises(ValueError, match="needs an empty study"):
+        restore_study(study, {"K": [8, 10, 12, 15]}, folder)
+    assert len(trials_frame(study, {"K": [8]})) == 6
+    # A file that is not a study's export names what it lacks.
+    (tmp_path / "bad").mkdir()
+    committed.drop(columns="state").to_csv(tmp_path / "bad" / SWEEP_TRIALS_FILE, index=False)
+    with pytest.raises(ConfigError, match=r"trials.csv: no column \['state'\]"):
+        restore_study(empty, {"K": [8, 10, 12, 15]}, tmp_path / "bad")
