@@ -153,6 +153,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         train_only=args.train_only,
         tracker=tracker,
         parallel_components=args.parallel_levels,
+        slow_bf16=args.slow_bf16,
     )
     summary = _executor(args).run(runner)
     print(f"{loaded.name}: {summary}; results in {runner.store.root}")
@@ -281,6 +282,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             tracker=tracker,
             force=args.force,
             reeval=args.reeval,
+            slow_bf16=args.slow_bf16,
         )
         trials = args.trials or loaded.suite.sweep.trials
         sweep_on_ray(
@@ -296,6 +298,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             tracker=tracker,
             force=args.force,
             reeval=args.reeval,
+            slow_bf16=args.slow_bf16,
             sampler_seed=None if args.worker is None else worker_seed(loaded, args.worker),
         )
     done = [t for t in study.trials if t.value is not None]
@@ -321,7 +324,9 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     loaded = load_suite("demo")
     _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)
-    summary = Runner(loaded, force=args.force, reeval=args.reeval, tracker=tracker).run()
+    summary = Runner(
+        loaded, force=args.force, reeval=args.reeval, tracker=tracker, slow_bf16=args.slow_bf16
+    ).run()
     readme = render_report(loaded.path)
     if tracker.enabled:
         _log_report(readme, loaded.name)
@@ -521,6 +526,12 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
             help="re-evaluate finished cells from their stored checkpoints (no training)",
         )
         p.add_argument("--no-mlflow", action="store_true", help="do not log to MLflow")
+        p.add_argument(
+            "--slow-bf16",
+            action="store_true",
+            help="train bf16 recipes even on a CPU without native bf16 (AVX512-BF16 / AMX), "
+            "where torch emulates it ~10x slower than fp32; without it such cells fail at once",
+        )
         p.add_argument(
             "--threads",
             type=int,

@@ -60,6 +60,7 @@ from tqdm.auto import tqdm
 from hdbench import families as family_registry
 from hdbench.errors import ConfigError
 from hdbench.families.base import DatasetInfo, DatasetSpec, EnvFamily
+from hdbench.models.precision import NATIVE_BF16_FLAGS, native_bf16
 from hdbench.paths import project_root
 from hdbench.planners.config import PlannerConfig
 from hdbench.planners.interfaces import Policy
@@ -206,6 +207,7 @@ class Runner:
         echo: Callable[[str], None] = print,
         on_evaluated: EvaluatedCallback | None = None,
         parallel_components: bool = False,
+        slow_bf16: bool = False,
     ) -> None:
         if force and reeval:
             raise ConfigError(
@@ -239,6 +241,8 @@ class Runner:
         self.on_evaluated = on_evaluated
         # HD's two levels train at once, one process each (sharing this process's threads).
         self.parallel_components = parallel_components
+        # Train a bf16 recipe on a CPU that emulates bf16 (see _check_precision) all the same.
+        self.slow_bf16 = slow_bf16
         self._datasets: dict[tuple[str, DatasetSpec], DatasetInfo] = {}
         # Model folders this runner retrained under `force` (never removed twice in one run).
         self._retrained: set[str] = set()
@@ -673,6 +677,7 @@ class Runner:
         record: dict[str, Any],
     ) -> None:
         assert cell.config is not None
+        self._check_precision(cell, planner)
         if self.force:
             self._restart_models(keys)
         episodes = self.family(cell.family).episodes(info)
@@ -694,6 +699,23 @@ class Runner:
             loss = numbers.get("final_loss")
             if loss is not None and not math.isfinite(float(loss)):
                 raise CellFailed(f"component {comp!r} ended training with loss {loss}")
+
+    def _check_precision(self, cell: Cell, planner: Any) -> None:
+        """CellFailed, before any training, for a bf16 recipe on a CPU without native bf16:
+        torch emulates it there, ~10x slower than fp32 (hdbench.models.precision), so a
+        cpu-tier Diffuser meant for hours would train for days. `slow_bf16` trains it anyway."""
+        assert cell.config is not None
+        device = str(getattr(planner, "device", "cpu"))
+        if not cell.config.bf16 or self.slow_bf16 or native_bf16(device) is not False:
+            return
+        raise CellFailed(
+            f"{cell.label} trains with bf16: true (suites/tiers.yaml, tier {cell.tier!r}, or "
+            f"the baseline's overrides in {self.loaded.path}), and this CPU has no native bf16 "
+            f"({'/'.join(sorted(NATIVE_BF16_FLAGS))} absent from /proc/cpuinfo): torch emulates "
+            "it, ~10x slower than fp32 (bench/unet.py measures both). Either add `bf16: false` "
+            "to the baseline's overrides (fp32 cells, with keys of their own) or pass "
+            "--slow-bf16 to train the recipe as it is"
+        )
 
     def _evaluate(
         self, cell: Cell, info: DatasetInfo, policy: Policy, updates: int, run: CellRun

@@ -177,6 +177,7 @@ def run_sweep(
     progress: bool = True,
     force: bool = False,
     reeval: bool = False,
+    slow_bf16: bool = False,
     sampler_seed: int | None = None,
     echo: Callable[[str], None] = print,
 ) -> optuna.Study:
@@ -185,7 +186,8 @@ def run_sweep(
     the score at every evaluation checkpoint is reported on the way, for the suite's pruner
     (module docstring). `trials` counts new choices: a proposal that repeats a tried one reuses
     its result (`repeat_of`) and the sweep asks again (see MAX_REPEATS). `force` retrains and
-    re-evaluates each trial's cell, `reeval` re-evaluates it (the runner's meanings)."""
+    re-evaluates each trial's cell, `reeval` re-evaluates it, `slow_bf16` trains a bf16 recipe
+    on a CPU that emulates bf16 (the runner's meanings)."""
     import optuna
 
     spec = loaded.suite.sweep
@@ -255,6 +257,7 @@ def run_sweep(
             progress=progress,
             force=force,
             reeval=reeval,
+            slow_bf16=slow_bf16,
             # Without a pruner the cell runs as a plain cell, in one fit to its budget.
             on_evaluated=None if spec.pruner == "none" else on_evaluated,
         )

@@ -1,7 +1,9 @@
 # The demo: HD vs Diffuser on Maze2D U-Maze after 1k updates, at the cpu tier's recipe, end to end
 # in minutes (data, training, evaluation, report, MLflow). A model's key leaves out its budget, so
-# these are the first 1k updates of Table 1's models (same data, config and seed): a later
-# `hdbench run table1_maze2d` continues them instead of starting again.
+# HD's model is the first 1k updates of Table 1's (same data, config and seed): a later
+# `hdbench run table1_maze2d` continues it instead of starting again. Diffuser trains in fp32,
+# not the tier's bf16, so the demo runs in minutes on CPUs that emulate bf16 too (README, "bf16
+# and your CPU"); its model is the demo's own.
 name: demo
 description: "HD vs Diffuser on Maze2D U-Maze after 1k updates (cpu-tier recipe, one seed)"
 tier: cpu
@@ -9,7 +11,7 @@ envs: [maze2d-umaze]
 seeds: [0]
 eval_checkpoints: [0.5, 1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser, overrides: {train_steps: 1000}}
+  - {label: Diffuser, planner: diffuser, overrides: {train_steps: 1000, bf16: false}}
   - {label: HD, planner: hd, overrides: {train_steps: 1000}}
 references: [expert, random, straight]
 paper_source: "Table 1 (after 2M updates)"

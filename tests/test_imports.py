@@ -103,7 +103,7 @@ LAYERS = [
     ("hdbench.models", "hdbench.data"),
     ("hdbench.planners", "hdbench.families"),
     ("hdbench.suites",),
-    ("hdbench.results", "hdbench.tracking", "hdbench.migrate"),
+    ("hdbench.results", "hdbench.study_tables", "hdbench.tracking", "hdbench.migrate"),
     ("hdbench.runner", "hdbench.report"),
     ("hdbench.sweep", "hdbench.executors"),
     ("hdbench.cli",),

@@ -314,3 +314,47 @@ def test_parallel_components_reach_the_planners_fit(tmp_path):
     plain.planner_factory = factory
     plain.run()
     assert all(not p.fit_parallel for p in built if hasattr(p, "fit_parallel"))
+
+
+def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monkeypatch):
+    # On an AVX2-only CPU torch emulates bf16 (~10x slower than fp32): a bf16 cell fails before
+    # it trains, saying how to go on; --slow-bf16 trains it as the recipe says.
+    import hdbench.runner
+
+    suite = tmp_path / "bf16.yaml"
+    text = (FIXTURES / "fake_suite.yaml").read_text()
+    suite.write_text(
+        text.replace(
+            "checkpoint_every: 10}}\n  - {label: HD",
+            "checkpoint_every: 10, bf16: true}}\n  - {label: HD",
+        )
+    )
+    monkeypatch.setattr(hdbench.runner, "native_bf16", lambda device: False)
+    summary = make_runner(tmp_path, suite=suite).run()
+    cells = load_cells(tmp_path / "results")
+    failed = cells[cells.status == "failed"]
+    assert set(failed.label) == {"Diffuser"} and len(summary.finished) == 8
+    assert failed.error.str.contains("no native bf16").all()
+    assert failed.error.str.contains("--slow-bf16").all()
+    assert failed.error.str.contains("`bf16: false`").all()
+    # It failed before training: nothing was trained for it.
+    records = [r for r in load_cell_records(tmp_path / "results") if r["status"] == "failed"]
+    assert records and all("train_report" not in r for r in records)
+    again = make_runner(tmp_path, suite=suite, slow_bf16=True).run()
+    assert len(again.finished) == 4 and len(again.skipped) == 8
+    # Where the CPU has it (or its flags cannot be read), the recipe trains as it is.
+    monkeypatch.setattr(hdbench.runner, "native_bf16", lambda device: None)
+    assert len(make_runner(tmp_path / "unknown", suite=suite).run().finished) == 12
+
+
+def test_native_bf16_reads_the_cpu_flags(tmp_path):
+    from hdbench.models.precision import native_bf16
+
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text("processor\t: 0\nflags\t\t: fpu sse2 avx2 fma\n\nprocessor\t: 1\n")
+    assert native_bf16("cpu", cpuinfo) is False
+    cpuinfo.write_text("processor\t: 0\nflags\t\t: fpu avx2 avx512f avx512_bf16 amx_tile\n")
+    assert native_bf16("cpu", cpuinfo) is True
+    cpuinfo.write_text("processor\t: 0\nFeatures\t: fp asimd bf16 i8mm\n")  # Arm
+    assert native_bf16("cpu", cpuinfo) is True
+    assert native_bf16("cpu", tmp_path / "missing") is None

@@ -61,6 +61,7 @@ class CellTask:
     planner_factory: Callable[..., Any]
     families: Mapping[str, Any]
     threads: int
+    slow_bf16: bool
     force_token: str  # names the folder of this run's --force markers (see _RetrainedMarks)
 
 
@@ -110,6 +111,7 @@ def run_cell_task(loaded: LoadedSuite, cell: Cell, task: CellTask) -> RunSummary
         reuse_only=task.reuse_only,
         train_only=task.train_only,
         parallel_components=task.parallel_components,
+        slow_bf16=task.slow_bf16,
         progress=False,
         log_checkpoints=task.log_checkpoints,
         echo=lambda msg: print(msg, flush=True),
@@ -192,6 +194,7 @@ class RayExecutor:
             # created in the worker.
             families=dict(runner._families),
             threads=max(1, int(self.cpus_per_cell)),
+            slow_bf16=runner.slow_bf16,
             force_token=token,
         )
 
@@ -338,6 +341,7 @@ def run_sweep_task(
         progress=False,
         force=task.force,
         reeval=task.reeval,
+        slow_bf16=task.slow_bf16,
         sampler_seed=worker_seed(loaded, worker),
     )
     return len(study.trials)
