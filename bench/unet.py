@@ -2,6 +2,9 @@
 
 Run: `.venv/bin/python bench/unet.py [--repeats 5] [--threads 2]` (or `make bench`). Prints a
 Markdown table; medians over `--repeats` timed calls after one warm-up call.
+`--kernels 5 19 25 31 [--horizon 128]` times Diffuser with those kernels instead (Figure 3's
+models on U-Maze), e.g. to plan that figure's compute on a new machine. On a CPU without native
+bf16 (see hdbench.models.precision) the bf16 rows show torch's emulation: ~10x the fp32 time.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from functools import partial
 import torch
 
 from hdbench.models.diffusion import GaussianDiffusion
+from hdbench.models.precision import native_bf16
 from hdbench.models.unet import TemporalUnet
 
 # (label, horizon, transition_dim, dim_mults, kernel): maze2d obs 4 + action 2 = 6.
@@ -52,9 +56,11 @@ def _forward(net: TemporalUnet, x: torch.Tensor, t: torch.Tensor, bf16: bool) ->
         net(x, t)
 
 
-def bench(repeats: int, batch: int) -> list[tuple[str, str, float, float]]:
+def bench(
+    repeats: int, batch: int, configs: list[tuple[str, int, int, tuple[int, ...], int]]
+) -> list[tuple[str, str, float, float]]:
     rows = []
-    for label, horizon, tdim, mults, kernel in CONFIGS:
+    for label, horizon, tdim, mults, kernel in configs:
         net = TemporalUnet(tdim, dim=32, dim_mults=mults, kernel_size=kernel)
         diffusion = GaussianDiffusion(net, horizon, tdim, n_timesteps=64)
         opt = torch.optim.Adam(diffusion.parameters(), lr=2e-4)
@@ -73,15 +79,22 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--batch", type=int, default=32)
+    parser.add_argument("--kernels", type=int, nargs="+", help="Diffuser kernels to time instead")
+    parser.add_argument("--horizon", type=int, default=128, help="their horizon (with --kernels)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
+    configs = CONFIGS
+    if args.kernels:
+        configs = [
+            (f"Diffuser H{args.horizon} k{k}", args.horizon, 6, (1, 4, 8), k) for k in args.kernels
+        ]
     print(
         f"torch {torch.__version__}, {args.threads} threads, batch {args.batch}, "
-        f"median of {args.repeats}"
+        f"median of {args.repeats}, native bf16: {native_bf16()}"
     )
     print("| model | precision | ms / training step | ms / denoising forward (1 plan) |")
     print("|---|---|---|---|")
-    for label, precision, train_ms, fwd_ms in bench(args.repeats, args.batch):
+    for label, precision, train_ms, fwd_ms in bench(args.repeats, args.batch, configs):
         print(f"| {label} | {precision} | {train_ms:.0f} | {fwd_ms:.1f} |")
 
 

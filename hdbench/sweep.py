@@ -350,7 +350,9 @@ def _restore_once(study: optuna.Study, space: Mapping[str, Any], results_dir: Pa
     folder = Path(results_dir)
     if study.get_trials(deepcopy=False) or not (folder / SWEEP_TRIALS_FILE).is_file():
         return 0
-    with FileLock(str(folder / ".restore.lock")):
+    locks = folder / ".locks"  # beside the cells' locks, ignored by git
+    locks.mkdir(exist_ok=True)
+    with FileLock(str(locks / "restore.lock")):
         if study.get_trials(deepcopy=False):  # another worker restored it meanwhile
             return 0
         return restore_study(study, space, folder, max_retry=MAX_RETRY)
