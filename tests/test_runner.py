@@ -152,16 +152,18 @@ def test_seeds_split_a_suite_into_disjoint_processes(tmp_path):
         make_runner(tmp_path, seeds=[7]).cells()
 
 
-def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
-    suite = tmp_path / "nan.yaml"
+def _with_diffuser_overrides(path: Path, extra: str) -> Path:
+    """The fake suite at `path`, its Diffuser baseline given the overrides `extra` too."""
     text = (FIXTURES / "fake_suite.yaml").read_text()
+    anchor = "checkpoint_every: 10}}\n  - {label: HD"
+    assert anchor in text
+    path.write_text(text.replace(anchor, f"checkpoint_every: 10, {extra}}}}}\n  - {{label: HD"))
+    return path
+
+
+def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
     # lr >= 1 makes the fake planner's loss NaN.
-    suite.write_text(
-        text.replace(
-            "{train_steps: 40, checkpoint_every: 10}}\n  - {label: HD",
-            "{train_steps: 40, checkpoint_every: 10, lr: 1.0}}\n  - {label: HD",
-        )
-    )
+    suite = _with_diffuser_overrides(tmp_path / "nan.yaml", "lr: 1.0")
     summary = make_runner(tmp_path, suite=suite).run()
     assert len(summary.failed) == 4 and len(summary.finished) == 8
     cells = load_cells(tmp_path / "results")
@@ -321,14 +323,7 @@ def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monke
     # it trains, saying how to go on; --slow-bf16 trains it as the recipe says.
     import hdbench.runner
 
-    suite = tmp_path / "bf16.yaml"
-    text = (FIXTURES / "fake_suite.yaml").read_text()
-    suite.write_text(
-        text.replace(
-            "checkpoint_every: 10}}\n  - {label: HD",
-            "checkpoint_every: 10, bf16: true}}\n  - {label: HD",
-        )
-    )
+    suite = _with_diffuser_overrides(tmp_path / "bf16.yaml", "bf16: true")
     monkeypatch.setattr(hdbench.runner, "native_bf16", lambda device: False)
     summary = make_runner(tmp_path, suite=suite).run()
     cells = load_cells(tmp_path / "results")
