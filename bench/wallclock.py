@@ -59,6 +59,7 @@ from hdbench.data.minari_io import Episode  # noqa: E402
 from hdbench.families.maze.controllers import goal_observation  # noqa: E402
 from hdbench.families.maze.env import get_maze  # noqa: E402
 from hdbench.models.normalize import LimitsNormalizer  # noqa: E402
+from hdbench.models.precision import native_bf16  # noqa: E402
 from hdbench.planners import build  # noqa: E402
 from hdbench.planners.config import PlannerConfig  # noqa: E402
 from hdbench.report.wallclock import sampler_label  # noqa: E402
@@ -242,7 +243,8 @@ def time_planning(args, env: str) -> list[dict]:
 
 
 def machine() -> dict[str, str | int]:
-    """What the timings ran on: CPU model, cores, torch, threads."""
+    """What the timings ran on: CPU model, cores, torch, threads, and whether the CPU has
+    native bf16 (None: unknown); without it a bf16 recipe's rows time torch's emulation."""
     cpu = platform.processor() or platform.machine()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -256,6 +258,7 @@ def machine() -> dict[str, str | int]:
         "cores": os.cpu_count() or 1,
         "torch": torch.__version__,
         "threads": torch.get_num_threads(),
+        "native_bf16": native_bf16("cpu"),
     }
 
 
@@ -412,6 +415,11 @@ def print_tables(result: dict) -> None:
         print(
             f"(warning: load average {result['load_before']:.1f} on {m['cores']} cores before "
             "the run: other jobs were running, so CPU timings are inflated)"
+        )
+    if result["device"] == "cpu" and m.get("native_bf16") is False:
+        print(
+            "(warning: this CPU has no native bf16: rows of a recipe with bf16 autocast time "
+            "torch's emulation, ~10x fp32; see hdbench.models.precision)"
         )
     if result["train"]:
         parallel = result["parallel_levels"]

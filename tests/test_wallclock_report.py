@@ -12,7 +12,7 @@ import pytest
 from hdbench.report import wallclock
 
 
-def _run(tmp: Path, name: str, parallel: bool, tier: str = "cpu") -> None:
+def _run(tmp: Path, name: str, parallel: bool, tier: str = "cpu", **machine: bool | None) -> None:
     folder = tmp / "results" / wallclock.NAME
     folder.mkdir(parents=True, exist_ok=True)
     result = {
@@ -21,7 +21,7 @@ def _run(tmp: Path, name: str, parallel: bool, tier: str = "cpu") -> None:
         "tier": tier,
         "variant": name,
         "device": "cpu",
-        "machine": {"cpu": "Test CPU", "cores": 2, "torch": "x", "threads": 2},
+        "machine": {"cpu": "Test CPU", "cores": 2, "torch": "x", "threads": 2, **machine},
         "load_before": 0.1,
         "parallel_levels": parallel,
         "train": [
@@ -93,6 +93,19 @@ def test_plan_rows_compare_same_sampler_and_diffuser_as_trained(tmp_path) -> Non
     assert plan.loc["DDIM 16", "HD score 32k"] == "not evaluated"
     # The paper measured DDPM only: no paper seconds beside a DDIM row.
     assert pd.isna(plan.loc["DDIM 16", "paper HD s"]) and plan.loc["DDPM", "paper HD s"] == 3.3
+
+
+def test_the_machine_column_says_whether_the_cpu_has_native_bf16(tmp_path) -> None:
+    # Without it a bf16 recipe's rows time torch's emulation; runs from before the field say
+    # nothing of it.
+    _run(tmp_path, "a-cpu", parallel=False, native_bf16=False)
+    _run(tmp_path, "b-cpu", parallel=False, native_bf16=True)
+    _run(tmp_path, "c-cpu", parallel=False)
+    text = wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites").read_text()
+    rows = {line.split(" | ")[0]: line for line in text.splitlines() if "Test CPU" in line}
+    assert "Test CPU, native bf16: no (2 cores)" in rows["| a-cpu"]
+    assert "Test CPU, native bf16: yes (2 cores)" in rows["| b-cpu"]
+    assert "| Test CPU (2 cores)" in rows["| c-cpu"]
 
 
 def test_no_results_is_a_clear_error(tmp_path) -> None:

@@ -274,6 +274,9 @@ def _runs_text(runs: list[dict]) -> list[str]:
     for run in runs:
         m = run["machine"]
         device = m["cpu"] if run["device"] == "cpu" else run["device"]
+        # Recorded since 2026-12: bf16 autocast on a CPU without it is emulated (~10x fp32).
+        if run["device"] == "cpu" and m.get("native_bf16") is not None:
+            device += f", native bf16: {'yes' if m['native_bf16'] else 'no'}"
         lines.append(
             f"| {run['variant']} | {device} ({m['cores']} cores), torch {m['torch']} "
             f"| {m['threads']} | {run['date'][:10]} | {run['load_before']} | `{run['command']}` |"
