@@ -129,6 +129,38 @@ def _number(value: Any) -> int | None:
     return None if pd.isna(value) else int(value)
 
 
+def check_matches(study: optuna.Study, space: Mapping[str, Any], results_dir: Path) -> None:
+    """ConfigError when `results_dir/trials.csv` holds trials that `study` lacks, or other
+    choices under the same numbers: it was exported from another study (e.g. a colleague's,
+    pulled), and the next export would overwrite those rows. A study none of whose trials has
+    started (only enqueued ones, or none: then it is restored from the file) is not checked."""
+    import optuna
+
+    path = Path(results_dir) / SWEEP_TRIALS_FILE
+    waiting = optuna.trial.TrialState.WAITING
+    trials = [t for t in study.get_trials(deepcopy=False) if t.state != waiting]
+    if not trials or not path.is_file():
+        return
+    rows = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    fix = (
+        "move the storage's study aside to continue from the file (it is restored from it), "
+        "or the file aside to continue the storage's study"
+    )
+    if len(rows) > len(trials):
+        raise ConfigError(
+            f"{path}: {len(rows)} trials, but study {study.study_name!r} in its storage has "
+            f"{len(trials)}: the file comes from another study, and exporting this one would "
+            f"overwrite it; {fix}"
+        )
+    for (_, row), trial in zip(rows.iterrows(), trials, strict=False):
+        params = {k: _choice(path, row, k, space[k]) for k in space if not pd.isna(row[k])}
+        if params != trial.params:
+            raise ConfigError(
+                f"{path}: trial {int(row['trial'])} has {params}, study {study.study_name!r} "
+                f"in its storage has {trial.params}: the file comes from another study; {fix}"
+            )
+
+
 def restore_study(
     study: optuna.Study,
     space: Mapping[str, Any],

@@ -44,7 +44,7 @@ from hdbench.paths import project_root
 from hdbench.results import SWEEP_TRIALS_FILE, ResultStore
 from hdbench.runner import PlannerFactory, Runner, default_results_dir
 from hdbench.stats import mean_se
-from hdbench.study_tables import METRIC, export_trials, restore_study
+from hdbench.study_tables import METRIC, check_matches, export_trials, restore_study
 from hdbench.suites import Baseline, Cell, LoadedSuite, expand
 from hdbench.suites.schema import VALIDATION_SEED_OFFSET, SweepSpec
 from hdbench.tracking import CellRun, Tracker
@@ -305,6 +305,8 @@ def run_sweep(
         ),
         pruner=make_pruner(spec),
     )
+    # A storage whose study is not the one the committed tables hold would overwrite them.
+    check_matches(study, spec.space, results_dir)
     restored = _restore_once(study, spec.space, results_dir)
     if restored:
         echo(

@@ -548,6 +548,20 @@ def test_a_sweep_without_its_study_database_continues_the_committed_trials(tmp_p
     # The sampler knows every choice was tried: the next sweep proposes nothing new.
     assert untried(study, {"K": [8, 10, 12, 15]}) == 0
 
+    # A storage holding another study (fewer trials, or other choices) is refused: exporting it
+    # would overwrite the committed rows.
+    for db, k, n, says in (("fewer.db", 15, 1, "6 trials, but"), ("other.db", 8, 6, "{'K': 15}")):
+        other = optuna.create_study(
+            study_name="fake-sweep", storage=f"sqlite:///{tmp_path / db}", direction="maximize"
+        )
+        for _ in range(n):
+            other.enqueue_trial({"K": k})
+            other.ask({"K": optuna.distributions.CategoricalDistribution([8, 10, 12, 15])})
+        with pytest.raises(ConfigError, match="trials.csv: .*comes from another study") as err:
+            _sweep(tmp_path, suite, [], db=db, trials=1, results=folder)
+        assert says in str(err.value)
+    assert len(pd.read_csv(folder / SWEEP_TRIALS_FILE)) == 6
+
     # Restoring needs the space it ran in, and an empty study.
     empty = optuna.create_study(direction="maximize")
     with pytest.raises(ConfigError, match=r"trials.csv: trial 4 has K = 8, not among"):
