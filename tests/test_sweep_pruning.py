@@ -461,6 +461,20 @@ def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_p
     fits = _fits(tmp_path, cell)
     assert fits[0] == (0, 20) and all(start >= 20 for start, _ in fits[1:])
     assert fits[-1][1] == 40 and sum(end - start for start, end in fits) == 40
+    # The report says so, and where the model store had not kept them, that it began at 0.
+    from hdbench.report.sweep import trials_table
+
+    notes = trials_table(loaded, tmp_path / "results")["note"]
+    assert list(notes) == [
+        "failed or killed; re-run as #1",
+        "re-runs killed #0, resuming its models at 20 updates",
+    ]
+    record = json.loads((tmp_path / "results" / "cells" / f"{cell.key}.json").read_text())
+    for report in record["train_report"].values():
+        report["resumed_from"] = 0
+    (tmp_path / "results" / "cells" / f"{cell.key}.json").write_text(json.dumps(record))
+    notes = trials_table(loaded, tmp_path / "results")["note"]
+    assert notes[1] == "re-runs killed #0, training from 0 (its models were not kept)"
 
 
 def test_trials_are_scored_on_validation_episodes_never_the_reported_ones(tmp_path):

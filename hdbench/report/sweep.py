@@ -85,7 +85,11 @@ def trials_table(loaded: LoadedSuite, folder: Path) -> pd.DataFrame:
                 final = fmt(mean, se)
         row["final"] = final
         retry_of = getattr(t, "retry_of", None)
-        retries = trials.loc[trials.get("retry_of", pd.Series(dtype=float)) == t.trial, "trial"]
+        retried = pd.notna(retry_of) if retry_of is not None else False
+        # Optuna numbers every retry by the first killed trial: the next one in that chain.
+        first = retry_of if retried else t.trial
+        later = trials.get("retry_of", pd.Series(dtype=float)) == first
+        retries = trials.loc[later & (trials["trial"] > t.trial), "trial"]
         notes = []
         if t.state == "PRUNED" and pd.notna(t.pruned_at):
             notes.append(f"pruned at {int(t.pruned_at)} updates")
@@ -95,11 +99,23 @@ def trials_table(loaded: LoadedSuite, folder: Path) -> pd.DataFrame:
             notes.append("failed or killed")
         if len(retries):
             notes.append(f"re-run as #{int(retries.iloc[0])}")
-        if retry_of is not None and pd.notna(retry_of):
-            notes.append(f"re-runs killed #{int(retry_of)}, resuming its models")
+        if retried:
+            notes.append(f"re-runs killed #{int(retry_of)}{_resumed(store, key, t.state)}")
         row["note"] = "; ".join(notes)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _resumed(store: ResultStore, key: str, state: str) -> str:
+    """How a retry that ran its cell started: from the killed trial's checkpoints (its record's
+    `resumed_from`, the first stage's), or from 0 where the model store had not kept them."""
+    record = store.record(key) if key and state in ("COMPLETE", "PRUNED") else None
+    if record is None:
+        return ""
+    starts = [int(c.get("resumed_from") or 0) for c in record.get("train_report", {}).values()]
+    if any(starts):
+        return f", resuming its models at {max(starts)} updates"
+    return ", training from 0 (its models were not kept)"
 
 
 def _reason(error: str) -> str:
