@@ -474,7 +474,7 @@ def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_p
         report["resumed_from"] = 0
     (tmp_path / "results" / "cells" / f"{cell.key}.json").write_text(json.dumps(record))
     notes = trials_table(loaded, tmp_path / "results")["note"]
-    assert notes[1] == "re-runs killed #0, training from 0 (its models were not kept)"
+    assert notes[1] == "re-runs killed #0, training from 0 (no checkpoint of it was kept)"
 
 
 def test_trials_are_scored_on_validation_episodes_never_the_reported_ones(tmp_path):

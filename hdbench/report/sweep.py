@@ -108,14 +108,14 @@ def trials_table(loaded: LoadedSuite, folder: Path) -> pd.DataFrame:
 
 def _resumed(store: ResultStore, key: str, state: str) -> str:
     """How a retry that ran its cell started: from the killed trial's checkpoints (its record's
-    `resumed_from`, the first stage's), or from 0 where the model store had not kept them."""
+    `resumed_from`, the first stage's), or from 0 where no checkpoint of it was kept."""
     record = store.record(key) if key and state in ("COMPLETE", "PRUNED") else None
     if record is None:
         return ""
     starts = [int(c.get("resumed_from") or 0) for c in record.get("train_report", {}).values()]
     if any(starts):
         return f", resuming its models at {max(starts)} updates"
-    return ", training from 0 (its models were not kept)"
+    return ", training from 0 (no checkpoint of it was kept)"
 
 
 def _reason(error: str) -> str:
