@@ -29,7 +29,8 @@ if TYPE_CHECKING:  # optuna is imported when a sweep runs, not with this module
 
 # The study's objective, as the dashboard names it: a trial's mean normalised score.
 METRIC = "score_mean"
-_STATES = ("COMPLETE", "PRUNED", "FAIL", "RUNNING")
+# WAITING: enqueued, or a retry queued when the study was exported; it stays queued.
+_STATES = ("COMPLETE", "PRUNED", "FAIL", "RUNNING", "WAITING")
 
 
 def _repeat_of(trials: Sequence[optuna.trial.FrozenTrial], t: optuna.trial.FrozenTrial) -> Any:

@@ -543,6 +543,15 @@ def test_a_sweep_without_its_study_database_continues_the_committed_trials(tmp_p
     # Trial 3's process was killed after an export that caught it running (a session ended).
     committed.loc[3, ["state", "value"]] = ["RUNNING", None]
     committed.to_csv(folder / SWEEP_TRIALS_FILE, index=False)
+    # A trial queued at export stays queued (restored into a study of its own here).
+    queued = committed.copy()
+    queued.loc[5] = {"trial": 5, "state": "WAITING", "K": 12}
+    (tmp_path / "queued").mkdir()
+    queued.to_csv(tmp_path / "queued" / SWEEP_TRIALS_FILE, index=False)
+    waiting = optuna.create_study(direction="maximize")
+    assert restore_study(waiting, {"K": [8, 10, 12, 15]}, tmp_path / "queued") == 6
+    assert [t.state.name for t in waiting.trials][3:] == ["FAIL", "PRUNED", "WAITING", "WAITING"]
+    assert waiting.trials[5].params == {"K": 12} and waiting.trials[6].params == {"K": 10}
     curves = pd.read_csv(folder / SWEEP_CURVES_FILE)
 
     study = _sweep(tmp_path, suite, [], db="fresh.db", trials=1, results=folder)
