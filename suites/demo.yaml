@@ -2,7 +2,7 @@
 # in minutes (data, training, evaluation, report, MLflow). A model's key leaves out its budget, so
 # HD's model is the first 1k updates of Table 1's (same data, config and seed): a later
 # `hdbench run table1_maze2d` continues it instead of starting again. Diffuser trains in fp32,
-# not the tier's bf16, so the demo runs in minutes on CPUs that emulate bf16 too (README, "bf16
+# not the tier's bf16, so the demo does not stall on CPUs that emulate bf16 (README, "bf16
 # and your CPU"); its model is the demo's own.
 name: demo
 description: "HD vs Diffuser on Maze2D U-Maze after 1k updates (cpu-tier recipe, one seed)"
