@@ -130,6 +130,28 @@ def _number(value: Any) -> int | None:
     return None if pd.isna(value) else int(value)
 
 
+def _read_rows(path: Path, space: Mapping[str, Any]) -> pd.DataFrame:
+    """trials.csv, checked to be an export of a study over `space` (ConfigError if not)."""
+    rows = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    missing = {"trial", "state", *space} - set(rows.columns)
+    if missing:
+        raise ConfigError(
+            f"{path}: no column {sorted(missing)}; a sweep's trials file holds trial, state and "
+            f"one column per sweep.space field ({', '.join(space)})"
+        )
+    if list(rows["trial"]) != list(range(len(rows))):
+        raise ConfigError(f"{path}: key trial: the rows must number the trials 0, 1, 2, ...")
+    bad = sorted(set(rows["state"]) - set(_STATES))
+    if bad:
+        raise ConfigError(f"{path}: key state: {bad} not among {list(_STATES)}")
+    return rows
+
+
+def _params(path: Path, row: pd.Series, space: Mapping[str, Any]) -> dict[str, Any]:
+    """A row's choices, as the space's own values (a field left empty was never suggested)."""
+    return {k: _choice(path, row, k, space[k]) for k in space if not pd.isna(row[k])}
+
+
 def check_matches(study: optuna.Study, space: Mapping[str, Any], results_dir: Path) -> None:
     """ConfigError when `results_dir/trials.csv` holds trials that `study` lacks, or other
     choices under the same numbers: it was exported from another study (e.g. a colleague's,
@@ -142,7 +164,7 @@ def check_matches(study: optuna.Study, space: Mapping[str, Any], results_dir: Pa
     trials = [t for t in study.get_trials(deepcopy=False) if t.state != waiting]
     if not trials or not path.is_file():
         return
-    rows = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    rows = _read_rows(path, space)
     fix = (
         "move the storage's study aside to continue from the file (it is restored from it), "
         "or the file aside to continue the storage's study"
@@ -154,7 +176,7 @@ def check_matches(study: optuna.Study, space: Mapping[str, Any], results_dir: Pa
             f"overwrite it; {fix}"
         )
     for (_, row), trial in zip(rows.iterrows(), trials, strict=False):
-        params = {k: _choice(path, row, k, space[k]) for k in space if not pd.isna(row[k])}
+        params = _params(path, row, space)
         if params != trial.params:
             raise ConfigError(
                 f"{path}: trial {int(row['trial'])} has {params}, study {study.study_name!r} "
@@ -182,18 +204,7 @@ def restore_study(
         return 0
     if study.get_trials(deepcopy=False):
         raise ValueError(f"restore_study needs an empty study; {study.study_name} has trials")
-    trials = pd.read_csv(path, keep_default_na=False, na_values=[""])
-    missing = {"trial", "state", *space} - set(trials.columns)
-    if missing:
-        raise ConfigError(
-            f"{path}: no column {sorted(missing)}; a sweep's trials file holds trial, state and "
-            f"one column per sweep.space field ({', '.join(space)})"
-        )
-    if list(trials["trial"]) != list(range(len(trials))):
-        raise ConfigError(f"{path}: key trial: the rows must number the trials 0, 1, 2, ...")
-    bad = sorted(set(trials["state"]) - set(_STATES))
-    if bad:
-        raise ConfigError(f"{path}: key state: {bad} not among {list(_STATES)}")
+    trials = _read_rows(path, space)
     curves_path = path.with_name(SWEEP_CURVES_FILE)
     curves = pd.read_csv(curves_path) if curves_path.is_file() else pd.DataFrame()
     by_trial = {
@@ -207,8 +218,7 @@ def restore_study(
     built: list[optuna.trial.FrozenTrial] = []
     for _, row in trials.iterrows():
         number = int(row["trial"])
-        fields = [k for k in space if not pd.isna(row[k])]
-        params = {k: _choice(path, row, k, space[k]) for k in fields}
+        params = _params(path, row, space)
         user_attrs: dict[str, Any] = {}
         for name, read in (("cell_key", str), ("pruned_because", str), ("pruned_at", int)):
             if name in row and not pd.isna(row[name]) and row[name] != "":
