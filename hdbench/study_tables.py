@@ -161,8 +161,9 @@ def check_matches(study: optuna.Study, space: Mapping[str, Any], results_dir: Pa
 
     path = Path(results_dir) / SWEEP_TRIALS_FILE
     waiting = optuna.trial.TrialState.WAITING
-    trials = [t for t in study.get_trials(deepcopy=False) if t.state != waiting]
-    if not trials or not path.is_file():
+    # All of them, numbers and queued ones included: the file may hold queued rows too.
+    trials = study.get_trials(deepcopy=False)
+    if all(t.state == waiting for t in trials) or not path.is_file():
         return
     rows = _read_rows(path, space)
     fix = (

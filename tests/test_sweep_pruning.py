@@ -533,7 +533,7 @@ def test_a_sweep_without_its_study_database_continues_the_committed_trials(tmp_p
     the study from the tables (numbers, choices, states, values, curves, attributes), retries a
     trial that was running at export, and its next export keeps every committed row."""
     from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE
-    from hdbench.study_tables import restore_study, trials_frame
+    from hdbench.study_tables import check_matches, restore_study, trials_frame
 
     suite = _sweep_suite(tmp_path)
     folder = tmp_path / "results"
@@ -584,6 +584,8 @@ def test_a_sweep_without_its_study_database_continues_the_committed_trials(tmp_p
             _sweep(tmp_path, suite, [], db=db, trials=1, results=folder)
         assert says in str(err.value)
     assert len(pd.read_csv(folder / SWEEP_TRIALS_FILE)) == 6
+    # The study the file came from, with a trial still queued when it was exported, is its own.
+    check_matches(waiting, {"K": [8, 10, 12, 15]}, tmp_path / "queued")
 
     # Restoring needs the space it ran in, and an empty study.
     empty = optuna.create_study(direction="maximize")
