@@ -124,6 +124,17 @@ class ResultStore:
             if p.parent.parent.resolve() != self.root.resolve()
         ]
 
+    def dataset_hashes(self, dataset_id: str, skip: str | None = None) -> dict[str, list[str]]:
+        """Content hashes of `dataset_id` that this store's finished or pruned cells used (all
+        but cell `skip`) -> the labels of those cells."""
+        out: dict[str, list[str]] = {}
+        for rec in load_cell_records(self.root):
+            if rec.get("key") == skip or rec.get("status") not in ("finished", "pruned"):
+                continue
+            if rec.get("dataset_id") == dataset_id and rec.get("dataset_hash"):
+                out.setdefault(str(rec["dataset_hash"]), []).append(str(rec.get("label", "")))
+        return out
+
     def copy_cell(self, src: ResultStore, key: str, suite: str, label: str) -> bool:
         """Copy a finished cell (record, episodes, plans) from `src`, relabelled to this `suite`
         and its baseline `label`; False (nothing copied) unless `src` holds it finished with its

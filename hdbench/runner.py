@@ -449,10 +449,62 @@ class Runner:
             return f"{type(err).__name__}: {err}"
         return ""
 
+    def _data_conflict(self, cell: Cell, dataset_id: str, data_hash: str) -> str:
+        """Why `cell` on `dataset_id` with content `data_hash` would not compare with this
+        suite's finished cells ('' when it would): they used another content under that id."""
+        others = {
+            h: labels
+            for h, labels in self.store.dataset_hashes(dataset_id, skip=cell.key).items()
+            if h != data_hash
+        }
+        if not others:
+            return ""
+        used = "; ".join(f"{', '.join(sorted(set(v)))} on {h}" for h, v in sorted(others.items()))
+        return (
+            f"{self._name(cell)} would use {dataset_id} with content hash {data_hash}, but this "
+            f"suite's finished cells used other contents under that id ({used}) in "
+            f"{self.store.root}: a dataset regenerated on another machine or library version "
+            "can differ (e.g. a SAC policy's float rounding), and cells on two datasets would "
+            "be compared as if on one"
+        )
+
+    def _check_same_data(self, cell: Cell, dataset_id: str, data_hash: str) -> None:
+        """CellFailed before training when the suite's finished cells used another content of
+        this dataset; --force (redo the suite on this data) only warns."""
+        conflict = self._data_conflict(cell, dataset_id, data_hash)
+        if not conflict:
+            return
+        if self.force:
+            self.echo(f"--force: {conflict}; the report flags the mix until every cell is redone")
+            return
+        raise CellFailed(
+            f"{conflict}. Either restore the dataset those cells used, or redo the suite on this "
+            f"one: `hdbench run {self.loaded.name} --force` (retrains every cell)"
+        )
+
+    def _copy_conflict(self, cell: Cell, theirs: dict[str, Any]) -> str:
+        """Why a sibling's record of `cell` must not be copied here ('' when it may): it used
+        another content of its dataset than this suite's finished cells, or than this run."""
+        dataset_id, data_hash = theirs.get("dataset_id"), theirs.get("dataset_hash")
+        if not dataset_id or not data_hash:
+            return ""
+        mine = self._datasets.get((cell.family, cell.dataset))
+        if mine is not None and mine.dataset_id == dataset_id and mine.data_hash != data_hash:
+            return (
+                f"its cell used {dataset_id} with content hash {data_hash}, this run's dataset "
+                f"has {mine.data_hash}"
+            )
+        return self._data_conflict(cell, dataset_id, data_hash)
+
     def _reuse(self, cell: Cell) -> bool:
         """Copy a finished cell with the same key from a sibling suite's results (e.g. Table 3
-        shares Table 1's cells): same config, env, seed and evaluation, so the same result."""
+        shares Table 1's cells): same config, env, seed and evaluation, so the same result. Not
+        one that used another content of its dataset than this suite's cells or this run's."""
         for src in self.store.siblings_with(cell.key):
+            conflict = self._copy_conflict(cell, src.record(cell.key) or {})
+            if conflict:
+                self.echo(f"{self._name(cell)}: not copied from {src.root.name}: {conflict}")
+                continue
             if self.store.copy_cell(src, cell.key, suite=cell.suite, label=cell.label):
                 self.echo(f"{cell.label} {cell.env} seed {cell.seed}: copied from {src.root.name}")
                 return True
@@ -524,6 +576,7 @@ class Runner:
             record["mlflow_run_id"] = run.run_id
             info = self._dataset(cell)
             record.update(dataset_id=info.dataset_id, dataset_hash=info.data_hash)
+            self._check_same_data(cell, info.dataset_id, info.data_hash)
             if info.summary:
                 record["dataset_summary"] = _plain(info.summary)
             run.set_tags(

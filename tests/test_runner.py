@@ -353,3 +353,38 @@ def test_native_bf16_reads_the_cpu_flags(tmp_path):
     cpuinfo.write_text("processor\t: 0\nFeatures\t: fp asimd bf16 i8mm\n")  # Arm
     assert native_bf16("cpu", cpuinfo) is True
     assert native_bf16("cpu", tmp_path / "missing") is None
+
+
+def test_a_regenerated_dataset_with_other_contents_is_not_mixed_with_finished_cells(tmp_path):
+    # A dataset regenerated on another machine can hash differently under the same id (a SAC
+    # policy's float rounding): new cells must not pair with cells trained on the old one.
+    from hdbench.report.render import render_report
+
+    make_runner(tmp_path, only=["HD"]).run()
+    backend = FakeBackend()
+    backend.data_hash = "def456"
+    logs: list[str] = []
+    summary = make_runner(tmp_path, backend=backend, echo=logs.append).run()
+    assert summary.failed and not summary.finished
+    records = load_cell_records(tmp_path / "results")
+    failed = [r for r in records if r["status"] == "failed"]
+    assert "Diffuser" in {r["label"] for r in failed}
+    assert all("content hash def456" in r["error"] and "abc123" in r["error"] for r in failed)
+    assert all("--force" in r["error"] for r in failed)
+    # The HD cells stand untouched.
+    assert {r["dataset_hash"] for r in records if r["status"] == "finished"} == {"abc123"}
+
+    # A sibling suite that computes on the new data does not copy the old cells into its table.
+    other = tmp_path / "other.yaml"
+    other.write_text((FIXTURES / "fake_suite.yaml").read_text().replace("name: fake", "name: b"))
+    summary = make_runner(tmp_path, suite=other, results="b", backend=backend).run()
+    assert not summary.failed
+    b_records = load_cell_records(tmp_path / "b")
+    assert {r["dataset_hash"] for r in b_records} == {"def456"}
+
+    # --force redoes the suite on the new data; until every cell is redone the report warns.
+    make_runner(tmp_path, backend=backend, force=True, only=["Diffuser"]).run()
+    text = render_report(
+        FIXTURES / "fake_suite.yaml", tmp_path / "results", tmp_path / "r"
+    ).read_text()
+    assert "mixed data" in text and "`abc123`: HD" in text and "`def456`:" in text

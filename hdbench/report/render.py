@@ -344,6 +344,7 @@ def summary_block(
     if not sel.failed.empty:
         ran += f" ({len(sel.failed)} failed)"
     lines = ["## Summary", "", f"- **What ran**: {ran}."]
+    lines += _mixed_data(sel.records, suite.name)
 
     def counts_line(title: str, table: pd.DataFrame, verdicts: list[str]) -> str:
         counts = claims_mod.verdict_counts(table, verdicts)
@@ -377,6 +378,28 @@ def summary_block(
             f"finished planner cells{where}; per planner under Cells."
         )
     lines += [f"- **Caveat**: {caveat(loaded)}", ""]
+    return lines
+
+
+def _mixed_data(records: pd.DataFrame, suite: str) -> list[str]:
+    """A warning line for each dataset id whose finished cells used more than one content
+    (hash): their numbers are not comparable as if on one dataset. No lines when none did."""
+    if records.empty or not {"dataset_id", "dataset_hash"} <= set(records.columns):
+        return []
+    lines = []
+    used = records.dropna(subset=["dataset_id", "dataset_hash"])
+    for dataset_id, group in used.groupby("dataset_id", sort=True):
+        if group["dataset_hash"].nunique() < 2:
+            continue
+        parts = [
+            f"`{h}`: {', '.join(sorted(set(g['label'].astype(str))))}"
+            for h, g in group.groupby("dataset_hash", sort=True)
+        ]
+        lines.append(
+            f"- **Warning, mixed data**: the cells on `{dataset_id}` used {len(parts)} different "
+            f"contents of it ({'; '.join(parts)}), so they do not compare as if on one dataset; "
+            f"redo the suite on one of them (`hdbench run {suite} --force`)."
+        )
     return lines
 
 
