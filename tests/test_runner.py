@@ -388,3 +388,25 @@ def test_a_regenerated_dataset_with_other_contents_is_not_mixed_with_finished_ce
         FIXTURES / "fake_suite.yaml", tmp_path / "results", tmp_path / "r"
     ).read_text()
     assert "mixed data" in text and "`abc123`: HD" in text and "`def456`:" in text
+
+
+def test_a_cell_is_not_copied_in_when_this_machines_dataset_has_other_contents(
+    tmp_path, monkeypatch
+):
+    # Before any cell of the run has located the data, the local copy's provenance decides.
+    make_runner(tmp_path, only=["HD"]).run()
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    meta = tmp_path / "minari" / "fake" / "maze2d-umaze-smoke" / "data" / "metadata.json"
+    meta.parent.mkdir(parents=True)
+    meta.write_text(json.dumps({"hdbench": {"complete": True, "content_sha256": "def456" * 4}}))
+    backend = FakeBackend()
+    backend.data_hash = "def456def456def4"
+    other = tmp_path / "other.yaml"
+    other.write_text((FIXTURES / "fake_suite.yaml").read_text().replace("name: fake", "name: b"))
+    logs: list[str] = []
+    summary = make_runner(
+        tmp_path, suite=other, results="b", backend=backend, only=["HD"], echo=logs.append
+    ).run()
+    assert not summary.reused and summary.finished
+    assert any("not copied from results" in line and "this machine's copy" in line for line in logs)
+    assert {r["dataset_hash"] for r in load_cell_records(tmp_path / "b")} == {"def456def456def4"}
