@@ -71,6 +71,7 @@ def _cmd_results_migrate(args: argparse.Namespace) -> int:
 def _cmd_results_status(args: argparse.Namespace) -> int:
     from collections import Counter
 
+    from hdbench.data.minari_io import generated_digest
     from hdbench.results import ResultStore
     from hdbench.runner import default_results_dir
     from hdbench.suites import expand, load_suite
@@ -83,17 +84,32 @@ def _cmd_results_status(args: argparse.Namespace) -> int:
         status = record.get("status")
         if status is None:
             done = [
-                other.root.name
+                (other.root.name, other.record(cell.key) or {})
                 for other in store.siblings_with(cell.key)
-                if (other.record(cell.key) or {}).get("status") == "finished"
             ]
-            status = f"copyable from {done[0]}" if done else "not run"
+            done = [(name, rec) for name, rec in done if rec.get("status") == "finished"]
+            # `hdbench run` does not copy a cell whose dataset this machine holds with other
+            # contents (hdbench.runner); say so rather than promise a copy.
+            fits = [
+                name
+                for name, rec in done
+                if generated_digest(str(rec.get("dataset_id"))) in (None, rec.get("dataset_hash"))
+            ]
+            if fits:
+                status = f"copyable from {fits[0]}"
+            elif done:
+                status = (
+                    f"not run (finished in {done[0][0]}, on other contents of "
+                    f"{done[0][1].get('dataset_id')} than this machine's copy: not copyable)"
+                )
+            else:
+                status = "not run"
         detail = {
             "running": f" since {record.get('started', '?')} (or killed: a rerun resumes it)",
             "failed": f": {str(record.get('error', ''))[:120]}",
             "pruned": f" at {record.get('pruned_at')} updates",
         }.get(str(status), "")
-        counts[str(status).split(" from ")[0]] += 1
+        counts[str(status).split(" from ")[0].split(" (")[0]] += 1
         print(f"{cell.label} / {cell.env} / seed {cell.seed}: {status}{detail}")
     summary = ", ".join(f"{n} {what}" for what, n in sorted(counts.items()))
     print(f"{loaded.name}: {sum(counts.values())} cells: {summary} ({store.root})")

@@ -58,7 +58,7 @@ from filelock import FileLock, Timeout
 from tqdm.auto import tqdm
 
 from hdbench import families as family_registry
-from hdbench.data.minari_io import read_local_metadata
+from hdbench.data.minari_io import generated_digest
 from hdbench.errors import ConfigError
 from hdbench.families.base import DatasetInfo, DatasetSpec, EnvFamily
 from hdbench.models.precision import NATIVE_BF16_FLAGS, native_bf16
@@ -492,11 +492,9 @@ class Runner:
         mine = self._datasets.get((cell.family, cell.dataset))
         here = mine.data_hash if mine is not None and mine.dataset_id == dataset_id else None
         if here is None:
-            # Not located by this run yet: this machine's generated copy, if it has one (its
-            # provenance block holds the hash; locating could mean generating it for hours).
-            block = (read_local_metadata(dataset_id) or {}).get("hdbench") or {}
-            if block.get("complete") and block.get("content_sha256"):
-                here = str(block["content_sha256"])[:16]
+            # Not located by this run yet: this machine's generated copy, if it has one
+            # (locating could mean generating it, for hours).
+            here = generated_digest(dataset_id)
         if here is not None and here != data_hash:
             return (
                 f"its cell used {dataset_id} with content hash {data_hash}, this machine's "

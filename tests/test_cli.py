@@ -50,7 +50,8 @@ def test_results_prune_lists_then_removes_only_stale_cells(tmp_path, capsys):
     assert (tmp_path / "plans" / current.key).exists()
 
 
-def test_results_status_says_where_each_cell_stands(tmp_path, capsys):
+def test_results_status_says_where_each_cell_stands(tmp_path, capsys, monkeypatch):
+    import json
     from pathlib import Path
 
     from hdbench.results import ResultStore
@@ -63,6 +64,13 @@ def test_results_status_says_where_each_cell_stands(tmp_path, capsys):
     mine.write_record({"key": cells[1].key, "status": "running", "started": "2026-12-13T01:02"})
     mine.write_record({"key": cells[2].key, "status": "failed", "error": "ValueError: boom"})
     sibling.write_record({"key": cells[3].key, "status": "finished"})
+    # A sibling's cell on other contents of a dataset than this machine's copy is not copied.
+    theirs = {"dataset_id": "hdbench/x-v0", "dataset_hash": "aaaaaaaaaaaaaaaa"}
+    sibling.write_record({"key": cells[4].key, "status": "finished", **theirs})
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    meta = tmp_path / "minari" / "hdbench" / "x-v0" / "data" / "metadata.json"
+    meta.parent.mkdir(parents=True)
+    meta.write_text(json.dumps({"hdbench": {"complete": True, "content_sha256": "b" * 64}}))
     assert main(["results", "status", str(suite), "--results-dir", str(tmp_path / "fake")]) == 0
     lines = capsys.readouterr().out.splitlines()
     name = [f"{c.label} / {c.env} / seed {c.seed}" for c in cells]
@@ -70,7 +78,11 @@ def test_results_status_says_where_each_cell_stands(tmp_path, capsys):
     assert lines[1].startswith(f"{name[1]}: running since 2026-12-13T01:02")
     assert lines[2] == f"{name[2]}: failed: ValueError: boom"
     assert lines[3] == f"{name[3]}: copyable from other"
-    assert lines[4] == f"{name[4]}: not run"
+    assert lines[4] == (
+        f"{name[4]}: not run (finished in other, on other contents of hdbench/x-v0 than this "
+        "machine's copy: not copyable)"
+    )
+    assert lines[5] == f"{name[5]}: not run"
     rest = len(cells) - 4
     assert lines[-1].startswith(
         f"fake: {len(cells)} cells: 1 copyable, 1 failed, 1 finished, {rest} not run, 1 running"

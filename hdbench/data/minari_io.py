@@ -76,6 +76,16 @@ def dataset_digest(dataset_id: str, meta: dict | None = None) -> str:
     return str(digest) if digest is not None else data_file_sha256(dataset_id)
 
 
+def generated_digest(dataset_id: str) -> str | None:
+    """The 16-character content hash (as in model keys and cell records) of this machine's
+    complete hdbench-generated copy of `dataset_id`, read from its provenance block; None when
+    there is no such copy (absent, interrupted, or a real Minari dataset)."""
+    block = (read_local_metadata(dataset_id) or {}).get("hdbench") or {}
+    if block.get("complete") and block.get("content_sha256"):
+        return str(block["content_sha256"])[:16]
+    return None
+
+
 def read_local_metadata(dataset_id: str) -> dict | None:
     """The dataset's metadata.json as a dict, or None when there is no local copy."""
     meta = local_dataset_path(dataset_id) / "data" / "metadata.json"
