@@ -46,9 +46,11 @@ def _cmd_data_refs(args: argparse.Namespace) -> int:
         rows = getattr(family, "level_rows", None)
         if rows is None:
             raise ConfigError(f"--csv: family {args.family!r} has no per-dataset table")
-        import pandas as pd
+        from hdbench.data.level_table import merge_rows
 
-        table = pd.DataFrame(rows(args.tier, args.seed))
+        table, changes = merge_rows(args.csv, rows(args.tier, args.seed))
+        for line in changes:
+            print(line)
         args.csv.parent.mkdir(parents=True, exist_ok=True)
         table.to_csv(args.csv, index=False)
         print(f"wrote {len(table)} datasets to {args.csv}")
@@ -591,7 +593,9 @@ def build_parser() -> argparse.ArgumentParser:
         type=Path,
         default=None,
         help="also write one row per generated dataset (locomotion: size, falls, returns on "
-        "D4RL's scale) to this CSV, e.g. results/datasets/locomotion-cpu-s0.csv",
+        "D4RL's scale, content hash) into this CSV, e.g. results/datasets/locomotion-cpu-s0.csv; "
+        "merged by dataset_id: rows of datasets not on this machine are kept, and each row "
+        "whose contents changed is listed",
     )
     refs.set_defaults(func=_cmd_data_refs)
 

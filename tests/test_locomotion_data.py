@@ -235,3 +235,47 @@ def test_foreign_minari_dataset_references(tmp_path, monkeypatch) -> None:
     assert (
         datasets.generate_hint("mujoco/hopper/medium-v0") == "hdbench data generate hopper-medium"
     )
+
+
+def test_the_dataset_table_merges_this_machines_rows_and_keeps_the_others(tmp_path):
+    # One machine holds some datasets; a regenerated one can differ under the same id.
+    from hdbench.data.level_table import merge_rows
+
+    path = tmp_path / "table.csv"
+    path.write_text(
+        "env,dataset_id,data_return\n"
+        "hopper,hdbench/hopper-medium-cpu-s0-v0,468.71\n"
+        "walker2d,hdbench/walker2d-medium-cpu-s0-v0,513.9\n"
+        "halfcheetah,hdbench/halfcheetah-medium-cpu-s0-v0,392.85\n"
+    )
+    rows = [
+        {
+            "env": "hopper",
+            "dataset_id": "hdbench/hopper-medium-cpu-s0-v0",
+            "data_return": 286.29,
+            "content_hash": "c1b1",
+        },
+        {
+            "env": "walker2d",
+            "dataset_id": "hdbench/walker2d-medium-cpu-s0-v0",
+            "data_return": 513.9,
+            "content_hash": "w1",
+        },
+    ]
+    table, lines = merge_rows(path, rows)
+    assert list(table["dataset_id"]) == [
+        "hdbench/halfcheetah-medium-cpu-s0-v0",
+        "hdbench/hopper-medium-cpu-s0-v0",
+        "hdbench/walker2d-medium-cpu-s0-v0",
+    ]
+    assert list(table["data_return"]) == ["392.85", "286.29", "513.9"]
+    assert lines == [
+        "replaced hdbench/hopper-medium-cpu-s0-v0: other values (data_return; the file's row "
+        "had no content hash)",
+        "kept hdbench/halfcheetah-medium-cpu-s0-v0: not on this machine (the file's row stands)",
+    ]
+    table.to_csv(path, index=False)
+    rows[0]["content_hash"] = "c2c2"
+    _, lines = merge_rows(path, rows)
+    assert "replaced hdbench/hopper-medium-cpu-s0-v0: other contents (c1b1 -> c2c2)" in lines
+    assert not any("walker2d" in line for line in lines)

@@ -335,8 +335,9 @@ def describe(tier: str, seed: int) -> str:
 def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
     """One row per generated dataset of `tier` and `seed` (default sizes), from its provenance:
     env, level, transitions, episodes, falls, the behaviour policy's evaluation return, the
-    data's mean episode return, both on D4RL's scale, and the SAC run's final return. For
-    `hdbench data refs --csv` (the committed record of what the cpu-tier data holds)."""
+    data's mean episode return, both on D4RL's scale, the SAC run's final return and the
+    content hash that cell records name. For `hdbench data refs --csv` (the committed record of
+    what the cpu-tier data holds)."""
     rows = []
     for env in ENVS:
         lo, hi = D4RL_REFS[env]
@@ -366,6 +367,7 @@ def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
                     ),
                     "d4rl_ref_min": lo,
                     "d4rl_ref_max": hi,
+                    "content_hash": str(block.get("content_sha256", ""))[:16],
                 }
             )
     return rows
