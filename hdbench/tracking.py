@@ -131,10 +131,21 @@ class CellRun:
 
     def log_params(self, params: dict[str, Any]) -> None:
         from mlflow.entities import Param
+        from mlflow.exceptions import MlflowException
 
         items = [Param(k, str(v)) for k, v in sorted(params.items())]
         for i in range(0, len(items), _PARAM_BATCH):
-            self.client.log_batch(self.run_id, params=items[i : i + _PARAM_BATCH])
+            batch = items[i : i + _PARAM_BATCH]
+            try:
+                self.client.log_batch(self.run_id, params=batch)
+            except MlflowException as err:
+                # Seen under load with two processes on one sqlite store: a batch of this run's
+                # own params fails its UNIQUE constraint (params.key, params.run_uuid). MLflow
+                # skips params already logged with the same value, so one retry either finds
+                # them all there or inserts them; a changed value still fails.
+                if "UNIQUE constraint" not in str(err):
+                    raise
+                self.client.log_batch(self.run_id, params=batch)
 
     def set_tags(self, tags: dict[str, Any]) -> None:
         from mlflow.entities import RunTag

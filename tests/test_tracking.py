@@ -166,3 +166,31 @@ def test_a_dataset_input_lost_to_a_concurrent_process_is_logged_on_retry(tmp_pat
     assert calls == [mine.run_id, mine.run_id]
     run = mlflow.MlflowClient(tracker.uri).get_run(mine.run_id)
     assert [d.dataset.name for d in run.inputs.dataset_inputs] == ["hdbench/d-v1"]
+
+
+def test_params_whose_insert_raced_are_logged_on_retry(tmp_path):
+    # Under load, two processes on one sqlite store: a batch of a run's own params failed its
+    # UNIQUE constraint (params.key, params.run_uuid) after landing. Simulated: the first call
+    # logs the batch, then fails as the real one did; the retry must find it and not fail.
+    from mlflow.exceptions import MlflowException
+
+    tracker = Tracker(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    run = tracker.start_run("race", run_name="mine", tags={})
+    real = run.client.log_batch
+    calls = []
+
+    def land_then_fail_once(run_id, params=()):
+        calls.append(len(params))
+        real(run_id, params=params)
+        if len(calls) == 1:
+            raise MlflowException("UNIQUE constraint failed: params.key, params.run_uuid")
+
+    run.client = type("Client", (), {"log_batch": staticmethod(land_then_fail_once)})()
+    run.log_params({"K": 15, "horizon": 128})
+    assert calls == [2, 2]
+    logged = mlflow.MlflowClient(tracker.uri).get_run(run.run_id).data.params
+    assert logged == {"K": "15", "horizon": "128"}
+    # A changed value is still refused (not swallowed by the retry).
+    run.client = mlflow.MlflowClient(tracker.uri)
+    with pytest.raises(MlflowException):
+        run.log_params({"K": 7})
