@@ -40,4 +40,5 @@ claims:
   - {better: HD-DA S8 R4 x_t, worse: HD-DA S8 R4 (cpu tier)}
 notes:
   - "What each cut saves is the `cell eval s` column under Cells (the same 10 episodes per cell, one thread): planning time scales with samples x plan calls, so S64 R1 costs ~32x S8 R4 per env step; an episode that lasts longer costs more."
+  - "Measured (2026-12-17, AMD EPYC with AVX2, one thread per process, two processes side by side): on the hopper-medium data regenerated that day (content c1b1d6a71872c786; gym_hopper_medium's cells used an earlier one, see its notes, so this suite's S8 R4 cells are evaluated here, not copied), training the Diffuser models took 3,991 s and HD-DA's 3,837 s (each with its J); 10 episodes took 229 s (Diffuser S8 R4), 254 s (Diffuser x_t), 184 s (HD-DA S8 R4) and 171 s (HD-DA x_t). The S8 R1 and S64 cells were still running at that session's end."
   - "Expected cost before running: ~3 core-hours, most of it the two S64 R1 cells (~1 h each on one core). Run with `hdbench run gym_plan_cuts --threads 1`; the S8 R4 cells are gym_hopper_medium's Diffuser and HD-DA configs, evaluated again under these labels."
