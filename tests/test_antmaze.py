@@ -135,12 +135,24 @@ def tiny(tmp_path_factory):
 
 
 def test_the_killed_goal_sac_run_resumes_from_its_last_checkpoint(tiny) -> None:
+    from hdbench.families.antmaze import goal_policy
     from hdbench.families.locomotion import sac
 
     assert tiny["before"] == KILL_AT
     run = sac.load_run(tiny["run_dir"])
     assert run.env == "antgoal" and run.steps == 400 and run.resumed_at == [KILL_AT]
+    assert run.resets_at == []  # resumed exactly: the goal and the ant's state came back
     assert [r.steps for r in run.curve] == [200, 400]
+    straight = sac.train_sac(
+        goal_policy.SAC_ENV, "smoke", 0, progress=False, root=tiny["root"] / "straight"
+    )
+    assert [r[:3] for r in run.curve] == [r[:3] for r in straight.curve]
+    ours, theirs = run.snapshot(400).state_dict(), straight.snapshot(400).state_dict()
+    assert all(np.array_equal(ours[k], theirs[k]) for k in theirs)
+    ours, theirs = run.replay_until(400), straight.replay_until(400)
+    assert all(
+        np.array_equal(a.observations, b.observations) for a, b in zip(ours, theirs, strict=True)
+    )
     assert sorted(p.name for p in tiny["run_dir"].glob("policy_*.npz")) == [
         "policy_200.npz",
         "policy_400.npz",

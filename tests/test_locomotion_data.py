@@ -61,7 +61,7 @@ def test_killed_sac_run_resumes_from_its_last_checkpoint(tiny) -> None:
     assert [r.steps for r in tiny["before_resume"]] == [200]
     run = sac.train_sac("hopper", "smoke", 0, progress=False)  # done: loaded, not trained
     assert run.path == tiny["run_dir"] and run.steps == SAC_RUN
-    assert run.resumed_at == [KILL_AT]  # continued from 200, not from 0
+    assert run.resumed_at == [KILL_AT] and run.resets_at == []  # from 200, exactly
     assert [r.steps for r in run.curve] == [200, 400, 600]
     assert run.curve[:1] == tiny["before_resume"]  # rows before the kill kept as they were
     assert sorted(p.name for p in run.path.glob("policy_*.npz")) == [
@@ -70,13 +70,22 @@ def test_killed_sac_run_resumes_from_its_last_checkpoint(tiny) -> None:
         "policy_600.npz",
     ]
     assert [p.name for p in run.path.glob("ckpt-*")] == ["ckpt-600"]
-    # The replayed stream: every transition, and the episode the kill interrupted ends at 200.
-    episodes = run.replay_until(SAC_RUN)
+    # The kill changed nothing: the same run uninterrupted has the same curve, the same
+    # snapshots and the same replayed stream (the kill fell mid-episode: no episode ends there).
+    straight = sac.train_sac("hopper", "smoke", 0, progress=False, root=tiny["root"] / "straight")
+    assert straight.resumed_at == []
+    assert [r[:3] for r in run.curve] == [r[:3] for r in straight.curve]
+    for steps in (400, 600):
+        ours, theirs = run.snapshot(steps).state_dict(), straight.snapshot(steps).state_dict()
+        assert all(np.array_equal(ours[k], theirs[k]) for k in theirs), steps
+    episodes, expected = run.replay_until(SAC_RUN), straight.replay_until(SAC_RUN)
     ends = np.cumsum([len(e) for e in episodes])
-    assert ends[-1] == SAC_RUN and KILL_AT in ends
-    cut = episodes[int(np.flatnonzero(ends == KILL_AT)[0])]
-    assert cut.truncated and not cut.terminated
-    for e in episodes:
+    assert ends[-1] == SAC_RUN and KILL_AT not in ends
+    assert len(episodes) == len(expected)
+    for e, x in zip(episodes, expected, strict=True):
+        assert np.array_equal(e.observations, x.observations)
+        assert np.array_equal(e.actions, x.actions) and np.array_equal(e.rewards, x.rewards)
+        assert (e.terminated, e.truncated) == (x.terminated, x.truncated)
         assert e.observations.shape == (len(e) + 1, dims("hopper")[0])
         assert e.terminated != e.truncated
     # A snapshot is the actor itself: its deterministic action is what the curve evaluated.
@@ -110,7 +119,14 @@ def test_levels_load_with_terminations_and_truncations_apart(tiny) -> None:
             assert term[-1] != trunc[-1]
             n_term += int(term[-1])
         assert n_term == block["terminated_episodes"]
-        assert np.asarray(stored[-1].truncations)[-1], "the transition budget cuts the last one"
+        if level == "medium-replay":
+            # SAC's own stream up to the snapshot: the last episode is cut there unless it
+            # fell on that very step.
+            replayed = run.replay_until(run.medium_step)
+            assert [len(ep.rewards) for ep in stored] == [len(e) for e in replayed]
+            assert bool(np.asarray(stored[-1].terminations)[-1]) == replayed[-1].terminated
+        else:
+            assert np.asarray(stored[-1].truncations)[-1], "the transition budget cuts the last one"
         assert episodes[0].observations.shape[1] == 11 and episodes[0].actions.shape[1] == 3
     # Hopper with random actions falls within a few dozen steps.
     assert read_local_metadata(tiny["ids"]["random"])["hdbench"]["terminated_episodes"] > 5

@@ -259,6 +259,8 @@ def generate_dataset(
                 "steps": n,
                 "episodes": len(episodes),
                 "sac_resumed_at": run.resumed_at,
+                # Resumes that reset the env (old checkpoints): data unlike an unbroken run's.
+                "sac_resets_at": run.resets_at,
                 "sac_final_return": run.final_return,
                 "goal_policy_success": success,
                 "goal_policy_trials": trials,

@@ -150,6 +150,8 @@ def generate_dataset(
                 "terminated_episodes": sum(t.terminated for t in trajs),
                 "sac_run": run.path.name,
                 "sac_resumed_at": run.resumed_at,
+                # Resumes that reset the env (old checkpoints): data unlike an unbroken run's.
+                "sac_resets_at": run.resets_at,
                 "sac_snapshot_step": snapshot,
                 "policy_return": policy_return,
                 "dataset_return": float(np.mean([t.ret for t in trajs])),

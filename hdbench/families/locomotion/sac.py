@@ -4,19 +4,24 @@ A run trains SAC on one env for a tier's budget of env steps and lives in one fo
 (`runs/sac/<env>-<tier>[-n<steps>]-s<seed>/`):
 
 - `config.json`    what determines the run; a folder with another config is never reused
-- `ckpt-<steps>/`  the latest checkpoint: `model.zip` (weights, optimisers, entropy coefficient)
-                   and `replay.pkl` (SB3's replay buffer); older ones are removed
+- `ckpt-<steps>/`  the latest checkpoint: `model.zip` (weights, optimisers, entropy coefficient),
+                   `replay.pkl` (SB3's replay buffer) and `resume.pkl` (the random states and
+                   the training env mid-episode, see `resume_state`); older ones are removed
 - `policy_<steps>.npz`  the actor's weights at every checkpoint, kept forever (~0.3 MB each)
 - `curve.csv`      the training curve: steps, mean_return, std_return, wall_seconds (training
                    seconds so far, evaluations excluded), one row per checkpoint
 - `state.json`     the checkpoint to resume from, written last at every checkpoint
 - `done.json`      the final summary; a run that has it is never trained again
 
-A killed run resumes from its last checkpoint (`learn(..., reset_num_timesteps=False)`). The
-episode it was in is lost: the env is reset (seeded from the run seed and the step), so that
-replayed episode ends early and counts as truncated, and a resumed run is not bit-identical to
-an uninterrupted one (it is deterministic given where it was killed). Two processes never train
-one run: the second waits on a file lock beside the folder, then finds it done.
+A killed run resumes from its last checkpoint (`learn(..., reset_num_timesteps=False)`) exactly
+where it was: the checkpoint holds torch's, numpy's and the action space's random states and the
+training env as it was mid-episode (every layer's plain attributes, MuJoCo's whole MjData), so a
+resumed run's replay buffer, curve and snapshots equal an uninterrupted run's, bit for bit, and
+so do the datasets made from it. A checkpoint written before `resume.pkl` existed (hdbench
+before 2026-12-17) resumes the old way: the env is reset (seeded from the run seed and the step),
+the episode it was in ends early and counts as truncated, and the run differs from an
+uninterrupted one; `done.json` lists those steps under `resets_at`. Two processes never train one
+run: the second waits on a file lock beside the folder, then finds it done.
 
 Besides the locomotion envs, SAC trains on any env another family registers (`register_env`:
 e.g. AntMaze's goal-reaching ant); its runs live in the same folder with the same layout.
@@ -28,6 +33,8 @@ import copy
 import csv
 import json
 import os
+import pickle
+import random
 import shutil
 import sys
 import time
@@ -174,7 +181,9 @@ class SacPolicy:
 class SacRun:
     """A finished SAC run (see the module docstring). `final_return` / `random_return`: mean
     returns of the final deterministic policy and of uniform random actions over the tier's
-    FINAL_EPISODES episodes (same reset seeds); `resumed_at`: steps it was resumed from."""
+    FINAL_EPISODES episodes (same reset seeds); `resumed_at`: steps it was resumed from;
+    `resets_at`: those of them resumed by resetting the env (old checkpoints, see the module
+    docstring): the run differs from an uninterrupted one from there on."""
 
     path: Path
     env: str
@@ -187,6 +196,7 @@ class SacRun:
     random_return: float
     random_std: float
     resumed_at: list[int] = field(default_factory=list)
+    resets_at: list[int] = field(default_factory=list)
 
     @property
     def medium_step(self) -> int:
@@ -326,6 +336,8 @@ def load_run(path: Path) -> SacRun:
         random_return=done["random_return"],
         random_std=done["random_std"],
         resumed_at=list(done.get("resumed_at", [])),
+        # Runs finished before exact resumes existed reset the env at every resume.
+        resets_at=list(done.get("resets_at", done.get("resumed_at", []))),
     )
 
 
@@ -418,18 +430,108 @@ def _new_model(config: dict[str, Any]):
     )
 
 
+def _plain(value: Any) -> bool:
+    """Whether `value` is data an env layer keeps (numbers, text, arrays and containers of
+    them), as opposed to its spaces, simulator model, renderer or spec."""
+    if value is None or isinstance(value, (bool, int, float, str, np.ndarray, np.generic)):
+        return True
+    if isinstance(value, (list, tuple)):
+        return all(_plain(v) for v in value)
+    if isinstance(value, dict):
+        return all(isinstance(k, str) and _plain(v) for k, v in value.items())
+    return False
+
+
+def env_state(env: Any) -> dict[str, tuple[str, Any]]:
+    """What a gymnasium env is in the middle of an episode: per attribute of each layer, the
+    plain values (`_plain`: a TimeLimit's step count, a Monitor's rewards, a goal), random
+    generators, MuJoCo's MjData (whole: positions, velocities, warm start and the derived
+    quantities a step reads before it integrates) and, recursively, the envs it holds (a
+    wrapper's inner env, or an env composed of another). -> {attribute: (kind, value)}, copies
+    that later steps do not change."""
+    import gymnasium as gym
+
+    try:
+        from mujoco import MjData
+    except ImportError:  # an env without MuJoCo
+        MjData = ()  # noqa: N806
+    out: dict[str, tuple[str, Any]] = {}
+    for name, value in vars(env).items():
+        if isinstance(value, gym.Env):
+            out[name] = ("env", env_state(value))
+        elif MjData and isinstance(value, MjData):
+            out[name] = ("mjdata", copy.copy(value))  # MjData's copy is a deep one
+        elif isinstance(value, np.random.Generator) or _plain(value):
+            out[name] = ("value", copy.deepcopy(value))
+    return out
+
+
+def restore_env_state(env: Any, state: dict[str, tuple[str, Any]]) -> None:
+    """Put `env` (built as the one `state` was taken from, and reset once) back into `state`."""
+    for name, (kind, value) in state.items():
+        if kind == "env":
+            restore_env_state(getattr(env, name), value)
+        elif kind == "mjdata":
+            import mujoco
+
+            # Into the env's own MjData: its model and renderer keep pointing at it.
+            mujoco.mj_copyData(getattr(env, name), env.model, value)
+        else:
+            setattr(env, name, copy.deepcopy(value))
+
+
+def resume_state(model) -> dict[str, Any]:
+    """Everything beyond model.zip and the replay buffer that SAC's next steps depend on: the
+    random states (torch: the actor's samples; numpy: the buffer's batches; python; the action
+    space: actions before `learning_starts`), the last observation and the training env."""
+    import torch
+
+    vec = model.get_env()
+    return {
+        "torch": torch.get_rng_state(),
+        "numpy": np.random.get_state(),
+        "python": random.getstate(),
+        "action_space": copy.deepcopy(model.action_space.np_random),
+        "last_obs": copy.deepcopy(model._last_obs),
+        "last_original_obs": copy.deepcopy(model._last_original_obs),
+        "vec_seeds": list(vec._seeds),
+        "vec_options": copy.deepcopy(vec._options),
+        "envs": [env_state(e) for e in vec.envs],
+    }
+
+
+def _restore(model, saved: dict[str, Any]) -> None:
+    import torch
+
+    vec = model.get_env()
+    vec.reset()  # the wrappers refuse a step before a reset; the state below overwrites it
+    for env, state in zip(vec.envs, saved["envs"], strict=True):
+        restore_env_state(env, state)
+    vec._seeds, vec._options = list(saved["vec_seeds"]), saved["vec_options"]
+    model._last_obs, model._last_original_obs = saved["last_obs"], saved["last_original_obs"]
+    model.action_space._np_random = saved["action_space"]
+    torch.set_rng_state(saved["torch"])
+    np.random.set_state(saved["numpy"])
+    random.setstate(saved["python"])
+
+
 def _resume_model(path: Path, state: dict[str, Any], config: dict[str, Any]):
+    """The model of checkpoint `state`, and whether it resumes exactly (False: an old checkpoint
+    without resume.pkl, so the env is reset)."""
     from stable_baselines3 import SAC
 
     ckpt = path / state["checkpoint"]
-    # force_reset (SB3's default): the saved last observation belongs to an env that is gone.
     model = SAC.load(ckpt / "model.zip", env=_make_env(config["env"]), device="cpu")
     model.load_replay_buffer(ckpt / "replay.pkl")
-    # Seeds torch, numpy and the env's next reset: a resume from a given step is reproducible.
-    model.set_random_seed(config["seed"] * 1_000_003 + state["steps"])
     if model.num_timesteps != state["steps"]:
         raise HdbenchError(f"{ckpt}: model at {model.num_timesteps} steps, state says {state}")
-    return model
+    if (ckpt / "resume.pkl").exists():
+        with open(ckpt / "resume.pkl", "rb") as f:
+            _restore(model, pickle.load(f))
+        return model, True
+    # Seeds torch, numpy and the env's next reset: a resume from a given step is reproducible.
+    model.set_random_seed(config["seed"] * 1_000_003 + state["steps"])
+    return model, False
 
 
 def _train(path: Path, config: dict[str, Any], progress: bool) -> None:
@@ -442,12 +544,23 @@ def _train(path: Path, config: dict[str, Any], progress: bool) -> None:
     state_path = path / "state.json"
     if state_path.exists():
         state = _read_json(state_path)
-        model = _resume_model(path, state, config)
+        model, exact = _resume_model(path, state, config)
+        # A state.json from before exact resumes: each of its resumes reset the env.
+        state.setdefault("resets_at", list(state.get("resumed_at", [])))
         state["resumed_at"] = [*state.get("resumed_at", []), state["steps"]]
+        if not exact:
+            state["resets_at"].append(state["steps"])
         if progress:
-            _say(f"SAC {path.name}: resuming from {state['steps']} steps")
+            how = "exactly" if exact else "resetting the env (a checkpoint without resume.pkl)"
+            _say(f"SAC {path.name}: resuming from {state['steps']} steps, {how}")
     else:
-        state = {"steps": 0, "checkpoint": None, "wall_seconds": 0.0, "resumed_at": []}
+        state = {
+            "steps": 0,
+            "checkpoint": None,
+            "wall_seconds": 0.0,
+            "resumed_at": [],
+            "resets_at": [],
+        }
         model = _new_model(config)
     # Rows past the checkpoint were written by a process killed before its state.json.
     curve = [r for r in _read_curve(path) if r.steps <= state["steps"]]
@@ -487,6 +600,8 @@ def _checkpoint(path: Path, model, state: dict[str, Any], curve: list[CurveRow])
     tmp.mkdir()
     model.save(tmp / "model.zip")
     model.save_replay_buffer(tmp / "replay.pkl")
+    with open(tmp / "resume.pkl", "wb") as f:
+        pickle.dump(resume_state(model), f)
     shutil.rmtree(path / name, ignore_errors=True)  # a killed process's, never state's
     os.replace(tmp, path / name)
     actor = _actor(model)
@@ -524,6 +639,7 @@ def _finish(path: Path, config: dict[str, Any], state: dict[str, Any], model, en
             "final_episodes": len(seeds),
             "wall_seconds": round(state["wall_seconds"], 2),
             "resumed_at": state["resumed_at"],
+            "resets_at": state.get("resets_at", state["resumed_at"]),
             "stable_baselines3": sb3_version,
         },
     )
@@ -532,7 +648,7 @@ def _finish(path: Path, config: dict[str, Any], state: dict[str, Any], model, en
 def replay_episodes(ckpt: Path, step: int) -> list[Trajectory]:
     """The first `step` transitions of the replay buffer saved in checkpoint folder `ckpt`, cut
     into episodes. An episode ends at SB3's `done`: terminated unless SB3 marked it a timeout;
-    or where the next transition does not continue it (the env was reset by a resume), or at
+    or where the next transition does not continue it (the env was reset by an old resume), or at
     `step`: both truncated. Actions are mapped from SAC's [-1, 1] back to the env's bounds."""
     from stable_baselines3.common.save_util import load_from_pkl
 
