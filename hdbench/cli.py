@@ -75,7 +75,7 @@ def _cmd_results_status(args: argparse.Namespace) -> int:
 
     from hdbench.data.minari_io import generated_digest
     from hdbench.results import ResultStore
-    from hdbench.runner import default_results_dir
+    from hdbench.runner import copy_conflict, default_results_dir
     from hdbench.suites import expand, load_suite
 
     loaded = load_suite(args.suite, missing_data_ok=True)
@@ -90,20 +90,19 @@ def _cmd_results_status(args: argparse.Namespace) -> int:
                 for other in store.siblings_with(cell.key)
             ]
             done = [(name, rec) for name, rec in done if rec.get("status") == "finished"]
-            # `hdbench run` does not copy a cell whose dataset this machine holds with other
-            # contents (hdbench.runner); say so rather than promise a copy.
-            fits = [
-                name
+            # What `hdbench run` would do: no copy of a cell on other contents of its dataset
+            # than this machine's copy or this suite's cells (hdbench.runner.copy_conflict).
+            why = {
+                name: copy_conflict(
+                    store, cell.key, rec, generated_digest(str(rec.get("dataset_id")))
+                )
                 for name, rec in done
-                if generated_digest(str(rec.get("dataset_id"))) in (None, rec.get("dataset_hash"))
-            ]
+            }
+            fits = [name for name, _ in done if not why[name]]
             if fits:
                 status = f"copyable from {fits[0]}"
             elif done:
-                status = (
-                    f"not run (finished in {done[0][0]}, on other contents of "
-                    f"{done[0][1].get('dataset_id')} than this machine's copy: not copyable)"
-                )
+                status = f"not run (finished in {done[0][0]}, but {why[done[0][0]]}: not copyable)"
             else:
                 status = "not run"
         detail = {

@@ -41,6 +41,7 @@ a callback a cell trains to its full budget, then evaluates every checkpoint.
 
 from __future__ import annotations
 
+import inspect
 import math
 import shutil
 import time
@@ -60,7 +61,7 @@ from tqdm.auto import tqdm
 from hdbench import families as family_registry
 from hdbench.data.minari_io import generated_digest
 from hdbench.errors import ConfigError
-from hdbench.families.base import DatasetInfo, DatasetSpec, EnvFamily
+from hdbench.families.base import DatasetInfo, DatasetSpec, EnvFamily, EvalCheckpoint
 from hdbench.models.precision import NATIVE_BF16_FLAGS, native_bf16
 from hdbench.paths import project_root
 from hdbench.planners.config import PlannerConfig
@@ -97,6 +98,20 @@ class RecordingPolicy:
     def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         """Action sequences (N, L, act_dim), for rollouts that execute several per plan."""
         return self.policy.plan_actions(obs, goals)
+
+    def __getattr__(self, name: str) -> Any:
+        # get_state / set_state exactly where the policy has them: a rollout saves its
+        # progress only for a policy whose random state it can put back.
+        if name in ("get_state", "set_state") and hasattr(self.policy, name):
+            return getattr(self, f"_{name}")
+        raise AttributeError(name)
+
+    def _get_state(self) -> dict[str, Any]:
+        return {"policy": self.policy.get_state(), "saved": self.saved}
+
+    def _set_state(self, state: dict[str, Any]) -> None:
+        self.policy.set_state(state["policy"])
+        self.saved = state["saved"]
 
 
 class CellFailed(RuntimeError):
@@ -147,9 +162,50 @@ def default_results_dir(suite_name: str, root: Path | None = None) -> Path:
     return (root or project_root()) / "results" / suite_name
 
 
+# Seconds between saves of a closed-loop evaluation's progress (EvalCheckpoint).
+EVAL_CHECKPOINT_SECONDS = 300.0
+
+
 def default_model_root(root: Path | None = None) -> Path:
     # One store for every suite: a model is keyed by what determines its weights, not by suite.
     return (root or project_root()) / "runs" / "models"
+
+
+def other_contents(
+    store: ResultStore, key: str, dataset_id: str, data_hash: str
+) -> dict[str, list[str]]:
+    """The contents of `dataset_id` other than `data_hash` that the finished (or pruned) cells
+    of `store`, cell `key` aside, used: content hash -> their labels."""
+    return {
+        h: labels
+        for h, labels in store.dataset_hashes(dataset_id, skip=key).items()
+        if h != data_hash
+    }
+
+
+def _used(others: Mapping[str, list[str]]) -> str:
+    return "; ".join(f"{', '.join(sorted(set(v)))} on {h}" for h, v in sorted(others.items()))
+
+
+def copy_conflict(store: ResultStore, key: str, theirs: dict[str, Any], here: str | None) -> str:
+    """Why another suite's finished record `theirs` of cell `key` must not be copied into
+    `store` ('' when it may): it used another content of its dataset than `here` (the content
+    this machine has; None: unknown) or than `store`'s own finished cells."""
+    dataset_id, data_hash = theirs.get("dataset_id"), theirs.get("dataset_hash")
+    if not dataset_id or not data_hash:
+        return ""
+    if here is not None and here != data_hash:
+        return (
+            f"its cell used {dataset_id} with content hash {data_hash}, this machine's copy "
+            f"has {here}"
+        )
+    others = other_contents(store, key, str(dataset_id), str(data_hash))
+    if others:
+        return (
+            f"its cell used {dataset_id} with content hash {data_hash}, this suite's finished "
+            f"cells used other contents ({_used(others)})"
+        )
+    return ""
 
 
 def _try_lock(lock: FileLock) -> bool:
@@ -453,17 +509,12 @@ class Runner:
     def _data_conflict(self, cell: Cell, dataset_id: str, data_hash: str) -> str:
         """Why `cell` on `dataset_id` with content `data_hash` would not compare with this
         suite's finished cells ('' when it would): they used another content under that id."""
-        others = {
-            h: labels
-            for h, labels in self.store.dataset_hashes(dataset_id, skip=cell.key).items()
-            if h != data_hash
-        }
+        others = other_contents(self.store, cell.key, dataset_id, data_hash)
         if not others:
             return ""
-        used = "; ".join(f"{', '.join(sorted(set(v)))} on {h}" for h, v in sorted(others.items()))
         return (
             f"{self._name(cell)} would use {dataset_id} with content hash {data_hash}, but this "
-            f"suite's finished cells used other contents under that id ({used}) in "
+            f"suite's finished cells used other contents under that id ({_used(others)}) in "
             f"{self.store.root}: a dataset regenerated on another machine or library version "
             "can differ (e.g. a SAC policy's float rounding), and cells on two datasets would "
             "be compared as if on one"
@@ -484,23 +535,16 @@ class Runner:
         )
 
     def _copy_conflict(self, cell: Cell, theirs: dict[str, Any]) -> str:
-        """Why a sibling's record of `cell` must not be copied here ('' when it may): it used
-        another content of its dataset than this suite's finished cells, or than this run."""
-        dataset_id, data_hash = theirs.get("dataset_id"), theirs.get("dataset_hash")
-        if not dataset_id or not data_hash:
-            return ""
+        """Why a sibling's record of `cell` must not be copied here ('' when it may): see
+        `copy_conflict`, with the data this run located (or else this machine's copy)."""
+        dataset_id = theirs.get("dataset_id")
         mine = self._datasets.get((cell.family, cell.dataset))
         here = mine.data_hash if mine is not None and mine.dataset_id == dataset_id else None
-        if here is None:
+        if here is None and dataset_id:
             # Not located by this run yet: this machine's generated copy, if it has one
             # (locating could mean generating it, for hours).
-            here = generated_digest(dataset_id)
-        if here is not None and here != data_hash:
-            return (
-                f"its cell used {dataset_id} with content hash {data_hash}, this machine's "
-                f"copy has {here}"
-            )
-        return self._data_conflict(cell, dataset_id, data_hash)
+            here = generated_digest(str(dataset_id))
+        return copy_conflict(self.store, cell.key, theirs, here)
 
     def _reuse(self, cell: Cell) -> bool:
         """Copy a finished cell with the same key from a sibling suite's results (e.g. Table 3
@@ -781,9 +825,19 @@ class Runner:
     ) -> pd.DataFrame:
         family = self.family(cell.family)
         recorder = RecordingPolicy(policy, cell.save_plans)
+        checkpoint = self._eval_checkpoint(cell, info, policy, updates, family)
+        extra = {} if checkpoint is None else {"checkpoint": checkpoint}
         rows = family.evaluate(
-            recorder, cell.env, info, cell.episodes, cell.eval_seed, cell.evaluation
+            recorder, cell.env, info, cell.episodes, cell.eval_seed, cell.evaluation, **extra
         )
+        if checkpoint is not None:
+            checkpoint.clear()
+            if checkpoint.resumed_at is not None:
+                run.set_tags({f"hdbench.eval_resumed_at.{updates}": str(checkpoint.resumed_at)})
+                self.echo(
+                    f"{cell.label} / {cell.env} / seed {cell.seed}: the evaluation at {updates} "
+                    f"updates resumed at env step {checkpoint.resumed_at}"
+                )
         if len(rows) != cell.episodes:
             raise CellFailed(f"evaluation returned {len(rows)} episodes, expected {cell.episodes}")
         df = pd.DataFrame(rows)
@@ -811,6 +865,32 @@ class Runner:
             if updates == cell.eval_steps[-1] and run.run_id:
                 self._log_plan_figure(cell, recorder.saved, updates, run)
         return df
+
+    def _eval_checkpoint(
+        self, cell: Cell, info: DatasetInfo, policy: Any, updates: int, family: EnvFamily
+    ) -> EvalCheckpoint | None:
+        """Where an evaluation saves its progress (`<model_root>/../evals/`), for a family
+        whose `evaluate` takes `checkpoint` (closed-loop rollouts); None otherwise. Saved
+        progress resumes only for the same cell, checkpoint, episodes, data and model keys;
+        --force (new weights under the same keys) starts it over."""
+        if "checkpoint" not in inspect.signature(family.evaluate).parameters:
+            return None
+        keys = policy.component_keys(info.data_key) if hasattr(policy, "component_keys") else {}
+        checkpoint = EvalCheckpoint(
+            path=self.model_root.parent / "evals" / f"{cell.key}-u{updates}.pkl",
+            ident={
+                "cell": cell.key,
+                "updates": updates,
+                "episodes": cell.episodes,
+                "eval_seed": cell.eval_seed,
+                "data": info.data_key,
+                "models": dict(keys),
+            },
+            every_s=EVAL_CHECKPOINT_SECONDS,
+        )
+        if self.force:
+            checkpoint.clear()
+        return checkpoint
 
     def _log_plan_figure(self, cell: Cell, saved: tuple, updates: int, run: CellRun) -> None:
         """The cell's saved plans at its full budget, drawn over the env, in its MLflow run."""

@@ -60,13 +60,17 @@ def test_results_status_says_where_each_cell_stands(tmp_path, capsys, monkeypatc
     suite = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
     cells = expand(load_suite(suite))
     mine, sibling = ResultStore(tmp_path / "fake"), ResultStore(tmp_path / "other")
-    mine.write_record({"key": cells[0].key, "status": "finished"})
+    x = {"dataset_id": "hdbench/x-v0"}
+    mine.write_record(
+        {"key": cells[0].key, "status": "finished", "label": "A", **x, "dataset_hash": "c" * 16}
+    )
     mine.write_record({"key": cells[1].key, "status": "running", "started": "2026-12-13T01:02"})
     mine.write_record({"key": cells[2].key, "status": "failed", "error": "ValueError: boom"})
     sibling.write_record({"key": cells[3].key, "status": "finished"})
     # A sibling's cell on other contents of a dataset than this machine's copy is not copied.
-    theirs = {"dataset_id": "hdbench/x-v0", "dataset_hash": "aaaaaaaaaaaaaaaa"}
-    sibling.write_record({"key": cells[4].key, "status": "finished", **theirs})
+    sibling.write_record({"key": cells[4].key, "status": "finished", **x, "dataset_hash": "a" * 16})
+    # ... nor one on this machine's contents when this suite's own cells used others.
+    sibling.write_record({"key": cells[5].key, "status": "finished", **x, "dataset_hash": "b" * 16})
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     meta = tmp_path / "minari" / "hdbench" / "x-v0" / "data" / "metadata.json"
     meta.parent.mkdir(parents=True)
@@ -79,10 +83,15 @@ def test_results_status_says_where_each_cell_stands(tmp_path, capsys, monkeypatc
     assert lines[2] == f"{name[2]}: failed: ValueError: boom"
     assert lines[3] == f"{name[3]}: copyable from other"
     assert lines[4] == (
-        f"{name[4]}: not run (finished in other, on other contents of hdbench/x-v0 than this "
-        "machine's copy: not copyable)"
+        f"{name[4]}: not run (finished in other, but its cell used hdbench/x-v0 with content "
+        f"hash {'a' * 16}, this machine's copy has {'b' * 16}: not copyable)"
     )
-    assert lines[5] == f"{name[5]}: not run"
+    assert lines[5] == (
+        f"{name[5]}: not run (finished in other, but its cell used hdbench/x-v0 with content "
+        f"hash {'b' * 16}, this suite's finished cells used other contents (A on {'c' * 16}): "
+        "not copyable)"
+    )
+    assert lines[6] == f"{name[6]}: not run"
     rest = len(cells) - 4
     assert lines[-1].startswith(
         f"fake: {len(cells)} cells: 1 copyable, 1 failed, 1 finished, {rest} not run, 1 running"

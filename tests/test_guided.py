@@ -128,6 +128,19 @@ def test_every_planner_trains_and_plans_actions(name: str, trained) -> None:
     assert np.isfinite(planner.plan(starts, None)).all()
 
 
+@pytest.mark.parametrize("name", ["diffuser", "hd_da"])
+def test_a_saved_random_state_draws_the_same_plans_again(name: str, trained) -> None:
+    """What a killed rollout resumes with (get_state / set_state): the noise it would draw."""
+    planner, _ = trained[name]
+    planner.reseed()
+    planner.plan_actions(_starts(2), None)  # the noise has moved on from the seed
+    state = planner.get_state()
+    first = planner.plan_actions(_starts(2), None)
+    assert not np.array_equal(planner.plan_actions(_starts(2), None), first)
+    planner.set_state(state)
+    np.testing.assert_array_equal(planner.plan_actions(_starts(2), None), first)
+
+
 def test_sd_over_states_has_no_actions_to_execute(trained) -> None:
     planner, _ = trained["sd"]
     states_only = planners.build(_config("sd", sparse_actions=False), OBS, ACT)

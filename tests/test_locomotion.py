@@ -4,6 +4,7 @@ terminations honoured, D4RL-scale scores, and the smoke suite end to end through
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from hdbench.families.base import EvalSpec
@@ -199,3 +200,53 @@ def test_the_committed_cpu_tier_data_has_d4rls_level_ordering() -> None:
         if "medium-replay" in r:
             assert r["medium-replay"] < r["expert"], env
         assert n["medium-expert"] == 2 * n["medium"], env
+
+
+class _Killed(Exception):
+    """Stands in for a kill right after a save."""
+
+
+def test_a_killed_rollout_resumes_where_it_saved(tmp_path) -> None:
+    """Saved every step and killed after the 5th save, a rerun resumes at step 5 with the
+    result of an unbroken rollout: the hopper envs mid-episode, the returns so far, the action
+    queues (4 actions per plan, so the kill falls inside one) and the policy's random state."""
+    from hdbench.families.base import EvalCheckpoint
+    from hdbench.families.locomotion.envs import D4RL_REFS, make_env
+    from hdbench.families.locomotion.family import UniformRandomPolicy
+
+    spec = EvalSpec(mode="closed", replan_every=4, max_steps=30)
+
+    class Sequences(UniformRandomPolicy):
+        def plan_actions(self, obs, goals):
+            return self._rng.uniform(-1.0, 1.0, size=(len(obs), 4, self.act_dim))
+
+    class KilledAfter(EvalCheckpoint):
+        def save(self, state) -> None:
+            super().save(state)
+            if state["t"] == 5:
+                raise _Killed
+
+    def episodes(checkpoint=None):
+        return rollout(
+            Sequences(3, seed=4),
+            lambda: make_env("hopper"),
+            3,
+            seed=10,
+            protocol=spec,
+            ref=D4RL_REFS["hopper"],
+            checkpoint=checkpoint,
+        )
+
+    unbroken = episodes()
+    assert all(r["length"] > 5 for r in unbroken)  # the kill falls mid-episode
+    path, ident = tmp_path / "evals" / "cell-u40.pkl", {"cell": "abc", "updates": 40}
+    with pytest.raises(_Killed):
+        episodes(KilledAfter(path, ident, every_s=0.0))
+    resumed = EvalCheckpoint(path, ident, every_s=0.0)
+    # (DataFrame.equals: score_own is NaN here, equal where both are.)
+    assert pd.DataFrame(episodes(resumed)).equals(pd.DataFrame(unbroken))
+    assert resumed.resumed_at == 5
+    # Another evaluation's progress is never resumed: it starts over.
+    other = EvalCheckpoint(path, {**ident, "updates": 20}, every_s=0.0)
+    assert pd.DataFrame(episodes(other)).equals(pd.DataFrame(unbroken))
+    assert other.resumed_at is None

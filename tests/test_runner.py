@@ -219,6 +219,46 @@ def test_killed_run_resumes_from_checkpoint(tmp_path):
     assert len(eps) == 3
 
 
+class _ResumableBackend(FakeBackend):
+    """A family whose evaluation takes a checkpoint: its first evaluation saves progress (env
+    step 7) and dies; later ones resume what they find."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.checkpoints: list = []
+
+    def evaluate(self, policy, env, info, episodes, seed, spec, checkpoint=None) -> list[dict]:
+        self.checkpoints.append(checkpoint)
+        if checkpoint.load() is None and len(self.checkpoints) == 1:
+            checkpoint.save({"t": 7})
+            raise RuntimeError("killed mid-evaluation")
+        return super().evaluate(policy, env, info, episodes, seed, spec)
+
+
+def test_an_evaluation_resumes_from_the_progress_it_saved(tmp_path):
+    backend, said = _ResumableBackend(), []
+    kw = {"only": ["HD"], "seeds": [0], "envs": ["maze2d-umaze"], "echo": said.append}
+    first = make_runner(tmp_path, backend=backend, **kw).run()
+    assert len(first.failed) == 1
+    saved = backend.checkpoints[0]
+    cell = next(
+        c for c in expand(load_suite(FIXTURES / "fake_suite.yaml")) if c.key == first.failed[0]
+    )
+    # Beside the model store, one file per cell and checkpoint, for these models only.
+    assert saved.path == tmp_path / "evals" / f"{cell.key}-u{cell.eval_steps[0]}.pkl"
+    assert saved.path.exists() and saved.ident["cell"] == cell.key
+    assert saved.ident["updates"] == cell.eval_steps[0] and saved.ident["models"]
+    again = make_runner(tmp_path, backend=backend, **kw).run()
+    assert again.finished == first.failed
+    assert any("updates resumed at env step 7" in line for line in said)
+    assert not list((tmp_path / "evals").glob("*.pkl")), "cleared once the episodes are stored"
+    # --force retrains the same model keys: saved progress of the old weights is dropped.
+    saved.save({"t": 7})
+    backend.checkpoints.clear()
+    make_runner(tmp_path, backend=backend, force=True, **kw).run()
+    assert backend.checkpoints[0].resumed_at is None
+
+
 def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
     make_runner(tmp_path).run()
     other = tmp_path / "other.yaml"

@@ -8,7 +8,11 @@ reference policies, reward thresholds, normalisers) belongs to the family module
 
 from __future__ import annotations
 
+import os
+import pickle
+import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal, Protocol
 
 import numpy as np
@@ -105,6 +109,53 @@ class ScoreScale:
 DEFAULT_SCALES = (ScoreScale("score", "normalised score", "the family's normalised score"),)
 
 
+@dataclass
+class EvalCheckpoint:
+    """Where a closed-loop evaluation keeps its progress while it runs, so a killed one resumes
+    at the env step it saved, bit for bit (envs, observations, returns, the policy's random
+    state), instead of from its first step. The runner makes one per evaluation and removes it
+    once the episodes are stored; a family's `evaluate` may accept it as `checkpoint=`.
+
+    `ident`: what a saved progress must match to be resumed (the cell's key, the checkpoint's
+    updates, the models' keys, episodes and seed); anything else is started over. `every_s`:
+    seconds between saves. `resumed_at`: the env step the last `load` resumed from, or None."""
+
+    path: Path
+    ident: dict[str, Any]
+    every_s: float = 300.0
+    resumed_at: int | None = None
+    _last: float = field(default_factory=time.monotonic, repr=False)
+
+    def load(self) -> dict[str, Any] | None:
+        """The saved progress of this evaluation, or None (none saved, or another's)."""
+        try:
+            with open(self.path, "rb") as f:
+                saved = pickle.load(f)
+        except FileNotFoundError:
+            return None
+        if not isinstance(saved, dict) or saved.get("ident") != self.ident:
+            return None
+        self.resumed_at = int(saved["state"]["t"])
+        return saved["state"]
+
+    def due(self) -> bool:
+        """Whether `every_s` has passed since the last save (or since this object was made)."""
+        return time.monotonic() - self._last >= self.every_s
+
+    def save(self, state: dict[str, Any]) -> None:
+        """Write `state` (it holds `t`, the next env step) atomically: a kill mid-write leaves
+        the previous save."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_name(f".{self.path.name}.tmp")
+        with open(tmp, "wb") as f:
+            pickle.dump({"ident": self.ident, "state": state}, f)
+        os.replace(tmp, self.path)
+        self._last = time.monotonic()
+
+    def clear(self) -> None:
+        self.path.unlink(missing_ok=True)
+
+
 class EnvFamily(Protocol):
     """What one benchmark family provides. A new family is one module implementing this plus
     one line in `hdbench.families._REGISTRY`."""
@@ -158,7 +209,9 @@ class EnvFamily(Protocol):
         self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
     ) -> list[dict[str, Any]]:
         """`episodes` episodes seeded from `seed`, one dict per episode with at least `episode`,
-        `return`, `score` (normalised on the family's scale) and every `extra_columns` name."""
+        `return`, `score` (normalised on the family's scale) and every `extra_columns` name.
+        A family whose evaluation is long may also take `checkpoint: EvalCheckpoint | None`
+        (keyword): the runner passes one where the signature has it."""
         ...
 
     def draw(self, ax: Any, env: str) -> None:

@@ -118,6 +118,15 @@ class DiffusionPlanner:
         subgoals, episode by episode (both sample the shared high level first)."""
         self.generator.manual_seed(self.config.seed if seed is None else seed)
 
+    def get_state(self) -> dict[str, torch.Tensor]:
+        """The sampling noise's state (a closed-loop rollout saves it, to resume mid-episode
+        with the noise an unbroken rollout would draw)."""
+        return {"generator": self.generator.get_state(), "torch": torch.get_rng_state()}
+
+    def set_state(self, state: dict[str, torch.Tensor]) -> None:
+        self.generator.set_state(state["generator"])
+        torch.set_rng_state(state["torch"])
+
     # Subclasses: name -> ComponentSpec.
     def specs(self) -> dict[str, ComponentSpec]:
         raise NotImplementedError

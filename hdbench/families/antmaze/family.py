@@ -28,6 +28,7 @@ from hdbench.families.base import (
     DatasetInfo,
     DatasetSpec,
     EnvSpec,
+    EvalCheckpoint,
     EvalSpec,
     ExtraColumn,
     ScoreScale,
@@ -158,7 +159,14 @@ class AntMazeFamily:
         raise ValueError(f"unknown antmaze reference {name!r}; known: {', '.join(self.references)}")
 
     def evaluate(
-        self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
+        self,
+        policy: Any,
+        env: str,
+        info: DatasetInfo,
+        episodes: int,
+        seed: int,
+        spec: EvalSpec,
+        checkpoint: EvalCheckpoint | None = None,
     ) -> list[dict[str, Any]]:
         from hdbench.families.antmaze.envs import (
             D4RL_REFS,
@@ -180,6 +188,7 @@ class AntMazeFamily:
             episodes,
             seed=seed,
             protocol=spec,
+            checkpoint=checkpoint,
             ref=D4RL_REFS,
             max_steps=max_steps(env),
             observe=flat_obs,

@@ -19,6 +19,7 @@ from hdbench.families.base import (
     DatasetInfo,
     DatasetSpec,
     EnvSpec,
+    EvalCheckpoint,
     EvalSpec,
     ExtraColumn,
     ScoreScale,
@@ -142,7 +143,14 @@ class KitchenFamily:
         raise ValueError(f"unknown kitchen reference {name!r}; known: {', '.join(self.references)}")
 
     def evaluate(
-        self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
+        self,
+        policy: Any,
+        env: str,
+        info: DatasetInfo,
+        episodes: int,
+        seed: int,
+        spec: EvalSpec,
+        checkpoint: EvalCheckpoint | None = None,
     ) -> list[dict[str, Any]]:
         from hdbench.families.kitchen.envs import D4RL_REFS, MAX_STEPS, flat_obs, make_env
         from hdbench.families.locomotion.rollout import rollout
@@ -153,6 +161,7 @@ class KitchenFamily:
             episodes,
             seed=seed,
             protocol=spec,
+            checkpoint=checkpoint,
             ref=D4RL_REFS,
             max_steps=MAX_STEPS,
             observe=flat_obs,

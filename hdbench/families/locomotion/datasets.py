@@ -36,6 +36,7 @@ import numpy as np
 from hdbench.data.minari_io import (
     NAMESPACE,
     env_id,
+    generated_digest,
     local_dataset_path,
     read_local_metadata,
     require_local,
@@ -344,9 +345,8 @@ def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
     for env in ENVS:
         lo, hi = D4RL_REFS[env]
         for level in LEVELS:
-            block = (read_local_metadata(dataset_id_for(f"{env}-{level}", tier, seed)) or {}).get(
-                "hdbench"
-            )
+            dataset_id = dataset_id_for(f"{env}-{level}", tier, seed)
+            block = (read_local_metadata(dataset_id) or {}).get("hdbench")
             if not block or not block.get("complete"):
                 continue
             data_return = float(np.mean(np.atleast_1d(block["dataset_return"])))
@@ -355,7 +355,7 @@ def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
                 {
                     "env": env,
                     "level": level,
-                    "dataset_id": dataset_id_for(f"{env}-{level}", tier, seed),
+                    "dataset_id": dataset_id,
                     "transitions": int(block["steps"]),
                     "episodes": int(block["episodes"]),
                     "terminated_episodes": int(block["terminated_episodes"]),
@@ -369,7 +369,8 @@ def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
                     ),
                     "d4rl_ref_min": lo,
                     "d4rl_ref_max": hi,
-                    "content_hash": str(block.get("content_sha256", ""))[:16],
+                    # The hash cell records name (and model keys hold).
+                    "content_hash": generated_digest(dataset_id) or "",
                 }
             )
     return rows

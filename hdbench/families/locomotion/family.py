@@ -18,6 +18,7 @@ from hdbench.families.base import (
     DatasetInfo,
     DatasetSpec,
     EnvSpec,
+    EvalCheckpoint,
     EvalSpec,
     ExtraColumn,
     ScoreScale,
@@ -72,6 +73,13 @@ class UniformRandomPolicy:
     def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
         """obs: (N, obs_dim) -> (N, 1, act_dim)."""
         return self.act(obs, goals)[:, None]
+
+    def get_state(self) -> dict[str, Any]:
+        """The random state (a rollout saves it to resume from)."""
+        return self._rng.bit_generator.state
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        self._rng.bit_generator.state = state
 
 
 class LocomotionFamily:
@@ -208,7 +216,14 @@ class LocomotionFamily:
         )
 
     def evaluate(
-        self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
+        self,
+        policy: Any,
+        env: str,
+        info: DatasetInfo,
+        episodes: int,
+        seed: int,
+        spec: EvalSpec,
+        checkpoint: EvalCheckpoint | None = None,
     ) -> list[dict[str, Any]]:
         from hdbench.families.locomotion.datasets import own_references
         from hdbench.families.locomotion.envs import D4RL_REFS, MAX_STEPS, make_env
@@ -223,6 +238,7 @@ class LocomotionFamily:
             episodes,
             seed=seed,
             protocol=spec,
+            checkpoint=checkpoint,
             ref=D4RL_REFS[robot],
             own_ref=self._own_refs[info.dataset_id],
             max_steps=MAX_STEPS,

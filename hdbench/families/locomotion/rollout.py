@@ -8,6 +8,11 @@ call per episode); with `replan_every = n > 1` it is asked every n steps for an 
 (sooner than n steps when L < n: a sequence is never extended). An episode
 that terminates (a robot falls; a kitchen episode has completed all its tasks; an ant reached
 its goal) stops there: no later step is taken, asked for or rewarded.
+
+Given an `EvalCheckpoint`, the rollout saves where it is every `every_s` seconds (each env's
+state, the observations, returns and action queues, and the policy's `get_state()`), and a
+rerun resumes from the last save with the same result as an unbroken one. A policy without
+`get_state` / `set_state` (its random state) is rolled out without saves.
 """
 
 from __future__ import annotations
@@ -17,7 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from hdbench.families.base import EvalSpec, normalized_score
+from hdbench.families.base import EvalCheckpoint, EvalSpec, normalized_score
+from hdbench.families.env_state import env_state, restore_env_state
 
 
 def _actions(policy: Any, obs: np.ndarray, goals: np.ndarray | None, sequences: bool) -> np.ndarray:
@@ -48,6 +54,7 @@ def rollout(
     max_steps: int = 1000,
     observe: Callable[[Any], np.ndarray] = np.asarray,
     goal_of: Callable[[Any], np.ndarray] | None = None,
+    checkpoint: EvalCheckpoint | None = None,
 ) -> list[dict[str, Any]]:
     """Run `n_episodes` episodes (env seeds `seed + i`) and return one row per episode:
     `episode`, `eval_episode_seed`, `return`, `score` (D4RL-normalised by `ref` = (min, max)),
@@ -59,6 +66,7 @@ def rollout(
     observations; FrankaKitchen's dict observation is flattened by its family).
     `goal_of(env observation at reset) -> (obs_dim,)`: the episode's goal observation, handed
     to the policy with every call (None: no goals, as for reward tasks).
+    `checkpoint`: where progress is saved and resumed from (see the module docstring).
     """
     protocol = protocol or EvalSpec(mode="closed")
     if protocol.mode != "closed":
@@ -73,17 +81,32 @@ def rollout(
         first = [e.reset(seed=int(s))[0] for e, s in zip(envs, seeds, strict=True)]
         obs = np.stack([observe(o) for o in first])
         goals = None if goal_of is None else np.stack([goal_of(o) for o in first])
-        returns = np.zeros(n_episodes)
-        length = np.zeros(n_episodes, dtype=np.int64)
-        calls = np.zeros(n_episodes, dtype=np.int64)
-        alive = np.ones(n_episodes, dtype=bool)
-        fell = np.zeros(n_episodes, dtype=bool)
-        queue: np.ndarray | None = None  # (N, L, act_dim) latest sequence per episode
-        t0 = 0
-        for t in range(horizon):
+        loop: dict[str, Any] = {
+            "returns": np.zeros(n_episodes),
+            "length": np.zeros(n_episodes, dtype=np.int64),
+            "calls": np.zeros(n_episodes, dtype=np.int64),
+            "alive": np.ones(n_episodes, dtype=bool),
+            "fell": np.zeros(n_episodes, dtype=bool),
+            "queue": None,  # (N, L, act_dim) latest sequence per episode
+            "t0": 0,
+            "t": 0,
+        }
+        if not hasattr(policy, "get_state"):
+            checkpoint = None
+        saved = checkpoint.load() if checkpoint is not None else None
+        if saved is not None:
+            for env, state in zip(envs, saved["envs"], strict=True):
+                restore_env_state(env, state)
+            policy.set_state(saved["policy"])
+            obs = saved["obs"]
+            loop.update(saved["loop"])
+        returns, length, calls = loop["returns"], loop["length"], loop["calls"]
+        alive, fell = loop["alive"], loop["fell"]
+        for t in range(loop["t"], horizon):
             rows = np.flatnonzero(alive)
             # A new sequence every `every` steps, or sooner when the last one is used up.
-            if queue is None or t - t0 >= min(every, queue.shape[1]):
+            queue = loop["queue"]
+            if queue is None or t - loop["t0"] >= min(every, queue.shape[1]):
                 fresh = _actions(
                     policy,
                     obs[rows].astype(np.float32),
@@ -91,11 +114,11 @@ def rollout(
                     every > 1,
                 )
                 if queue is None:
-                    queue = np.zeros((n_episodes, *fresh.shape[1:]))
+                    queue = loop["queue"] = np.zeros((n_episodes, *fresh.shape[1:]))
                 queue[rows] = fresh
                 calls[rows] += 1
-                t0 = t
-            k = t - t0
+                loop["t0"] = t
+            k = t - loop["t0"]
             for i in rows:
                 env = envs[i]
                 action = np.clip(queue[i, k], env.action_space.low, env.action_space.high)
@@ -109,6 +132,17 @@ def rollout(
                     alive[i] = False
             if not alive.any():
                 break
+            if checkpoint is not None and checkpoint.due():
+                loop["t"] = t + 1
+                checkpoint.save(
+                    {
+                        "t": t + 1,
+                        "loop": loop,
+                        "obs": obs,
+                        "envs": [env_state(e) for e in envs],
+                        "policy": policy.get_state(),
+                    }
+                )
     finally:
         for env in envs:
             env.close()

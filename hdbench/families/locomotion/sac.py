@@ -47,6 +47,7 @@ import numpy as np
 from filelock import FileLock, Timeout
 
 from hdbench.errors import ConfigError, HdbenchError
+from hdbench.families.env_state import env_state, restore_env_state
 from hdbench.families.locomotion.envs import (
     ENVS,
     Trajectory,
@@ -428,56 +429,6 @@ def _new_model(config: dict[str, Any]):
         # A copy: SB3 adds keys to the policy_kwargs it is given.
         **copy.deepcopy(config["sb3_kwargs"]),
     )
-
-
-def _plain(value: Any) -> bool:
-    """Whether `value` is data an env layer keeps (numbers, text, arrays and containers of
-    them), as opposed to its spaces, simulator model, renderer or spec."""
-    if value is None or isinstance(value, (bool, int, float, str, np.ndarray, np.generic)):
-        return True
-    if isinstance(value, (list, tuple)):
-        return all(_plain(v) for v in value)
-    if isinstance(value, dict):
-        return all(isinstance(k, str) and _plain(v) for k, v in value.items())
-    return False
-
-
-def env_state(env: Any) -> dict[str, tuple[str, Any]]:
-    """What a gymnasium env is in the middle of an episode: per attribute of each layer, the
-    plain values (`_plain`: a TimeLimit's step count, a Monitor's rewards, a goal), random
-    generators, MuJoCo's MjData (whole: positions, velocities, warm start and the derived
-    quantities a step reads before it integrates) and, recursively, the envs it holds (a
-    wrapper's inner env, or an env composed of another). -> {attribute: (kind, value)}, copies
-    that later steps do not change."""
-    import gymnasium as gym
-
-    try:
-        from mujoco import MjData
-    except ImportError:  # an env without MuJoCo
-        MjData = ()  # noqa: N806
-    out: dict[str, tuple[str, Any]] = {}
-    for name, value in vars(env).items():
-        if isinstance(value, gym.Env):
-            out[name] = ("env", env_state(value))
-        elif MjData and isinstance(value, MjData):
-            out[name] = ("mjdata", copy.copy(value))  # MjData's copy is a deep one
-        elif isinstance(value, np.random.Generator) or _plain(value):
-            out[name] = ("value", copy.deepcopy(value))
-    return out
-
-
-def restore_env_state(env: Any, state: dict[str, tuple[str, Any]]) -> None:
-    """Put `env` (built as the one `state` was taken from, and reset once) back into `state`."""
-    for name, (kind, value) in state.items():
-        if kind == "env":
-            restore_env_state(getattr(env, name), value)
-        elif kind == "mjdata":
-            import mujoco
-
-            # Into the env's own MjData: its model and renderer keep pointing at it.
-            mujoco.mj_copyData(getattr(env, name), env.model, value)
-        else:
-            setattr(env, name, copy.deepcopy(value))
 
 
 def resume_state(model) -> dict[str, Any]:
