@@ -9,6 +9,10 @@ envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
        hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
        hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
 seeds: [0]
+# Evaluated at half and at the full budget (the models keep a snapshot every 1,000 updates, so
+# the half costs evaluations only): whether a lead at 8k updates is one of learning speed shows
+# in how it moves between the two. Every Gym suite that copies table2_gym's cells says the same.
+eval_checkpoints: [0.5, 1.0]
 baselines:
   - {label: Diffuser, planner: diffuser}
   - {label: Diffuser-KS13, planner: diffuser, overrides: {kernel_size: 13}}

@@ -1,7 +1,8 @@
 # Table 2 (Gym rows): Diffuser vs HD-DA on the nine Gym-MuJoCo datasets, with SD-DA and HD (Table
 # 3's Gym row, suite table3_gym, copies these cells). Data: hdbench's D4RL-style datasets made
 # here by SAC (hdbench/families/locomotion), or D4RL's through `dataset:` once downloaded.
-# gym_hopper_medium's cells are this suite's hopper-medium cells (same keys).
+# gym_hopper_medium's cells are on an earlier hopper-medium and evaluated at 8k updates only:
+# this suite evaluates its own.
 name: table2_gym
 description: "Offline RL on Gym-MuJoCo: Diffuser vs HD-DA (paper Table 2, Gym rows)"
 tier: cpu
@@ -9,6 +10,10 @@ envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
        hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
        hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
 seeds: [0]
+# Evaluated at half and at the full budget (the models keep a snapshot every 1,000 updates, so
+# the half costs evaluations only): whether a lead at 8k updates is one of learning speed shows
+# in how it moves between the two. Every Gym suite that copies table2_gym's cells says the same.
+eval_checkpoints: [0.5, 1.0]
 baselines:
   - {label: Diffuser, planner: diffuser}
   - {label: SD-DA, planner: sd_da}
@@ -44,7 +49,9 @@ paper:
   gym-avg: {Diffuser: 77.5, HD-DA: 84.6}
 claims:
   - {better: HD-DA, worse: Diffuser}
+figures:
+  - {kind: budget}
 notes:
   - "Caveat: the cpu-tier data is SAC-made here at a cpu budget and far weaker than D4RL's (Data table), so these cells test the ordering of planners on this data, not the paper's numbers; the paper's BC column is the reference a learned planner should beat, and the Data table's data return is this data's own."
   - "Guide scales: chosen per dataset and planner on validation episodes by suite gym_guide_select (its report's Selection section); its choices become these baselines' per-env `guide_scale` overrides (and those of table3_gym, table4_guidance, table8_k_gym, fig3_kernel_gym), which tests/test_committed.py keeps equal to them. Until it has run, the tier's values stand (the official config's per-dataset ones)."
-  - "Not yet run: the planning cuts of the cpu tier (8 samples, 4 actions per plan) are measured first (suite gym_plan_cuts); each dataset costs ~0.8 core-hours for the four planners (reports/gym_hopper_medium), ~7 core-hours for the suite."
+  - "Not yet run. Compute plan (measured on hopper-medium, AMD EPYC, one thread per process with two processes side by side; suites gym_plan_cuts and gym_hopper_medium): a dataset's four planners train four models, since SD-DA's is HD-DA's high level and HD and HD-DA share the low level (Diffuser 3,991 s and HD-DA 3,837 s with their J; SD's high level about as long as SD-DA's, not yet timed here): ~2.6 core-hours of training per dataset. Evaluation: 10 episodes take 180-250 s per cell at the cpu tier's S8 R4, twice per cell (4k and 8k updates), ~0.5 core-hours per dataset; gym_guide_select first adds 16 cells of 5 episodes per dataset, ~0.45 core-hours. So ~3.5 core-hours per dataset, ~21 for the six medium and medium-replay datasets (the issue's first priority), ~32 with medium-expert. The data: SAC 100k steps ~64 min per robot, then 1-3 min per level (halfcheetah's not made yet). The paper tier (1M updates, 64 samples, re-planning every step) is a GPU's: no device has been lent to time it (bench/closed_loop.py times one plan call)."

@@ -7,6 +7,10 @@ description: "Guidance function learning: J's held-out loss and the score, HD vs
 tier: cpu
 envs: [hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay]
 seeds: [0]
+# Evaluated at half and at the full budget (the models keep a snapshot every 1,000 updates, so
+# the half costs evaluations only): whether a lead at 8k updates is one of learning speed shows
+# in how it moves between the two. Every Gym suite that copies table2_gym's cells says the same.
+eval_checkpoints: [0.5, 1.0]
 baselines:
   - {label: HD, planner: hd}
   - {label: HD-DA, planner: hd_da}
