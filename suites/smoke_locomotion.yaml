@@ -1,6 +1,7 @@
 # The locomotion pipeline end to end in CI: SAC -> D4RL-style hopper-medium data -> every planner
-# trained with its return model J -> closed-loop, value-guided episodes -> report. Its scores
-# mean nothing (60 updates, 40-step episodes); `hdbench run smoke_locomotion` takes ~1-2 min.
+# trained with its return model J (and BC, the tables' reference row) -> closed-loop, value-guided
+# episodes -> report. Its scores mean nothing (60 updates, 40-step episodes); `hdbench run
+# smoke_locomotion` takes ~1-2 min.
 name: smoke_locomotion
 description: "locomotion pipeline check: SAC data, five value-guided planners in closed loop (scores not meaningful)"
 tier: smoke
@@ -12,6 +13,7 @@ baselines:
   - {label: SD-DA, planner: sd_da}
   - {label: HD, planner: hd}
   - {label: HD-DA, planner: hd_da}
+  - {label: BC, planner: bc}
 references: [random]
 paper_source: "Table 2 / Table 3 (Gym-MuJoCo rows)"
 paper:

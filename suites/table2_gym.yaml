@@ -19,6 +19,9 @@ baselines:
   - {label: SD-DA, planner: sd_da}
   - {label: HD, planner: hd}
   - {label: HD-DA, planner: hd_da}
+  # The paper's BC column, as a reference row: an MLP trained by regression on the data's
+  # actions (hdbench/planners/bc.py), at a budget of its own (~7 s per 1,000 updates here).
+  - {label: BC, planner: bc, overrides: {train_steps: 50000, batch_size: 256, lr: 0.0003, checkpoint_every: 5000}}
 references: [random]
 rows:
   - {id: halfcheetah-medium-expert, label: Med-Expert HalfCheetah, envs: [halfcheetah-medium-expert]}
@@ -35,18 +38,18 @@ rows:
     envs: [halfcheetah-medium-expert, hopper-medium-expert, walker2d-medium-expert,
            halfcheetah-medium, hopper-medium, walker2d-medium,
            halfcheetah-medium-replay, hopper-medium-replay, walker2d-medium-replay]
-paper_source: "Table 2 (Gym tasks; averaged over 5 planning seeds, 1M updates)"
+paper_source: "Table 2 (Gym tasks; averaged over 5 planning seeds, 1M updates; BC is D4RL's, no s.e.)"
 paper:
-  halfcheetah-medium-expert: {Diffuser: "88.9 ± 0.3", HD-DA: "92.5 ± 0.3"}
-  hopper-medium-expert: {Diffuser: "103.3 ± 1.3", HD-DA: "115.3 ± 1.1"}
-  walker2d-medium-expert: {Diffuser: "106.9 ± 0.2", HD-DA: "107.1 ± 0.1"}
-  halfcheetah-medium: {Diffuser: "42.8 ± 0.3", HD-DA: "46.7 ± 0.2"}
-  hopper-medium: {Diffuser: "74.3 ± 1.4", HD-DA: "99.3 ± 0.3"}
-  walker2d-medium: {Diffuser: "79.6 ± 0.6", HD-DA: "84.0 ± 0.6"}
-  halfcheetah-medium-replay: {Diffuser: "37.7 ± 0.5", HD-DA: "38.1 ± 0.7"}
-  hopper-medium-replay: {Diffuser: "93.6 ± 0.4", HD-DA: "94.7 ± 0.7"}
-  walker2d-medium-replay: {Diffuser: "70.6 ± 1.6", HD-DA: "84.1 ± 2.2"}
-  gym-avg: {Diffuser: 77.5, HD-DA: 84.6}
+  halfcheetah-medium-expert: {Diffuser: "88.9 ± 0.3", HD-DA: "92.5 ± 0.3", BC: 55.2}
+  hopper-medium-expert: {Diffuser: "103.3 ± 1.3", HD-DA: "115.3 ± 1.1", BC: 52.5}
+  walker2d-medium-expert: {Diffuser: "106.9 ± 0.2", HD-DA: "107.1 ± 0.1", BC: 107.5}
+  halfcheetah-medium: {Diffuser: "42.8 ± 0.3", HD-DA: "46.7 ± 0.2", BC: 42.6}
+  hopper-medium: {Diffuser: "74.3 ± 1.4", HD-DA: "99.3 ± 0.3", BC: 52.9}
+  walker2d-medium: {Diffuser: "79.6 ± 0.6", HD-DA: "84.0 ± 0.6", BC: 75.3}
+  halfcheetah-medium-replay: {Diffuser: "37.7 ± 0.5", HD-DA: "38.1 ± 0.7", BC: 36.6}
+  hopper-medium-replay: {Diffuser: "93.6 ± 0.4", HD-DA: "94.7 ± 0.7", BC: 18.1}
+  walker2d-medium-replay: {Diffuser: "70.6 ± 1.6", HD-DA: "84.1 ± 2.2", BC: 26.0}
+  gym-avg: {Diffuser: 77.5, HD-DA: 84.6, BC: 51.9}
 claims:
   - {better: HD-DA, worse: Diffuser}
 figures:

@@ -126,7 +126,7 @@ def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
     monkeypatch.setattr(sac, "runs_dir", lambda: tmp_path / "sac")
     loaded = load_suite("smoke_locomotion")
     cells = expand(loaded)
-    assert {c.planner for c in cells} == {"diffuser", "sd", "sd_da", "hd", "hd_da", "random"}
+    assert {c.planner for c in cells} == {"diffuser", "sd", "sd_da", "hd", "hd_da", "bc", "random"}
     runner = quiet_runner(loaded, tmp_path)
     summary = runner.run()
     assert len(summary.finished) == len(cells) and not summary.failed
@@ -139,7 +139,8 @@ def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
     assert (planners["plan_calls"] >= np.ceil(planners["length"] / spec.replan_every)).all()
     assert np.isfinite(eps["score"]).all() and np.isfinite(eps["score_own"]).all()
     records = [runner.store.record(c.key) for c in cells if c.kind == "planner"]
-    # J's held-out loss (Table 4's metric) is in every planner's training report.
+    records = [r for r in records if r["planner"] != "bc"]  # BC has no J
+    # J's held-out loss (Table 4's metric) is in every diffusion planner's training report.
     for record in records:
         losses = [v.get("value_val_loss") for v in record["train_report"].values()]
         assert any(loss is not None and np.isfinite(loss) for loss in losses), record["label"]

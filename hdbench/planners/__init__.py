@@ -24,6 +24,8 @@ _REGISTRY: dict[str, tuple[str, Structure]] = {
     "sd_da": ("hdbench.planners.sparse:SparseDenseActionPlanner", "hierarchical"),
     "hd": ("hdbench.planners.hierarchical:HierarchicalPlanner", "hierarchical"),
     "hd_da": ("hdbench.planners.hierarchical:HierarchicalDenseActionPlanner", "hierarchical"),
+    # Behaviour cloning, the offline-RL tables' reference row (not diffusion; closed loop only).
+    "bc": ("hdbench.planners.bc:BCPlanner", "flat"),
 }
 
 
