@@ -827,9 +827,15 @@ class Runner:
         recorder = RecordingPolicy(policy, cell.save_plans)
         checkpoint = self._eval_checkpoint(cell, info, policy, updates, family)
         extra = {} if checkpoint is None else {"checkpoint": checkpoint}
-        rows = family.evaluate(
-            recorder, cell.env, info, cell.episodes, cell.eval_seed, cell.evaluation, **extra
-        )
+        try:
+            rows = family.evaluate(
+                recorder, cell.env, info, cell.episodes, cell.eval_seed, cell.evaluation, **extra
+            )
+        except Exception:
+            # Progress that failed to resume (saved by other code) must not fail every rerun.
+            if checkpoint is not None and checkpoint.resumed_at is not None:
+                checkpoint.clear()
+            raise
         if checkpoint is not None:
             checkpoint.clear()
             if checkpoint.resumed_at is not None:

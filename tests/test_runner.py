@@ -16,6 +16,7 @@ import pytest
 
 from hdbench.results import ResultStore, load_cell_records, load_cells, load_episodes
 from hdbench.suites import expand, load_suite
+from hdbench.families.base import EvalCheckpoint
 from tests.fixtures.fakes import FakeBackend, fake_factory, quiet_runner
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -257,6 +258,34 @@ def test_an_evaluation_resumes_from_the_progress_it_saved(tmp_path):
     backend.checkpoints.clear()
     make_runner(tmp_path, backend=backend, force=True, **kw).run()
     assert backend.checkpoints[0].resumed_at is None
+
+
+def test_saved_progress_that_fails_to_resume_is_dropped(tmp_path):
+    """Progress saved by other code that breaks the resume fails that run, not every rerun."""
+
+    class Broken(FakeBackend):
+        def evaluate(self, policy, env, info, episodes, seed, spec, checkpoint=None):
+            if checkpoint.load() is not None:
+                raise KeyError("loop")  # a state of another shape
+            return super().evaluate(policy, env, info, episodes, seed, spec)
+
+    kw = {"only": ["HD"], "seeds": [0], "envs": ["maze2d-umaze"]}
+    cell = next(c for c in expand(load_suite(FIXTURES / "fake_suite.yaml")) if c.label == "HD")
+    stale = tmp_path / "evals" / f"{cell.key}-u{cell.eval_steps[0]}.pkl"
+    planner = fake_factory(cell.config, 4, 2)
+    # What the runner's checkpoint of this evaluation holds (Runner._eval_checkpoint).
+    ident = {
+        "cell": cell.key,
+        "updates": cell.eval_steps[0],
+        "episodes": cell.episodes,
+        "eval_seed": cell.eval_seed,
+        "data": "fake/maze2d-umaze-smoke@abc123",
+        "models": planner.component_keys("fake/maze2d-umaze-smoke@abc123"),
+    }
+    EvalCheckpoint(stale, ident).save({"t": 3})
+    assert len(make_runner(tmp_path, backend=Broken(), **kw).run().failed) == 1
+    assert not stale.exists()
+    assert len(make_runner(tmp_path, backend=Broken(), **kw).run().finished) == 1
 
 
 def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):

@@ -133,6 +133,8 @@ class EvalCheckpoint:
                 saved = pickle.load(f)
         except FileNotFoundError:
             return None
+        except Exception:  # noqa: BLE001 - written by another version: start over
+            return None
         if not isinstance(saved, dict) or saved.get("ident") != self.ident:
             return None
         self.resumed_at = int(saved["state"]["t"])

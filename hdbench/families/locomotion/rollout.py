@@ -25,6 +25,9 @@ import numpy as np
 from hdbench.families.base import EvalCheckpoint, EvalSpec, normalized_score
 from hdbench.families.env_state import env_state, restore_env_state
 
+# In every saved progress; a save of another format is not resumed (the rollout starts over).
+_SAVE_FORMAT = 1
+
 
 def _actions(policy: Any, obs: np.ndarray, goals: np.ndarray | None, sequences: bool) -> np.ndarray:
     """obs: (M, obs_dim), goals: (M, obs_dim) or None -> (M, L, act_dim) action sequences
@@ -94,6 +97,8 @@ def rollout(
         if not hasattr(policy, "get_state"):
             checkpoint = None
         saved = checkpoint.load() if checkpoint is not None else None
+        if saved is not None and saved.get("format") != _SAVE_FORMAT:
+            saved = checkpoint.resumed_at = None
         if saved is not None:
             for env, state in zip(envs, saved["envs"], strict=True):
                 restore_env_state(env, state)
@@ -136,6 +141,7 @@ def rollout(
                 loop["t"] = t + 1
                 checkpoint.save(
                     {
+                        "format": _SAVE_FORMAT,
                         "t": t + 1,
                         "loop": loop,
                         "obs": obs,
