@@ -14,9 +14,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from hdbench.families.base import EvalCheckpoint
 from hdbench.results import ResultStore, load_cell_records, load_cells, load_episodes
 from hdbench.suites import expand, load_suite
-from hdbench.families.base import EvalCheckpoint
 from tests.fixtures.fakes import FakeBackend, fake_factory, quiet_runner
 
 FIXTURES = Path(__file__).parent / "fixtures"
