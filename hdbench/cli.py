@@ -70,6 +70,60 @@ def _cmd_results_migrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_results_apply_selection(args: argparse.Namespace) -> int:
+    from hdbench.errors import ConfigError
+    from hdbench.report import selection, tables
+    from hdbench.results import load_cells, load_episodes
+    from hdbench.runner import default_results_dir
+    from hdbench.suites import load_suite
+    from hdbench.suites.edit import set_override
+    from hdbench.suites.loading import resolve_suite_path
+
+    loaded = load_suite(args.suite, missing_data_ok=True)
+    spec = selection.figure_spec(loaded)
+    if spec is None or not spec.used_by or spec.groups is None:
+        raise ConfigError(
+            f"{loaded.path}: no `figures: - kind: select` entry with `groups` and `used_by`: "
+            "nothing to apply"
+        )
+    results = args.results_dir or default_results_dir(loaded.name)
+    sel = tables.select(loaded, load_cells(results), load_episodes(results))
+    table = selection.choices_table(loaded, sel)
+    chosen = selection.overrides_by_group(loaded, table)
+    field = str(spec.field)
+    planner_of = {b.label: b.planner for b in loaded.suite.baselines}
+    by_planner = {planner_of[m[0]]: chosen[g][field] for g, m in spec.groups.items()}
+    changed = 0
+    for name in spec.used_by:
+        # A reporting suite beside the select suite (a fork, a test) before the project's.
+        sibling = loaded.path.parent / f"{name}.yaml"
+        path = sibling if sibling.is_file() else resolve_suite_path(name)
+        user = load_suite(path, missing_data_ok=True)
+        for b in user.suite.baselines:
+            if b.planner not in by_planner:
+                continue
+            want = by_planner[b.planner] or None
+            if (b.overrides.get(field) or None) == want:
+                continue
+            changed += 1
+            old = b.overrides.get(field)
+            if not args.dry_run:
+                set_override(path, b.label, field, want)
+            verb = "would set" if args.dry_run else "set"
+            print(f"{path}: baselines[{b.label}] {verb} {field}: {want!r} (was {old!r})")
+    rows = int((table["chosen"] != "").sum())
+    print(
+        f"{loaded.name}: {rows} of {len(table)} rows chosen; {changed} baseline(s) "
+        + ("to change (--dry-run: nothing written)" if args.dry_run else "changed")
+    )
+    if changed and not args.dry_run:
+        print(
+            "Cells of the envs whose value changed have new keys: rerun those suites "
+            "(`hdbench results prune <suite>` lists the cells they leave stale)"
+        )
+    return 0
+
+
 def _cmd_results_status(args: argparse.Namespace) -> int:
     from collections import Counter
 
@@ -635,6 +689,18 @@ def build_parser() -> argparse.ArgumentParser:
     status.add_argument("suite", help="suite name or path")
     status.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
     status.set_defaults(func=_cmd_results_status)
+    apply = results_sub.add_parser(
+        "apply-selection",
+        help="write a select suite's choices into the suites that report with them",
+        description="Read the choices of a suite with a `select` figure (e.g. gym_guide_select: "
+        "the guide scale per dataset and planner) from its results, and set them as per-env "
+        "overrides of every baseline of that planner in each `used_by` suite, rewriting only "
+        "those baselines' lines. tests/test_committed.py checks the suites hold exactly these.",
+    )
+    apply.add_argument("suite", help="the select suite's name or path")
+    apply.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
+    apply.add_argument("--dry-run", action="store_true", help="list the changes, write nothing")
+    apply.set_defaults(func=_cmd_results_apply_selection)
     _add_harness_commands(sub)
     return parser
 

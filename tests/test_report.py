@@ -490,3 +490,60 @@ def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_user
     )
     (problem,) = selection.mismatches(loaded, table, [load_suite(user)])
     assert "eval_seed 1002" in problem and "overlaps the validation episodes" in problem
+
+
+def test_apply_selection_writes_the_choices_into_the_reporting_suites(tmp_path, capsys):
+    """`hdbench results apply-selection`: each reporting baseline of a group's planner gets the
+    per-env choices as overrides, merged with its own, and nothing else in the file moves."""
+    from hdbench.cli import main
+    from hdbench.errors import ConfigError
+    from hdbench.report import selection, tables
+    from hdbench.results import load_cells, load_episodes
+    from hdbench.suites.edit import set_override
+    from tests.fixtures.fakes import FakeBackend
+
+    best = {"maze2d-umaze": 2, "multi2d-umaze": 4}
+
+    class Scored(FakeBackend):
+        def evaluate(self, policy, env, info, episodes, seed, spec):
+            rows = super().evaluate(policy, env, info, episodes, seed, spec)
+            n = getattr(policy, "policy", policy).config.n_samples
+            return [{**r, "score": r["score"] + 20.0 * (n == best[env])} for r in rows]
+
+    suite = tmp_path / "pick.yaml"
+    suite.write_text(SELECT_SUITE)
+    results = tmp_path / "results"
+    quiet_runner(
+        load_suite(suite), tmp_path, fake=True, results_dir=results, families={"maze2d": Scored()}
+    ).run()
+    user = tmp_path / "user.yaml"
+    before = (
+        "# A reporting suite.\nname: user\ntier: smoke\nenvs: [maze2d-umaze,\n"
+        "       multi2d-umaze]\nbaselines:\n"
+        "  - {label: HD, planner: hd}  # the default K\n"
+        "  - {label: HD-K3, planner: hd, overrides: {K: 3}}\n"
+        "  - {label: Diffuser, planner: diffuser}\n"
+    )
+    user.write_text(before)
+    argv = ["results", "apply-selection", str(suite), "--results-dir", str(results)]
+    assert main([*argv, "--dry-run"]) == 0
+    assert user.read_text() == before and "would set n_samples" in capsys.readouterr().out
+    assert main(argv) == 0
+    after = user.read_text().splitlines()
+    assert after[:6] == before.splitlines()[:6] and after[8] == before.splitlines()[8]
+    assert after[6] == (
+        "  - {label: HD, planner: hd, overrides: {n_samples: {maze2d-umaze: 2, multi2d-umaze: 4}}}"
+        "  # the default K"
+    )
+    assert "overrides: {K: 3, n_samples: {maze2d-umaze: 2, multi2d-umaze: 4}}" in after[7]
+    loaded = load_suite(suite)
+    table = selection.choices_table(
+        loaded, tables.select(loaded, load_cells(results), load_episodes(results))
+    )
+    assert selection.mismatches(loaded, table, [load_suite(user)]) == []
+    # A second run changes nothing; a baseline written as a block is left to the user.
+    assert main(argv) == 0 and "0 baseline(s) changed" in capsys.readouterr().out
+    block = before.replace("  - {label: HD, planner: hd}", "  - label: HD\n    planner: hd")
+    user.write_text(block)
+    with pytest.raises(ConfigError, match=r"baselines\[HD\] is not one line"):
+        set_override(user, "HD", "n_samples", {"maze2d-umaze": 2})
