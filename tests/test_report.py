@@ -441,21 +441,19 @@ figures:
 """
 
 
-def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_users(tmp_path):
-    """Per env, the candidate with the highest mean validation score; the reporting suite must
-    hold exactly those values as per-env overrides of every baseline of that planner."""
-    from hdbench.report import selection, tables
-    from hdbench.results import load_cells, load_episodes
-    from tests.fixtures.fakes import FakeBackend
+# n_samples 2 wins on maze2d-umaze, 4 on multi2d-umaze (by 20 points: beyond the noise).
+PICK_BEST = {"maze2d-umaze": 2, "multi2d-umaze": 4}
 
-    # n_samples 2 wins on maze2d-umaze, 4 on multi2d-umaze (by 20 points: beyond the noise).
-    best = {"maze2d-umaze": 2, "multi2d-umaze": 4}
+
+def _run_pick(tmp_path):
+    """SELECT_SUITE run with fake scores that favour PICK_BEST -> (suite path, results dir)."""
+    from tests.fixtures.fakes import FakeBackend
 
     class Scored(FakeBackend):
         def evaluate(self, policy, env, info, episodes, seed, spec):
             rows = super().evaluate(policy, env, info, episodes, seed, spec)
             n = getattr(policy, "policy", policy).config.n_samples
-            return [{**r, "score": r["score"] + 20.0 * (n == best[env])} for r in rows]
+            return [{**r, "score": r["score"] + 20.0 * (n == PICK_BEST[env])} for r in rows]
 
     suite = tmp_path / "pick.yaml"
     suite.write_text(SELECT_SUITE)
@@ -463,6 +461,17 @@ def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_user
     quiet_runner(
         load_suite(suite), tmp_path, fake=True, results_dir=results, families={"maze2d": Scored()}
     ).run()
+    return suite, results
+
+
+def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_users(tmp_path):
+    """Per env, the candidate with the highest mean validation score; the reporting suite must
+    hold exactly those values as per-env overrides of every baseline of that planner."""
+    from hdbench.report import selection, tables
+    from hdbench.results import load_cells, load_episodes
+
+    best = PICK_BEST
+    suite, results = _run_pick(tmp_path)
     text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
     assert "## Selection" in text and "2 of 2 rows chosen" in text
     choices = pd.read_csv(tmp_path / "r" / "choices.csv")
@@ -500,22 +509,8 @@ def test_apply_selection_writes_the_choices_into_the_reporting_suites(tmp_path, 
     from hdbench.report import selection, tables
     from hdbench.results import load_cells, load_episodes
     from hdbench.suites.edit import set_override
-    from tests.fixtures.fakes import FakeBackend
 
-    best = {"maze2d-umaze": 2, "multi2d-umaze": 4}
-
-    class Scored(FakeBackend):
-        def evaluate(self, policy, env, info, episodes, seed, spec):
-            rows = super().evaluate(policy, env, info, episodes, seed, spec)
-            n = getattr(policy, "policy", policy).config.n_samples
-            return [{**r, "score": r["score"] + 20.0 * (n == best[env])} for r in rows]
-
-    suite = tmp_path / "pick.yaml"
-    suite.write_text(SELECT_SUITE)
-    results = tmp_path / "results"
-    quiet_runner(
-        load_suite(suite), tmp_path, fake=True, results_dir=results, families={"maze2d": Scored()}
-    ).run()
+    suite, results = _run_pick(tmp_path)
     user = tmp_path / "user.yaml"
     before = (
         "# A reporting suite.\nname: user\ntier: smoke\nenvs: [maze2d-umaze,\n"
