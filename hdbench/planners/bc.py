@@ -54,7 +54,7 @@ class BCPlanner:
         self.obs_dim = obs_dim
         self.act_dim = act_dim
         self.device = device
-        torch.manual_seed(config.seed)
+        # The acting net: it takes the EMA weights (`load`); training has a trainee of its own.
         self.net = _mlp(obs_dim, act_dim).to(device)
         self.obs_norm: Normalizer | None = None
         self.act_norm: Normalizer | None = None
@@ -113,8 +113,12 @@ class BCPlanner:
 
         ckpt = self._ckpt(model_root, self.data_key)
         settings = train_settings(self.config)
+        # A fresh trainee per fit, so the initial weights depend on the seed alone (as the
+        # diffusion components do).
+        torch.manual_seed(self.config.seed)
+        trainee = _mlp(self.obs_dim, self.act_dim).to(self.device)
         result = Trainer(
-            self.net,
+            trainee,
             sample_batch,
             loss_fn,
             settings,
