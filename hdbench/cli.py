@@ -89,10 +89,8 @@ def _cmd_results_apply_selection(args: argparse.Namespace) -> int:
     results = args.results_dir or default_results_dir(loaded.name)
     sel = tables.select(loaded, load_cells(results), load_episodes(results))
     table = selection.choices_table(loaded, sel)
-    chosen = selection.overrides_by_group(loaded, table)
     field = str(spec.field)
-    planner_of = {b.label: b.planner for b in loaded.suite.baselines}
-    by_planner = {planner_of[m[0]]: chosen[g][field] for g, m in spec.groups.items()}
+    by_planner = selection.choices_by_planner(loaded, table)
     changed = 0
     for name in spec.used_by:
         # A reporting suite beside the select suite (a fork, a test) before the project's.

@@ -74,6 +74,17 @@ def overrides_by_group(loaded: LoadedSuite, table: pd.DataFrame) -> dict[str, di
     return out
 
 
+def choices_by_planner(loaded: LoadedSuite, table: pd.DataFrame) -> dict[str, dict]:
+    """planner -> the per-env choices (`{env: value}`, empty before any) that every reporting
+    baseline of that planner takes as `overrides: {field: ...}`."""
+    spec = figure_spec(loaded)
+    assert spec is not None and spec.groups is not None
+    field = str(spec.field)
+    chosen = overrides_by_group(loaded, table)
+    planner_of = {b.label: b.planner for b in loaded.suite.baselines}
+    return {planner_of[m[0]]: chosen[g][field] for g, m in spec.groups.items()}
+
+
 def _max_episodes(loaded: LoadedSuite) -> int:
     return max((c.episodes for c in expand(loaded)), default=0)
 
@@ -84,11 +95,9 @@ def mismatches(loaded: LoadedSuite, table: pd.DataFrame, users: list[LoadedSuite
     group's per-env choices (no override at all before any choice exists), and its episodes
     must not be the validation ones."""
     spec = figure_spec(loaded)
-    assert spec is not None and spec.groups is not None
+    assert spec is not None
     field = str(spec.field)
-    chosen = overrides_by_group(loaded, table)
-    planner_of = {b.label: b.planner for b in loaded.suite.baselines}
-    by_planner = {planner_of[m[0]]: chosen[g][field] for g, m in spec.groups.items()}
+    by_planner = choices_by_planner(loaded, table)
     out = []
     first, n = loaded.suite.eval_seed, _max_episodes(loaded)
     for user in users:

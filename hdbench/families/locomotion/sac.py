@@ -590,7 +590,7 @@ def _finish(path: Path, config: dict[str, Any], state: dict[str, Any], model, en
             "final_episodes": len(seeds),
             "wall_seconds": round(state["wall_seconds"], 2),
             "resumed_at": state["resumed_at"],
-            "resets_at": state.get("resets_at", state["resumed_at"]),
+            "resets_at": state["resets_at"],
             "stable_baselines3": sb3_version,
         },
     )
