@@ -701,7 +701,8 @@ class Runner:
                 for step in cell.eval_steps:
                     self._load_for_evaluation(planner, info, step)
                     frames.append(self._evaluate(cell, info, planner, step, run))
-                record["eval_seconds"] = round(time.perf_counter() - t0, 3)
+                before = sum(f.attrs["eval_seconds_before"] for f in frames)
+                record["eval_seconds"] = round(time.perf_counter() - t0 + before, 3)
             if self.log_checkpoints:
                 files = planner.checkpoint_files(
                     self.model_root, info.data_key, cell.config.train_steps
@@ -753,7 +754,7 @@ class Runner:
             t0 = time.perf_counter()
             self._load_for_evaluation(planner, info, step)
             frames.append(self._evaluate(cell, info, planner, step, run))
-            eval_seconds += time.perf_counter() - t0
+            eval_seconds += time.perf_counter() - t0 + frames[-1].attrs["eval_seconds_before"]
             if train:
                 # The record describes the whole training: its time over every stage, and
                 # where the first stage resumed from.
@@ -847,6 +848,9 @@ class Runner:
         if len(rows) != cell.episodes:
             raise CellFailed(f"evaluation returned {len(rows)} episodes, expected {cell.episodes}")
         df = pd.DataFrame(rows)
+        # The callers time this run only; runs killed after saving the progress it resumed
+        # spent these seconds on the same evaluation.
+        df.attrs["eval_seconds_before"] = 0.0 if checkpoint is None else checkpoint.seconds_before
         required = ["return", "score"] + [c.name for c in family.extra_columns]
         missing = [c for c in required if c not in df.columns]
         if missing:

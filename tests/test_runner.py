@@ -249,9 +249,14 @@ def test_an_evaluation_resumes_from_the_progress_it_saved(tmp_path):
     assert saved.path == tmp_path / "evals" / f"{cell.key}-u{cell.eval_steps[0]}.pkl"
     assert saved.path.exists() and saved.ident["cell"] == cell.key
     assert saved.ident["updates"] == cell.eval_steps[0] and saved.ident["models"]
+    # The killed runs' evaluation seconds travel with their progress into the cell's record.
+    EvalCheckpoint(saved.path, saved.ident, seconds_before=1234.5).save({"t": 7})
     again = make_runner(tmp_path, backend=backend, **kw).run()
     assert again.finished == first.failed
     assert any("updates resumed at env step 7" in line for line in said)
+    assert backend.checkpoints[1].seconds_before >= 1234.5
+    record = json.loads((tmp_path / "results" / "cells" / f"{cell.key}.json").read_text())
+    assert 1234.5 <= record["eval_seconds"] < 1234.5 + 60
     assert not list((tmp_path / "evals").glob("*.pkl")), "cleared once the episodes are stored"
     # --force retrains the same model keys: saved progress of the old weights is dropped.
     saved.save({"t": 7})

@@ -118,13 +118,18 @@ class EvalCheckpoint:
 
     `ident`: what a saved progress must match to be resumed (the cell's key, the checkpoint's
     updates, the models' keys, episodes and seed); anything else is started over. `every_s`:
-    seconds between saves. `resumed_at`: the env step the last `load` resumed from, or None."""
+    seconds between saves. `resumed_at`: the env step the last `load` resumed from, or None.
+    `seconds_before`: the evaluation seconds the resumed progress had cost the runs before
+    (up to their last save; what a kill lost after it is done again and counted again), so a
+    cell's evaluation time is the whole evaluation's, not its last run's."""
 
     path: Path
     ident: dict[str, Any]
     every_s: float = 300.0
     resumed_at: int | None = None
+    seconds_before: float = 0.0
     _last: float = field(default_factory=time.monotonic, repr=False)
+    _started: float = field(default_factory=time.monotonic, repr=False)
 
     def load(self) -> dict[str, Any] | None:
         """The saved progress of this evaluation, or None (none saved, or another's)."""
@@ -138,6 +143,8 @@ class EvalCheckpoint:
         if not isinstance(saved, dict) or saved.get("ident") != self.ident:
             return None
         self.resumed_at = int(saved["state"]["t"])
+        self.seconds_before = float(saved.get("seconds", 0.0))
+        self._started = time.monotonic()
         return saved["state"]
 
     def due(self) -> bool:
@@ -149,8 +156,9 @@ class EvalCheckpoint:
         the previous save."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(f".{self.path.name}.tmp")
+        seconds = self.seconds_before + time.monotonic() - self._started
         with open(tmp, "wb") as f:
-            pickle.dump({"ident": self.ident, "state": state}, f)
+            pickle.dump({"ident": self.ident, "state": state, "seconds": seconds}, f)
         os.replace(tmp, self.path)
         self._last = time.monotonic()
 
