@@ -127,7 +127,12 @@ def _cmd_results_status(args: argparse.Namespace) -> int:
 
     from hdbench.data.minari_io import generated_digest
     from hdbench.results import ResultStore
-    from hdbench.runner import copy_conflict, default_results_dir
+    from hdbench.runner import (
+        copy_conflict,
+        default_model_root,
+        default_results_dir,
+        running_progress,
+    )
     from hdbench.suites import expand, load_suite
 
     loaded = load_suite(args.suite, missing_data_ok=True)
@@ -164,6 +169,9 @@ def _cmd_results_status(args: argparse.Namespace) -> int:
         }.get(str(status), "")
         counts[str(status).split(" from ")[0].split(" (")[0]] += 1
         print(f"{cell.label} / {cell.env} / seed {cell.seed}: {status}{detail}")
+        if status == "running":
+            for line in running_progress(record, default_model_root()):
+                print(f"    {line}")
     summary = ", ".join(f"{n} {what}" for what, n in sorted(counts.items()))
     print(f"{loaded.name}: {sum(counts.values())} cells: {summary} ({store.root})")
     return 0

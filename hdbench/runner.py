@@ -42,6 +42,7 @@ a callback a cell trains to its full budget, then evaluates every checkpoint.
 from __future__ import annotations
 
 import inspect
+import json
 import math
 import shutil
 import time
@@ -206,6 +207,42 @@ def copy_conflict(store: ResultStore, key: str, theirs: dict[str, Any], here: st
             f"cells used other contents ({_used(others)})"
         )
     return ""
+
+
+def eval_progress_path(model_root: Path, key: str, updates: int) -> Path:
+    """Where cell `key`'s closed-loop evaluation at `updates` saves its progress."""
+    return Path(model_root).parent / "evals" / f"{key}-u{updates}.pkl"
+
+
+def _updates_on_disk(ckpt_dir: Path) -> int:
+    # The snapshots' names carry their step (trainer.snapshot_path), and every checkpoint
+    # writes them with `latest.pt`: no weights need loading to see how far a model got.
+    steps = [int(p.stem.rsplit("_", 1)[1]) for p in ckpt_dir.glob("ema*_*.pt")]
+    return max(steps, default=0)
+
+
+def running_progress(record: dict[str, Any], model_root: Path) -> list[str]:
+    """Where a running (or killed) cell stands, from the model store alone: each model's
+    checkpointed updates (of the cell's budget) and any saved evaluation progress. A rerun
+    resumes from exactly these points."""
+    config = record.get("config") or {}
+    out = []
+    for name, key in (record.get("train_keys") or {}).items():
+        ckpt = Path(model_root) / key
+        part = f"{name} {_updates_on_disk(ckpt)} of {config.get('train_steps', '?')} updates"
+        if (ckpt / "value").is_dir():
+            part += f" (its J {_updates_on_disk(ckpt / 'value')} of "
+            part += f"{config.get('value_train_steps', '?')})"
+        out.append(part)
+    for updates in record.get("eval_steps") or []:
+        summary = eval_progress_path(model_root, record["key"], updates).with_suffix(".json")
+        if summary.exists():
+            saved = json.loads(summary.read_text())
+            out.append(
+                f"evaluation at {updates} updates saved {saved['saved']}: {saved['note']} "
+                f"({saved['seconds']:.0f} s spent)"
+            )
+    return out
 
 
 def _try_lock(lock: FileLock) -> bool:
@@ -687,6 +724,8 @@ class Runner:
         planner = self.planner_factory(cell.config, info.obs_dim, info.act_dim)
         keys = planner.component_keys(info.data_key)
         record["train_keys"] = keys
+        # Written now, so `hdbench results status` can show a running cell's models' progress.
+        self.store.write_record(record)
         run.set_tags({f"hdbench.train_key.{name}": key for name, key in keys.items()})
         # Held through evaluation too: no other process trains, resumes or removes these
         # folders while this cell reads its snapshots.
@@ -887,7 +926,7 @@ class Runner:
             return None
         keys = policy.component_keys(info.data_key) if hasattr(policy, "component_keys") else {}
         checkpoint = EvalCheckpoint(
-            path=self.model_root.parent / "evals" / f"{cell.key}-u{updates}.pkl",
+            path=eval_progress_path(self.model_root, cell.key, updates),
             ident={
                 "cell": cell.key,
                 "updates": updates,

@@ -3,6 +3,8 @@ terminations honoured, D4RL-scale scores, and the smoke suite end to end through
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -222,8 +224,8 @@ def test_a_killed_rollout_resumes_where_it_saved(tmp_path) -> None:
             return self._rng.uniform(-1.0, 1.0, size=(len(obs), 4, self.act_dim))
 
     class KilledAfter(EvalCheckpoint):
-        def save(self, state) -> None:
-            super().save(state)
+        def save(self, state, note="") -> None:
+            super().save(state, note)
             if state["t"] == 5:
                 raise _Killed
 
@@ -243,6 +245,10 @@ def test_a_killed_rollout_resumes_where_it_saved(tmp_path) -> None:
     path, ident = tmp_path / "evals" / "cell-u40.pkl", {"cell": "abc", "updates": 40}
     with pytest.raises(_Killed):
         episodes(KilledAfter(path, ident, every_s=0.0))
+    # Beside the progress, what `hdbench results status` shows of it.
+    summary = json.loads(path.with_suffix(".json").read_text())
+    assert summary["t"] == 5 and summary["note"].startswith("env step 5 of ")
+    assert summary["note"].endswith("3 of 3 episodes still running")
     resumed = EvalCheckpoint(path, ident, every_s=0.0)
     # (DataFrame.equals: score_own is NaN here, equal where both are.)
     assert pd.DataFrame(episodes(resumed)).equals(pd.DataFrame(unbroken))

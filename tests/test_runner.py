@@ -15,7 +15,9 @@ import pandas as pd
 import pytest
 
 from hdbench.families.base import EvalCheckpoint
+from hdbench.models.trainer import snapshot_path
 from hdbench.results import ResultStore, load_cell_records, load_cells, load_episodes
+from hdbench.runner import eval_progress_path, running_progress
 from hdbench.suites import expand, load_suite
 from tests.fixtures.fakes import FakeBackend, fake_factory, quiet_runner
 
@@ -263,6 +265,49 @@ def test_an_evaluation_resumes_from_the_progress_it_saved(tmp_path):
     backend.checkpoints.clear()
     make_runner(tmp_path, backend=backend, force=True, **kw).run()
     assert backend.checkpoints[0].resumed_at is None
+
+
+def test_a_running_cells_record_names_its_models(tmp_path):
+    """Written before training starts, so `results status` can follow a long run's models."""
+    seen: list[dict] = []
+
+    def peeking(config, obs_dim, act_dim):
+        planner = fake_factory(config, obs_dim, act_dim)
+        fit = planner.fit
+
+        def fit_and_peek(*args, **kwargs):
+            seen.extend(load_cell_records(tmp_path / "results"))
+            return fit(*args, **kwargs)
+
+        planner.fit = fit_and_peek
+        return planner
+
+    kw = {"only": ["HD"], "seeds": [0], "envs": ["maze2d-umaze"]}
+    make_runner(tmp_path, planner_factory=peeking, **kw).run()
+    running = [r for r in seen if r["status"] == "running"]
+    assert running and all(r.get("train_keys") for r in running)
+
+
+def test_status_lines_say_where_a_killed_cell_stands(tmp_path):
+    models = tmp_path / "models"
+    (models / "k-dense" / "value").mkdir(parents=True)
+    for step in (1000, 2000):
+        snapshot_path(models / "k-dense", step, "0.995x10").touch()
+    snapshot_path(models / "k-dense" / "value", 500).touch()
+    progress = EvalCheckpoint(eval_progress_path(models, "c1", 8000), ident={})
+    progress.save({"t": 73}, note="env step 73 of 1000, 3 of 10 episodes still running")
+    record = {
+        "key": "c1",
+        "train_keys": {"dense": "k-dense", "low": "k-low"},
+        "config": {"train_steps": 8000, "value_train_steps": 4000},
+        "eval_steps": [4000, 8000],
+    }
+    lines = running_progress(record, models)
+    assert lines[:2] == ["dense 2000 of 8000 updates (its J 500 of 4000)", "low 0 of 8000 updates"]
+    assert len(lines) == 3 and lines[2].startswith("evaluation at 8000 updates saved ")
+    assert "env step 73 of 1000, 3 of 10 episodes still running" in lines[2]
+    progress.clear()
+    assert len(running_progress(record, models)) == 2
 
 
 def test_saved_progress_that_fails_to_resume_is_dropped(tmp_path):

@@ -8,6 +8,7 @@ reference policies, reward thresholds, normalisers) belongs to the family module
 
 from __future__ import annotations
 
+import json
 import os
 import pickle
 import time
@@ -151,19 +152,34 @@ class EvalCheckpoint:
         """Whether `every_s` has passed since the last save (or since this object was made)."""
         return time.monotonic() - self._last >= self.every_s
 
-    def save(self, state: dict[str, Any]) -> None:
+    @property
+    def summary_path(self) -> Path:
+        """A small JSON beside the progress (`hdbench results status` reads it without
+        unpickling envs): when it was saved, the seconds spent, and the caller's `note`."""
+        return self.path.with_suffix(".json")
+
+    def save(self, state: dict[str, Any], note: str = "") -> None:
         """Write `state` (it holds `t`, the next env step) atomically: a kill mid-write leaves
-        the previous save."""
+        the previous save. `note`: where the evaluation stands, in words (for the summary)."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(f".{self.path.name}.tmp")
         seconds = self.seconds_before + time.monotonic() - self._started
         with open(tmp, "wb") as f:
             pickle.dump({"ident": self.ident, "state": state, "seconds": seconds}, f)
         os.replace(tmp, self.path)
+        summary = {
+            "saved": time.strftime("%Y-%m-%dT%H:%M:%S"),
+            "t": int(state["t"]),
+            "seconds": round(seconds, 1),
+            "note": note,
+        }
+        tmp.write_text(json.dumps(summary))
+        os.replace(tmp, self.summary_path)
         self._last = time.monotonic()
 
     def clear(self) -> None:
         self.path.unlink(missing_ok=True)
+        self.summary_path.unlink(missing_ok=True)
 
 
 class EnvFamily(Protocol):

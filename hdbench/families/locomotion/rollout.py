@@ -147,7 +147,9 @@ def rollout(
                         "obs": obs,
                         "envs": [env_state(e) for e in envs],
                         "policy": policy.get_state(),
-                    }
+                    },
+                    note=f"env step {t + 1} of {horizon}, {int(alive.sum())} of {n_episodes} "
+                    "episodes still running",
                 )
     finally:
         for env in envs:
