@@ -121,3 +121,31 @@ def test_the_32k_column_reads_the_longer_trained_suite(tmp_path) -> None:
     plan = pd.read_csv(tmp_path / "out" / "plan.csv").set_index("sampler")
     assert plan.loc["DDIM 16", "HD score"] == "105.0 ± 5.0"
     assert plan.loc["DDIM 16", "HD score 32k"] == "125.0 ± 5.0"
+
+
+def test_paper_tier_cost_is_the_tiers_budget_at_the_papers_rates():
+    from hdbench.paths import project_root
+    from hdbench.suites.tiers import load_tiers
+
+    paper = {
+        "train_s_per_100_updates": {
+            "Diffuser": {"umaze": 20.0, "medium": 30.0, "large": 40.0, "hopper": 36.0},
+            "HD": {"umaze": 10.0, "medium": 10.0, "large": 10.0, "hopper": 18.0},
+        },
+        "plan_s": {
+            "Diffuser": {"umaze": 1.0, "medium": 2.0, "large": 3.0, "hopper": 1.8},
+            "HD": {"umaze": 0.5, "medium": 0.5, "large": 0.5, "hopper": 0.9},
+        },
+    }
+    cost = wallclock.paper_tier_cost(paper, load_tiers(project_root() / "suites" / "tiers.yaml"))
+    assert len(cost) == 8
+    hopper = cost[(cost.env == "Hopper") & (cost.planner == "Diffuser")].iloc[0]
+    # The locomotion paper tier: 1M updates, re-planning at every one of 1000 steps, 15 episodes.
+    assert hopper["updates"] == 1_000_000 and hopper["plans per episode"] == 1000
+    assert hopper["GPU-hours to train"] == pytest.approx(1e6 / 100 * 36.0 / 3600)
+    assert hopper["GPU-hours per cell's evaluation (at most)"] == pytest.approx(
+        1.8 * 1000 * hopper["episodes per cell"] / 3600
+    )
+    umaze = cost[(cost.env == "U-Maze") & (cost.planner == "HD")].iloc[0]
+    # Maze2D plans open loop: one plan per episode.
+    assert umaze["plans per episode"] == 1 and umaze["updates"] == 2_000_000

@@ -22,9 +22,11 @@ import pandas as pd
 import yaml
 
 from hdbench.paths import project_root
+from hdbench.planners.config import PlannerConfig
 from hdbench.report.tables import md_table
 from hdbench.results import load_cells, load_episodes
 from hdbench.stats import mean_se
+from hdbench.suites.tiers import TierFile, load_tiers
 
 NAME = "table6_wallclock"
 SCORE_SUITE = "table6_latency"
@@ -261,6 +263,61 @@ def plan_table(
     return pd.DataFrame(rows)
 
 
+# The paper's Table 6 envs -> (family, tier group) whose paper-tier budget they run at.
+COST_ENVS = {
+    "umaze": ("maze2d", "umaze"),
+    "medium": ("maze2d", "medium"),
+    "large": ("maze2d", "large"),
+    "hopper": ("locomotion", "hopper-medium-expert"),
+}
+STRUCTURES = {"Diffuser": "flat", "HD": "hierarchical"}
+
+
+def paper_tier_cost(paper: dict, tiers: TierFile) -> pd.DataFrame:
+    """What the paper tier (`suites/tiers.yaml`) costs at the paper's own Table 6 rates (its
+    GPU): per env and planner, GPU-hours to train one model to the tier's updates, and at most
+    the GPU-hours to evaluate one cell (every episode planning until its time limit, one
+    episode after another; episodes that end early or run batched cost less). J's training
+    (closed-loop tasks) is not timed by the paper and is left out."""
+    from hdbench.families.locomotion.envs import MAX_STEPS
+
+    time_limits = {"locomotion": MAX_STEPS}
+    spec = tiers.paper
+    rows = []
+    for env, (family, group) in COST_ENVS.items():
+        fam = spec.families.get(family)
+        protocol = fam.eval.values() if fam is not None and fam.eval is not None else {}
+        if protocol.get("mode", "open") == "open":
+            plans = 1
+        else:
+            limit = protocol.get("max_steps") or time_limits[family]
+            plans = math.ceil(limit / protocol.get("replan_every", 1))
+        episodes = int(spec.for_family(family, "episodes"))
+        for planner, structure in STRUCTURES.items():
+            config: dict = {}
+            for layer in spec.planner_layers(family, group, structure):
+                config.update(layer)
+            updates = int(
+                config.get("train_steps", PlannerConfig.model_fields["train_steps"].default)
+            )
+            rate = paper["train_s_per_100_updates"][planner][env]
+            plan_s = paper["plan_s"][planner][env]
+            rows.append(
+                {
+                    "env": ENV_LABELS[env],
+                    "planner": planner,
+                    "updates": updates,
+                    "paper s per 100 updates": rate,
+                    "GPU-hours to train": updates / 100 * rate / 3600,
+                    "paper s per plan": plan_s,
+                    "plans per episode": plans,
+                    "episodes per cell": episodes,
+                    "GPU-hours per cell's evaluation (at most)": plan_s * plans * episodes / 3600,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
 def _wallclock_number(column: str, v: float) -> str:
     # Ratio columns (named "HD/Diffuser" and the like) read as multiples.
     return f"{v:.1f}x" if "/" in column else f"{v:.3g}"
@@ -302,9 +359,11 @@ def render(
     paper_score = paper_scores(Path(suites_dir or root / "suites"))
     train = train_table(runs, paper)
     plan = plan_table(runs, paper, ours, paper_score, ours_32k)
+    cost = paper_tier_cost(paper, load_tiers(root / "suites" / "tiers.yaml"))
     out_dir.mkdir(parents=True, exist_ok=True)
     train.to_csv(out_dir / "train.csv", index=False)
     plan.to_csv(out_dir / "plan.csv", index=False)
+    cost.to_csv(out_dir / "paper_tier_cost.csv", index=False)
     lines = [
         "# Table 6: wall-clock, Hierarchical Diffuser vs Diffuser",
         "",
@@ -346,7 +405,19 @@ def render(
         "",
         md_table(plan, _wallclock_number),
         "",
-        "Files: `train.csv`, `plan.csv`.",
+        "## The paper tier at the paper's rates",
+        "",
+        "No GPU has timed hdbench's paper tier (`bench/device_check.sh` is the prepared run), so "
+        "this is the paper tier's budget (`suites/tiers.yaml`: updates, plans per episode, "
+        "episodes per cell) at the paper's own Table 6 rates on its GPU: GPU-hours to train one "
+        "model (one seed of one dataset; the paper's HD rate as it reports it, both levels), "
+        "and at most the GPU-hours to evaluate one cell (every episode planning to its time "
+        "limit, one after another; episodes that fall early, or run batched, cost less). J's "
+        "training (Hopper: the tier's value updates) is not timed by the paper and is left out.",
+        "",
+        md_table(cost, _wallclock_number),
+        "",
+        "Files: `train.csv`, `plan.csv`, `paper_tier_cost.csv`.",
         "",
     ]
     readme = out_dir / "README.md"
