@@ -8,6 +8,7 @@ what was meant. A baseline written another way is not rewritten: the error says 
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -73,5 +74,8 @@ def set_override(path: Path, label: str, field: str, value: Any) -> tuple[Any, A
     held = next(b for b in check["baselines"] if b.get("label") == label)
     if (held.get("overrides") or {}).get(field) != value:
         raise ConfigError(f"{path}: rewriting baselines[{label}] did not give {field}: {value!r}")
-    path.write_text(text)
+    # Replaced whole: a run killed mid-write leaves the old suite, never half of one.
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
     return old, value
