@@ -23,6 +23,9 @@ def _family_for_dataset(name: str):
 
 
 def _cmd_data_generate(args: argparse.Namespace) -> int:
+    from hdbench.preload import import_all
+
+    import_all()  # a SAC run takes hours: pin it to the code it starts with
     family = _family_for_dataset(args.name)
     dataset_id = family.generate(args.name, tier=args.tier, seed=args.seed, steps=args.steps)
     print(f"wrote {dataset_id}")
@@ -212,10 +215,12 @@ def _set_threads(n: int | None) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from hdbench.preload import import_all
     from hdbench.runner import Runner
     from hdbench.suites import load_suite
     from hdbench.tracking import Tracker
 
+    import_all()  # pin a run of hours to the code it starts with (hdbench.preload)
     loaded = load_suite(args.suite)
     _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)
@@ -321,11 +326,13 @@ def _cmd_ui(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from hdbench.errors import ConfigError
+    from hdbench.preload import import_all
     from hdbench.study_tables import METRIC, export_trials
     from hdbench.suites import load_suite
     from hdbench.sweep import default_storage, run_sweep, study_name, worker_seed
     from hdbench.tracking import Tracker
 
+    import_all()
     loaded = load_suite(args.suite)
     _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)

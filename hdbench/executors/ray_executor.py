@@ -95,8 +95,11 @@ def run_cell_task(loaded: LoadedSuite, cell: Cell, task: CellTask) -> RunSummary
     """In a Ray worker: run one cell with the same Runner code as a local run."""
     import torch
 
+    from hdbench.preload import import_all
     from hdbench.runner import Runner
     from hdbench.tracking import Tracker
+
+    import_all()  # the worker computes with one version of the code (hdbench.preload)
 
     torch.set_num_threads(max(1, task.threads))
     runner = Runner(
@@ -325,8 +328,11 @@ def run_sweep_task(
     trial's cell is computed and recorded by the same runner code as locally. -> trials run."""
     import torch
 
+    from hdbench.preload import import_all
     from hdbench.sweep import run_sweep, worker_seed
     from hdbench.tracking import Tracker
+
+    import_all()
 
     torch.set_num_threads(max(1, task.threads))
     study = run_sweep(
