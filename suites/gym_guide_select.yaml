@@ -41,4 +41,5 @@ figures:
       HD-DA: [HD-DA g0.1, HD-DA g0.01, HD-DA g0.001, HD-DA g0.0001]
     used_by: [table2_gym, table3_gym, table4_guidance, table8_k_gym, fig3_kernel_gym]
 notes:
-  - "Not yet run. Cost: 144 evaluation cells of 5 episodes on trained models, ~2.5 core-hours at the cpu tier's planning settings (8 samples, 4 actions per plan)."
+  - "Run so far (2026-12-17, AMD EPYC, one thread beside another process): hopper-medium (its Diffuser, SD-DA and HD-DA models were trained for gym_plan_cuts, HD's high level here) and walker2d-medium begun (its models train here). Measured: 100-250 s per hopper-medium cell of 5 episodes (they fall at ~120 steps), 350-420 s per walker2d-medium cell (~280 steps). The first estimate, ~2.5 core-hours of evaluation for all 144 cells, assumed hopper's episode lengths; walker2d's longer episodes, and halfcheetah's (it never falls: 1,000 steps each), cost more."
+  - "Finding (hopper-medium): the guide scale hardly matters on this data. Every candidate's mean is within one standard error of the chosen one's (0.03-0.16 on D4RL's scale), but Diffuser's 0.1 (8.5 against 9.1), so each choice is the first of near-ties; every episode falls at ~120 steps whichever plan J ranks first."
