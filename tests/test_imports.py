@@ -105,7 +105,8 @@ LAYERS = [
     ("hdbench.suites",),
     ("hdbench.results", "hdbench.study_tables", "hdbench.tracking", "hdbench.migrate"),
     ("hdbench.runner", "hdbench.report"),
-    ("hdbench.sweep", "hdbench.executors"),
+    # preload imports every module by name, at run time: it sits with the run's entry points.
+    ("hdbench.sweep", "hdbench.executors", "hdbench.preload"),
     ("hdbench.cli",),
 ]
 
