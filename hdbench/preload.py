@@ -12,16 +12,17 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+from pathlib import Path
 
-import hdbench
-
+# The package's folder, found without importing the package from inside it.
+PACKAGE_DIR = Path(__file__).resolve().parent
 SKIP = ("hdbench.executors.ray_executor",)
 
 
 def import_all(skip: tuple[str, ...] = SKIP) -> list[str]:
     """Import every module of the hdbench package but `skip`; -> their names."""
     names = []
-    for info in pkgutil.walk_packages(hdbench.__path__, "hdbench."):
+    for info in pkgutil.walk_packages([str(PACKAGE_DIR)], "hdbench."):
         if info.name in skip:
             continue
         importlib.import_module(info.name)
