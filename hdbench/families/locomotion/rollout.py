@@ -98,7 +98,9 @@ def rollout(
             checkpoint = None
         saved = checkpoint.load() if checkpoint is not None else None
         if saved is not None and saved.get("format") != _SAVE_FORMAT:
+            # Progress of another format is started over: none of it, nor its seconds, counts.
             saved = checkpoint.resumed_at = None
+            checkpoint.seconds_before = 0.0
         if saved is not None:
             for env, state in zip(envs, saved["envs"], strict=True):
                 restore_env_state(env, state)
