@@ -62,7 +62,13 @@ from tqdm.auto import tqdm
 from hdbench import families as family_registry
 from hdbench.data.minari_io import generated_digest
 from hdbench.errors import ConfigError
-from hdbench.families.base import DatasetInfo, DatasetSpec, EnvFamily, EvalCheckpoint
+from hdbench.families.base import (
+    DatasetInfo,
+    DatasetSpec,
+    EnvFamily,
+    EvalCheckpoint,
+    progress_summary_path,
+)
 from hdbench.models.precision import NATIVE_BF16_FLAGS, native_bf16
 from hdbench.paths import project_root
 from hdbench.planners.config import PlannerConfig
@@ -235,7 +241,7 @@ def running_progress(record: dict[str, Any], model_root: Path) -> list[str]:
             part += f"{config.get('value_train_steps', '?')})"
         out.append(part)
     for updates in record.get("eval_steps") or []:
-        summary = eval_progress_path(model_root, record["key"], updates).with_suffix(".json")
+        summary = progress_summary_path(eval_progress_path(model_root, record["key"], updates))
         if summary.exists():
             saved = json.loads(summary.read_text())
             out.append(

@@ -110,6 +110,12 @@ class ScoreScale:
 DEFAULT_SCALES = (ScoreScale("score", "normalised score", "the family's normalised score"),)
 
 
+def progress_summary_path(progress: Path) -> Path:
+    """The small JSON beside an evaluation's saved progress (`hdbench results status` reads it
+    without unpickling envs): when it was saved, the seconds spent, and the caller's `note`."""
+    return progress.with_suffix(".json")
+
+
 @dataclass
 class EvalCheckpoint:
     """Where a closed-loop evaluation keeps its progress while it runs, so a killed one resumes
@@ -154,9 +160,13 @@ class EvalCheckpoint:
 
     @property
     def summary_path(self) -> Path:
-        """A small JSON beside the progress (`hdbench results status` reads it without
-        unpickling envs): when it was saved, the seconds spent, and the caller's `note`."""
-        return self.path.with_suffix(".json")
+        return progress_summary_path(self.path)
+
+    def start_over(self) -> None:
+        """Drop what `load` found (a caller that cannot resume it): no resume point, and none
+        of its seconds counted."""
+        self.resumed_at = None
+        self.seconds_before = 0.0
 
     def save(self, state: dict[str, Any], note: str = "") -> None:
         """Write `state` (it holds `t`, the next env step) atomically: a kill mid-write leaves

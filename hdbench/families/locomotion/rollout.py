@@ -99,8 +99,8 @@ def rollout(
         saved = checkpoint.load() if checkpoint is not None else None
         if saved is not None and saved.get("format") != _SAVE_FORMAT:
             # Progress of another format is started over: none of it, nor its seconds, counts.
-            saved = checkpoint.resumed_at = None
-            checkpoint.seconds_before = 0.0
+            saved = None
+            checkpoint.start_over()
         if saved is not None:
             for env, state in zip(envs, saved["envs"], strict=True):
                 restore_env_state(env, state)
