@@ -70,6 +70,7 @@ from hdbench.families.base import (
     progress_summary_path,
 )
 from hdbench.models.precision import NATIVE_BF16_FLAGS, native_bf16
+from hdbench.models.trainer import snapshot_steps
 from hdbench.paths import project_root
 from hdbench.planners.config import PlannerConfig
 from hdbench.planners.interfaces import Policy
@@ -221,10 +222,9 @@ def eval_progress_path(model_root: Path, key: str, updates: int) -> Path:
 
 
 def _updates_on_disk(ckpt_dir: Path) -> int:
-    # The snapshots' names carry their step (trainer.snapshot_path), and every checkpoint
-    # writes them with `latest.pt`: no weights need loading to see how far a model got.
-    steps = [int(p.stem.rsplit("_", 1)[1]) for p in ckpt_dir.glob("ema*_*.pt")]
-    return max(steps, default=0)
+    # Every checkpoint writes the snapshots with `latest.pt`, and their names carry the step:
+    # no weights need loading to see how far a model got.
+    return max(snapshot_steps(ckpt_dir, any_tag=True), default=0)
 
 
 def running_progress(record: dict[str, Any], model_root: Path) -> list[str]:

@@ -11,7 +11,7 @@ from hdbench.models.diffusion import GaussianDiffusion, make_loss_weights
 from hdbench.models.ema import EMA
 from hdbench.models.guidance import Guidance, ValueNet, return_guidance, value_loss
 from hdbench.models.normalize import GaussianNormalizer, LimitsNormalizer, Normalizer
-from hdbench.models.trainer import Trainer, TrainSettings, load_snapshot
+from hdbench.models.trainer import Trainer, TrainSettings, load_snapshot, snapshot_steps
 from hdbench.models.unet import TemporalUnet
 
 TOY_H = 16
@@ -326,3 +326,7 @@ def test_tracked_averages_resume_exactly_and_raw_is_the_weights(tmp_path) -> Non
     picked, _ = load_snapshot(tmp_path / "a", None, "0.9x1")
     assert all(torch.equal(picked[k], straight.ema.shadow.state_dict()[k]) for k in picked)
     assert not list((tmp_path / "a").glob("ema_*.pt"))
+    # Each average's steps are read from its own file names; `any_tag` takes them all.
+    assert snapshot_steps(tmp_path / "a", "0.9x1") == [3, 6]
+    assert snapshot_steps(tmp_path / "a") == []
+    assert snapshot_steps(tmp_path / "a", any_tag=True) == [3, 6]

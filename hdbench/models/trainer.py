@@ -108,6 +108,13 @@ def snapshot_path(ckpt_dir: Path, step: int, tag: str | None = None) -> Path:
     return Path(ckpt_dir) / f"{_snapshot_prefix(tag)}_{step:08d}.pt"
 
 
+def snapshot_steps(ckpt_dir: Path, tag: str | None = None, *, any_tag: bool = False) -> list[int]:
+    """Steps of the saved EMA snapshots of `tag` (or of every average), ascending, read from
+    the file names alone."""
+    pattern = "ema*_*.pt" if any_tag else f"{_snapshot_prefix(tag)}_*.pt"
+    return sorted({int(p.stem.rsplit("_", 1)[1]) for p in Path(ckpt_dir).glob(pattern)})
+
+
 def load_snapshot(
     ckpt_dir: Path, step: int | None = None, tag: str | None = None
 ) -> tuple[dict, int]:
@@ -115,8 +122,7 @@ def load_snapshot(
     ckpt_dir = Path(ckpt_dir)
     what = "EMA" if tag is None else f"EMA {tag}"
     if step is None:
-        prefix = _snapshot_prefix(tag)
-        steps = sorted(int(p.stem.rsplit("_", 1)[1]) for p in ckpt_dir.glob(f"{prefix}_*.pt"))
+        steps = snapshot_steps(ckpt_dir, tag)
         if not steps:
             raise FileNotFoundError(f"no {what} snapshots in {ckpt_dir}")
         step = steps[-1]
