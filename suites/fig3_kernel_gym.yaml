@@ -33,3 +33,4 @@ claims:
   - {better: HD-DA, worse: Diffuser-KS13}
 figures:
   - {kind: param, field: kernel_size, labels: [Diffuser, Diffuser-KS13, Diffuser-KS21]}
+  - {kind: budget, claims: true}

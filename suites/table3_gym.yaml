@@ -40,5 +40,7 @@ claims:
   - {better: HD, worse: Diffuser}
   - {better: SD-DA, worse: Diffuser}
   - {better: HD, worse: SD-DA}
+figures:
+  - {kind: budget, claims: true}
 notes:
   - "The paper's Table 3 reports only the average; the per-dataset rows show what it is made of. An average is missing until all nine datasets have a result for that column."

@@ -30,3 +30,4 @@ claims:
   - {better: HD-DA, worse: HD}
 figures:
   - {kind: guidance, labels: [HD, HD-DA], lower: [[HD-DA, HD]]}
+  - {kind: budget, claims: true}

@@ -49,3 +49,4 @@ claims:
   - {better: HD-DA, worse: HD-DA-K8}
 figures:
   - {kind: param, field: K, labels: [HD-DA, HD-DA-K8]}
+  - {kind: budget, claims: true}

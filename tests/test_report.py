@@ -342,6 +342,45 @@ def test_budget_table_lists_every_checkpoint_and_ends_at_the_tables_value(fake_r
         assert r["40"] == tables.fmt(t["mean"], t["se"])
 
 
+def test_claims_along_the_budget_are_the_claims_at_each_checkpoint(fake_results, tmp_path):
+    # With `claims: true` the budget section adds each claim at every checkpoint; the last
+    # checkpoint's are the Claims section's, and a checkpoint one side lacks is left out.
+    suite, results = fake_results
+    opted = tmp_path / "fake.yaml"
+    opted.write_text(suite.read_text().replace("{kind: budget}", "{kind: budget, claims: true}"))
+    out = tmp_path / "report"
+    text = render_report(opted, results_dir=results, out_dir=out).read_text()
+    along = pd.read_csv(out / "claims_budget.csv")
+    final = pd.read_csv(out / "claims.csv")
+    assert sorted(along["updates"].unique()) == [20, 40]
+    last = along[along.updates == 40].drop(columns="updates").reset_index(drop=True)
+    pd.testing.assert_frame_equal(last, final[final.verdict != "missing"].reset_index(drop=True))
+    half = along[(along.updates == 20) & (along.row == "maze2d-umaze")].iloc[0]
+    eps = pd.read_csv(results / "episodes.csv")
+    at = eps[(eps.updates == 20) & (eps.env == "maze2d-umaze")].groupby("label")["score"].mean()
+    assert math.isclose(half.difference, at["HD"] - at["Diffuser"], rel_tol=1e-9)
+    assert "**Claims along the budget**" in text and "| Row | Claim | 20 | 40 |" in text
+    # Diffuser's half-budget episodes gone: its claims appear at 40 updates only.
+    from hdbench.report.claims import claims_along_budget
+
+    thinned = eps[~((eps.label == "Diffuser") & (eps.updates == 20))]
+    assert set(claims_along_budget(load_suite(opted), thinned)["updates"]) == {40}
+    # Without the key, no such section or file (an earlier render's file is removed).
+    render_report(suite, results_dir=results, out_dir=out)
+    assert not (out / "claims_budget.csv").exists()
+    assert "Claims along the budget" not in (out / "README.md").read_text()
+
+
+def test_claims_along_the_budget_is_a_key_of_budget_figures_only(tmp_path):
+    from hdbench.errors import ConfigError
+
+    text = (FIXTURES / "fake_suite.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text.replace("{kind: plans}", "{kind: plans, claims: true}"))
+    with pytest.raises(ConfigError, match="`claims` is a key of budget figures only"):
+        load_suite(bad)
+
+
 def test_model_training_is_counted_once_per_model_from_its_rate():
     from types import SimpleNamespace
 

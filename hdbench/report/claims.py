@@ -228,6 +228,45 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
     return table
 
 
+def claims_along_budget(loaded: LoadedSuite, episodes: pd.DataFrame) -> pd.DataFrame:
+    """`claims_table` at every evaluation checkpoint (an `updates` column), from the episodes of
+    all checkpoints: a claim appears at each checkpoint where both its sides were evaluated on
+    all of the row's envs (no `missing` rows)."""
+    if episodes.empty:
+        return pd.DataFrame()
+    out = []
+    for step in sorted(int(u) for u in episodes["updates"].unique()):
+        table = claims_table(loaded, episodes[episodes["updates"] == step])
+        if table.empty:
+            continue
+        table = table[table["verdict"] != "missing"]
+        out.append(table.assign(updates=step))
+    return pd.concat(out, ignore_index=True) if out else pd.DataFrame()
+
+
+def budget_markdown(along: pd.DataFrame) -> str:
+    """One line per (row, claim), one `difference [95% CI] verdict` column per checkpoint."""
+    steps = sorted(along["updates"].unique())
+    head = "| Row | Claim | " + " | ".join(f"{s:,}" for s in steps) + " |"
+    lines = [head, "|---|---|" + "---|" * len(steps)]
+    for (_, label, claim), group in along.groupby(["row", "row_label", "claim"], sort=False):
+        by_step = {int(r["updates"]): r for _, r in group.iterrows()}
+        cells = []
+        for step in steps:
+            r = by_step.get(int(step))
+            if r is None:
+                cells.append("–")
+                continue
+            num = _num(r["difference"], r.get("metric"))
+            if math.isnan(r["ci_low"]):
+                cells.append(f"{num} [n/a]")
+                continue
+            low, high = _num(r["ci_low"], r.get("metric")), _num(r["ci_high"], r.get("metric"))
+            cells.append(f"{num} [{low}, {high}] {r['verdict']}")
+        lines.append(f"| {label} | {claim} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def claim_text(claim: Any) -> str:
     """`HD > Diffuser` for a score claim; other metrics name themselves, e.g. `HD > Diffuser
     (plan_mse, lower is better)`."""

@@ -591,6 +591,22 @@ def render_report(
                 tables.md_table(budget),
                 "",
             ]
+    along = pd.DataFrame()
+    if any(spec.kind == "budget" and spec.claims for spec in loaded.suite.figures):
+        along = claims_mod.claims_along_budget(loaded, sel.episodes)
+    if not along.empty:
+        along.to_csv(out_dir / "claims_budget.csv", index=False)
+        lines += [
+            "**Claims along the budget**: each claim at every evaluation checkpoint (updates) "
+            "where both its sides were evaluated, as in the Claims section (the same episodes "
+            "at every checkpoint, so the intervals pair alike); a lead that shrinks as the "
+            "budget grows is one the trailing planner is catching up on.",
+            "",
+            claims_mod.budget_markdown(along),
+            "",
+        ]
+    else:
+        (out_dir / "claims_budget.csv").unlink(missing_ok=True)  # left by an earlier render
     tts_lines = _time_to_score(loaded, sel, scales[0], out_dir)
     lines += tts_lines
     if figures:

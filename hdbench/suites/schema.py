@@ -124,7 +124,8 @@ GUIDANCE_PAPER_PREFIX = "j_loss."
 
 
 class Figure(_Strict):
-    """A figure or report section to render: `budget` (score vs updates), `plans` (saved plans
+    """A figure or report section to render: `budget` (score vs updates; with
+    `claims: true` also every claim at each evaluation checkpoint), `plans` (saved plans
     drawn over the env), `param` (score vs a config field such as `kernel_size` or `K`, one line
     per planner), `time_to_score` (per planner and env, the first evaluation checkpoint whose
     mean score reaches each `score` threshold, and the training seconds to get there), `ood`
@@ -160,6 +161,9 @@ class Figure(_Strict):
     groups: dict[str, list[str]] | None = None
     # select: the suites that report with the choices (each group names a baseline of theirs).
     used_by: list[str] | None = None
+    # budget: also each claim at every evaluation checkpoint both its sides reached, so a lead
+    # that shrinks or grows with training (a learning-speed effect) shows with its intervals.
+    claims: bool = False
 
     @model_validator(mode="after")
     def _keys_of_kind(self) -> Figure:
@@ -173,6 +177,8 @@ class Figure(_Strict):
                 raise ValueError(
                     f"guidance `lower` pairs are [lower, higher] (two different labels), got {bad}"
                 )
+        if self.claims and self.kind != "budget":
+            raise ValueError(f"`claims` is a key of budget figures only, not of {self.kind!r} ones")
         if self.plans is not None and self.kind != "ood":
             raise ValueError(f"`plans` is a key of ood figures only, not of {self.kind!r} ones")
         if self.closer is not None:
