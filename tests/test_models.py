@@ -11,7 +11,13 @@ from hdbench.models.diffusion import GaussianDiffusion, make_loss_weights
 from hdbench.models.ema import EMA
 from hdbench.models.guidance import Guidance, ValueNet, return_guidance, value_loss
 from hdbench.models.normalize import GaussianNormalizer, LimitsNormalizer, Normalizer
-from hdbench.models.trainer import Trainer, TrainSettings, load_snapshot, snapshot_steps
+from hdbench.models.trainer import (
+    Trainer,
+    TrainSettings,
+    load_snapshot,
+    snapshot_steps,
+    stored_report,
+)
 from hdbench.models.unet import TemporalUnet
 
 TOY_H = 16
@@ -271,6 +277,30 @@ def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
     assert report["resumed_from"] == 3 and report["updates"] == 6
     for p, q in zip(straight.module.parameters(), resumed.module.parameters(), strict=True):
         torch.testing.assert_close(p, q)
+
+
+def test_the_checkpoint_keeps_the_rate_and_loss_across_processes(tmp_path) -> None:
+    # 20 updates, stopped at 10 and resumed: each process leaves its first 5 updates untimed,
+    # so the rate is over 5 + 5 updates of two processes; the loss is the last update's, the
+    # same as a straight run's (training resumes exactly).
+    settings = TrainSettings(steps=20, batch_size=8, checkpoint_every=10, ema_start=0)
+    straight, _, report = _straight_and_resumed(settings, tmp_path)
+    state = torch.load(tmp_path / "b" / "latest.pt", weights_only=True)
+    assert state["timed_steps"] == 10
+    assert report["sec_per_100_updates"] == pytest.approx(100 * state["timed_seconds"] / 10)
+    assert report["final_loss"] == straight.loss == stored_report(tmp_path / "a")["final_loss"]
+    # Resumed at its end (a process killed after the last update, before its caller kept the
+    # report): nothing trains, and the report is the one the training ended with.
+    torch.manual_seed(0)
+    again = Trainer(_toy_diffusion(), _lines, lambda m, x: m.loss(x), settings, tmp_path / "b")
+    late = again.run()
+    assert late["resumed_from"] == 20
+    assert late["final_loss"] == report["final_loss"]
+    assert late["sec_per_100_updates"] == pytest.approx(report["sec_per_100_updates"])
+    assert stored_report(tmp_path / "b")["sec_per_100_updates"] == pytest.approx(
+        report["sec_per_100_updates"]
+    )
+    assert stored_report(tmp_path / "none")["final_loss"] is None
 
 
 def test_ddim_keeps_the_schedule_ends_and_the_conditions(trained_toy) -> None:

@@ -209,6 +209,35 @@ def test_value_guidance_trains_a_return_model(umaze_episodes, tmp_path: Path) ->
     assert actions.shape == (2, 2) and np.isfinite(actions).all()
 
 
+def test_a_model_killed_before_its_j_reports_the_training_it_had(
+    umaze_episodes, tmp_path: Path
+) -> None:
+    # Killed after the diffusion model's last update but before J trained (so before the
+    # planner kept its report): the rerun trains only J, and the model's loss and rate are the
+    # ones its training ended with, not NaN (which the runner would take for a failure).
+    import shutil
+
+    budget = {**TINY, "train_steps": 8, "checkpoint_every": 4}  # 8: the last 3 updates timed
+    config = PlannerConfig(
+        planner="diffuser", horizon=16, goal_conditioned=False, value_train_steps=3, **budget
+    )
+    planner = planners.build(config, 4, 2)
+    first = planner.fit(umaze_episodes, tmp_path, data_key="k").components["dense"]
+    ckpt = tmp_path / planner.component_keys("k")["dense"]
+    shutil.rmtree(ckpt / "value")
+    (ckpt / "timing.json").unlink()
+    rerun = planners.build(config, 4, 2).fit(umaze_episodes, tmp_path, data_key="k")
+    again = rerun.components["dense"]
+    assert again["resumed_from"] == 8 and again["value_resumed_from"] == 0
+    assert np.isfinite(again["final_loss"]) and again["final_loss"] == first["final_loss"]
+    assert np.isfinite(first["sec_per_100_updates"])
+    assert again["sec_per_100_updates"] == pytest.approx(first["sec_per_100_updates"])
+    # Kept beside the model: a later fit that trains nothing reads both back, J's numbers too.
+    later = planners.build(config, 4, 2).fit(umaze_episodes, tmp_path, data_key="k")
+    assert later.components["dense"]["final_loss"] == first["final_loss"]
+    assert later.components["dense"]["value_updates"] == 3
+
+
 def test_a_planner_can_train_again_in_the_same_process(umaze_episodes, tmp_path: Path) -> None:
     import shutil
 

@@ -132,6 +132,22 @@ def load_snapshot(
     return torch.load(path, weights_only=True), step
 
 
+def stored_report(ckpt_dir: Path) -> dict[str, float | None]:
+    """What `latest.pt` recorded of the training behind it: `step`, `sec_per_100_updates` over
+    every timed update of every process that trained it (NaN: none timed), and `final_loss`,
+    the last update's (None: not on record, as in a checkpoint written before it was kept)."""
+    path = Path(ckpt_dir) / "latest.pt"
+    if not path.exists():
+        return {"step": float("nan"), "sec_per_100_updates": float("nan"), "final_loss": None}
+    state = torch.load(path, weights_only=True)
+    steps, seconds = state.get("timed_steps", 0), state.get("timed_seconds", 0.0)
+    return {
+        "step": float(state["step"]),
+        "sec_per_100_updates": 100 * seconds / steps if steps else float("nan"),
+        "final_loss": state.get("loss"),
+    }
+
+
 def completed_steps(ckpt_dir: Path) -> int:
     """Updates recorded in `latest.pt`, 0 if training never checkpointed."""
     path = Path(ckpt_dir) / "latest.pt"
@@ -178,6 +194,10 @@ class Trainer:
         }
         self.ema = self.averages[settings.ema_tag]
         self.optimizer = torch.optim.Adam(module.parameters(), lr=settings.lr)
+        # Carried in `latest.pt`, so a model trained across several processes (or killed after
+        # its last update, before its caller kept the report) still reports its rate and loss.
+        self.timed_steps, self.timed_seconds = 0, 0.0
+        self.loss: float | None = None
 
     def _save_snapshots(self, step: int) -> None:
         for tag, ema in self.averages.items():
@@ -194,6 +214,9 @@ class Trainer:
                 "torch_rng": torch.get_rng_state(),
                 "cuda_rng": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else [],
                 "numpy_rng": rng.bit_generator.state,
+                "timed_steps": self.timed_steps,
+                "timed_seconds": self.timed_seconds,
+                "loss": self.loss,
             },
             self.ckpt_dir / "latest.pt",
         )
@@ -213,12 +236,18 @@ class Trainer:
         if state.get("cuda_rng") and torch.cuda.is_available():
             torch.cuda.set_rng_state_all(state["cuda_rng"])
         rng.bit_generator.state = state["numpy_rng"]
+        self.timed_steps = int(state.get("timed_steps", 0))
+        self.timed_seconds = float(state.get("timed_seconds", 0.0))
+        self.loss = state.get("loss")
         return int(state["step"])
 
-    def run(self, log: Callable[[str, float, int], None] | None = None) -> dict[str, float]:
+    def run(self, log: Callable[[str, float, int], None] | None = None) -> dict[str, float | None]:
         """Train to `settings.steps` updates, resuming from `latest.pt` if present.
 
-        Returns {'updates', 'resumed_from', 'sec_per_100_updates', 'final_loss'}.
+        Returns {'updates', 'resumed_from', 'sec_per_100_updates', 'final_loss'}: the rate over
+        every timed update since update 0 (this process's and those it resumed from), the loss
+        of the last update (also when resumed at the end, with nothing left to train; None when
+        that checkpoint kept none).
         """
         self.ckpt_dir.mkdir(parents=True, exist_ok=True)
         _remove_stale_temporaries(self.ckpt_dir)
@@ -229,8 +258,6 @@ class Trainer:
         start = self._resume(rng)
         self.module.train()
         device_type = next(self.module.parameters()).device.type
-        loss_value = float("nan")
-        timed_steps, timed_seconds = 0, 0.0
         bar = tqdm(
             range(start, self.s.steps),
             desc=self.desc,
@@ -257,27 +284,29 @@ class Trainer:
             done = step + 1
             # The first updates pay for allocator warm-up; leave them out of the timing.
             if step - start >= 5:
-                timed_steps += 1
-                timed_seconds += time.perf_counter() - tick
-            loss_value = total
+                self.timed_steps += 1
+                self.timed_seconds += time.perf_counter() - tick
+            self.loss = total
             if log is not None and (done % 10 == 0 or done == self.s.steps):
-                log("loss", loss_value, done)
+                log("loss", total, done)
             if done % self.s.checkpoint_every == 0 or done in self.snapshot_steps:
                 self._save_snapshots(done)
                 self._save(done, rng)
             if done % 50 == 0:
-                bar.set_postfix(loss=f"{loss_value:.4f}")
+                bar.set_postfix(loss=f"{total:.4f}")
         if (
             start >= self.s.steps
             and not snapshot_path(self.ckpt_dir, self.s.steps, self.s.ema_tag).exists()
         ):
             self._save_snapshots(self.s.steps)
-        sec_per_100 = 100 * timed_seconds / timed_steps if timed_steps else float("nan")
-        if log is not None and timed_steps:
+        timed = self.timed_steps
+        sec_per_100 = 100 * self.timed_seconds / timed if timed else float("nan")
+        if log is not None and timed and start < self.s.steps:
             log("sec_per_100_updates", sec_per_100, self.s.steps)
         return {
             "updates": float(self.s.steps),
             "resumed_from": float(start),
             "sec_per_100_updates": sec_per_100,
-            "final_loss": loss_value,
+            # Resumed past this budget (a longer run's checkpoint): its loss is of a later update.
+            "final_loss": self.loss if start <= self.s.steps else None,
         }

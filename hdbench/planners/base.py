@@ -226,7 +226,7 @@ class DiffusionPlanner:
         # timed), so a later cell reusing the model reads this run's final loss, not NaN.
         trained_now = result.get("resumed_from", 0.0) < result.get("updates", 0.0)
         timed = math.isfinite(result.get("sec_per_100_updates", float("nan")))
-        if trained_now or timed:
+        if trained_now:
             if not timed and timing_file.exists():
                 # Too few updates to time: keep the rate an earlier run measured.
                 old = json.loads(timing_file.read_text()).get("sec_per_100_updates")
@@ -243,6 +243,11 @@ class DiffusionPlanner:
             }
             if math.isfinite(fresh_value.get("value_sec_per_100_updates", float("nan"))):
                 timing_file.write_text(json.dumps(result))
+        else:
+            # Trained by a process killed before it kept this file (after the model's last
+            # update, before J's): the rate and loss the model's checkpoint kept, and J's numbers
+            # if J trained now, for the fits that reuse it.
+            timing_file.write_text(json.dumps(result))
         return result
 
     def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:

@@ -29,6 +29,7 @@ from hdbench.models.trainer import (
     extra_path,
     load_snapshot,
     snapshot_path,
+    stored_report,
 )
 from hdbench.models.unet import TemporalUnet
 from hdbench.planners.interfaces import MetricLogger
@@ -283,13 +284,16 @@ class Component:
         self._check_padding(flat)
         done = completed_steps(ckpt_dir)
         if done >= s.train.steps:
-            # Trained before, perhaps by a run with a longer budget: read this budget's snapshot.
+            # Trained before, perhaps by a run with a longer budget: read this budget's snapshot,
+            # and the rate and last loss its checkpoint kept (the loss only if it is this
+            # budget's last update).
             self._load_diffusion(ckpt_dir, s.train.steps)
+            stored = stored_report(ckpt_dir)
             report = {
                 "updates": float(s.train.steps),
                 "resumed_from": float(done),
-                "sec_per_100_updates": float("nan"),
-                "final_loss": float("nan"),
+                "sec_per_100_updates": stored["sec_per_100_updates"],
+                "final_loss": stored["final_loss"] if done == s.train.steps else None,
             }
         else:
             report = self._train_diffusion(flat, starts_all, ckpt_dir, log, snapshot_steps)
