@@ -28,7 +28,7 @@ claims:
   - {better: SD, worse: Diffuser}
   - {better: HD, worse: SD}
 figures:
-  - {kind: budget}
+  - {kind: budget, claims: true}
   # Time to score (D4RL's scale), the same thresholds as table1_maze2d: 100 is D4RL's reference
   # expert return, 120 about the paper's Diffuser level (single-task average 119.5).
   - {kind: time_to_score, score: [100, 120]}

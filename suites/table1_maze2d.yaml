@@ -43,7 +43,7 @@ floors:
     labels: [Diffuser, SD, HD]
     above: Straight-to-goal
 figures:
-  - {kind: budget}
+  - {kind: budget, claims: true}
   - {kind: plans}
   # Time to score (D4RL's scale): 100 is D4RL's reference expert return, 120 about the paper's
   # Diffuser level on these mazes (113.9 / 121.5 / 123.0, single-task average 119.5).

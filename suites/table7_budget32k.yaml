@@ -20,5 +20,5 @@ claims:
   - {better: HD-K15, worse: HD-K7}
   - {better: HD-K15, worse: HD-K21}
 figures:
-  - {kind: budget}
+  - {kind: budget, claims: true}
   - {kind: param, field: K, labels: [HD-K7, HD-K15, HD-K21]}

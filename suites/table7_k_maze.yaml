@@ -25,7 +25,7 @@ claims:
   - {better: HD-K15, worse: HD-K21}
 figures:
   - {kind: param, field: K, labels: [HD-K7, HD-K15, HD-K21]}
-  - {kind: budget}
+  - {kind: budget, claims: true}
 sweep:
   baseline: HD-K15
   env: maze2d-umaze
