@@ -236,6 +236,16 @@ def test_a_model_killed_before_its_j_reports_the_training_it_had(
     later = planners.build(config, 4, 2).fit(umaze_episodes, tmp_path, data_key="k")
     assert later.components["dense"]["final_loss"] == first["final_loss"]
     assert later.components["dense"]["value_updates"] == 3
+    # Found first by a fit at half the budget (a staged evaluation's first stage, with no loss
+    # of its own): the full budget's fit after it still reports the checkpoint's loss.
+    shutil.rmtree(ckpt / "value")
+    (ckpt / "timing.json").unlink()
+    half = config.model_copy(update={"train_steps": 4})
+    staged = planners.build(half, 4, 2).fit(umaze_episodes, tmp_path, data_key="k")
+    assert staged.components["dense"]["final_loss"] is None
+    full = planners.build(config, 4, 2).fit(umaze_episodes, tmp_path, data_key="k")
+    assert full.components["dense"]["final_loss"] == first["final_loss"]
+    assert full.components["dense"]["value_updates"] == 3
 
 
 def test_a_planner_can_train_again_in_the_same_process(umaze_episodes, tmp_path: Path) -> None:

@@ -236,12 +236,16 @@ class DiffusionPlanner:
             # Trained in an earlier process: keep the timing measured then, with whatever
             # J's fit reported now (trained now, or its stored validation loss).
             fresh_value = {k: v for k, v in result.items() if k.startswith("value_")}
-            result = {
-                **json.loads(timing_file.read_text()),
-                **fresh_value,
-                "resumed_from": result["resumed_from"],
-            }
-            if math.isfinite(fresh_value.get("value_sec_per_100_updates", float("nan"))):
+            stored = json.loads(timing_file.read_text())
+            # Kept by a fit at an earlier budget than the model's (a staged evaluation's first
+            # stage), which had no loss of its own: this fit's, read from the checkpoint.
+            backfill = stored.get("final_loss") is None and result.get("final_loss") is not None
+            if backfill:
+                stored["final_loss"] = result["final_loss"]
+            result = {**stored, **fresh_value, "resumed_from": result["resumed_from"]}
+            if backfill or math.isfinite(
+                fresh_value.get("value_sec_per_100_updates", float("nan"))
+            ):
                 timing_file.write_text(json.dumps(result))
         else:
             # Trained by a process killed before it kept this file (after the model's last
