@@ -13,9 +13,12 @@ episodes: 100
 eval_checkpoints: [0.5, 1.0]
 # Every episode's plan, so the figure retraces every executed trajectory.
 save_plans: 100
+# Diffuser in fp32 (the cpu tier's maze recipe autocasts it to bf16), as HD already is: the
+# machines this suite runs on have no native bf16, where torch emulates it ~10x slower, and fp32
+# is the paper's precision; one precision for all three models keeps them comparable.
 baselines:
-  - {label: Diffuser-KS5, planner: diffuser, overrides: {horizon: 256, kernel_size: 5}}
-  - {label: Diffuser-KS25, planner: diffuser, overrides: {horizon: 256, kernel_size: 25}}
+  - {label: Diffuser-KS5, planner: diffuser, overrides: {horizon: 256, kernel_size: 5, bf16: false}}
+  - {label: Diffuser-KS25, planner: diffuser, overrides: {horizon: 256, kernel_size: 25, bf16: false}}
   - {label: HD, planner: hd, overrides: {horizon: 255, K: 15}}
 references: [expert]
 figures:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -282,13 +283,15 @@ class Component:
                 "in the held-out part of any episode; allowed: a larger fraction, or 0"
             )
         self._check_padding(flat)
-        done = completed_steps(ckpt_dir)
+        # One read of `latest.pt` (the optimiser and every weight average) for both the step
+        # and the training it kept.
+        stored = stored_report(ckpt_dir)
+        done = 0 if math.isnan(stored["step"]) else int(stored["step"])
         if done >= s.train.steps:
             # Trained before, perhaps by a run with a longer budget: read this budget's snapshot,
             # and the rate and last loss its checkpoint kept (the loss only if it is this
             # budget's last update).
             self._load_diffusion(ckpt_dir, s.train.steps)
-            stored = stored_report(ckpt_dir)
             report = {
                 "updates": float(s.train.steps),
                 "resumed_from": float(done),
