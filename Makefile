@@ -3,7 +3,8 @@ PY      := .venv/bin/python
 STAMP   := .venv/.installed
 export MLFLOW_TRACKING_URI ?= sqlite:///$(CURDIR)/mlflow.db
 
-.PHONY: test demo lint format ui sweep dashboard bench reproduce-table6_wallclock clean-venv
+.PHONY: test demo lint format ui sweep dashboard bench reproduce-table6_wallclock clean-venv \
+	data-locomotion
 
 # One `reproduce-<suite>` target per suite file (tiers.yaml holds defaults, not a suite).
 SUITES    := $(filter-out tiers,$(basename $(notdir $(wildcard suites/*.yaml))))
@@ -52,6 +53,24 @@ reproduce-table6_wallclock: $(STAMP)
 	$(PY) bench/wallclock.py --tier cpu --threads 1 --no-train --sample-steps 0 16 16/4 --repeats 5
 	$(PY) bench/wallclock.py --tier cpu --parallel-levels --hd-set 'dim_mults=[1,2,4]' --envs umaze medium large --sample-steps 0 16 16/4 --repeats 7 --train-updates 20
 	$(PY) -m hdbench.cli report table6_wallclock
+
+# Gym-MuJoCo data on a new machine: `make -j2 data-locomotion` (one robot per job, as many jobs
+# as cores; at the cpu tier ~1 h of SAC per robot, then 1-3 min per level). Each robot's SAC run
+# on one thread (a killed one resumes exactly), then its five levels; then the dataset table,
+# which lists every dataset whose content differs from its committed row: a suite's cells stored
+# on the old content refuse the new one (a run says so before it trains).
+ROBOTS := hopper walker2d halfcheetah
+LEVELS := medium medium-replay medium-expert expert random
+TIER   ?= cpu
+DATA_ROBOTS := $(addprefix data-,$(ROBOTS))
+.PHONY: $(DATA_ROBOTS)
+$(DATA_ROBOTS): data-%: $(STAMP)
+	for level in $(LEVELS); do \
+	  OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PY) -m hdbench.cli data generate $*-$$level --tier $(TIER) || exit 1; \
+	done
+
+data-locomotion: $(DATA_ROBOTS)
+	$(PY) -m hdbench.cli data refs --family locomotion --tier $(TIER) --csv results/datasets/locomotion-$(TIER)-s0.csv
 
 # Optuna over a suite's `sweep:` space: `make sweep SUITE=table7_k_maze TRIALS=8`.
 SUITE  ?= table7_k_maze
