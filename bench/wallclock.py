@@ -38,7 +38,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import re
 import shlex
 import statistics
@@ -47,6 +46,7 @@ import tempfile
 import time
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 # The Trainer's progress bars would interleave with the table; tqdm reads this at import time.
 os.environ.setdefault("TQDM_DISABLE", "1")
@@ -58,8 +58,8 @@ import yaml  # noqa: E402
 from hdbench.data.minari_io import Episode  # noqa: E402
 from hdbench.families.maze.controllers import goal_observation  # noqa: E402
 from hdbench.families.maze.env import get_maze  # noqa: E402
+from hdbench.machine import machine_info  # noqa: E402
 from hdbench.models.normalize import LimitsNormalizer  # noqa: E402
-from hdbench.models.precision import native_bf16  # noqa: E402
 from hdbench.planners import build  # noqa: E402
 from hdbench.planners.config import PlannerConfig  # noqa: E402
 from hdbench.report.wallclock import sampler_label  # noqa: E402
@@ -242,24 +242,10 @@ def time_planning(args, env: str) -> list[dict]:
     ]
 
 
-def machine() -> dict[str, str | int]:
-    """What the timings ran on: CPU model, cores, torch, threads, and whether the CPU has
-    native bf16 (None: unknown); without it a bf16 recipe's rows time torch's emulation."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "cpu": cpu,
-        "cores": os.cpu_count() or 1,
-        "torch": torch.__version__,
-        "threads": torch.get_num_threads(),
-        "native_bf16": native_bf16("cpu"),
-    }
+def machine() -> dict[str, Any]:
+    """What the timings ran on (`hdbench.machine.machine_info`); without native bf16 a bf16
+    recipe's rows time torch's emulation."""
+    return machine_info()
 
 
 # ---- output ----------------------------------------------------------------------------------

@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from hdbench.machine import describe
+
 # Columns every episode row has; the env family adds its own (e.g. mazes' `reached`).
 EPISODE_COLUMNS = [
     "cell_key",
@@ -232,7 +234,8 @@ def load_cell_records(root: Path) -> list[dict[str, Any]]:
 
 def flatten_records(records: list[dict[str, Any]]) -> pd.DataFrame:
     """Cell records -> one row per cell; config fields become cfg_<name> columns, the train
-    report's per-component numbers become train.<component>.<metric> columns."""
+    report's per-component numbers become train.<component>.<metric> columns, the machine one
+    line (`hdbench.machine.describe`)."""
     rows = []
     for rec in records:
         row = {k: v for k, v in rec.items() if k not in ("config", "train_report", "train_keys")}
@@ -241,6 +244,9 @@ def flatten_records(records: list[dict[str, Any]]) -> pd.DataFrame:
         for comp, numbers in (rec.get("train_report") or {}).items():
             for k, v in numbers.items():
                 row[f"train.{comp}.{k}"] = v
+        for k in ("machine", "train_machine"):
+            if isinstance(rec.get(k), dict):
+                row[k] = describe(rec[k])
         row["train_keys"] = json.dumps(rec.get("train_keys") or {})
         row["eval_steps"] = json.dumps(rec.get("eval_steps") or [])
         rows.append(row)

@@ -69,6 +69,7 @@ from hdbench.families.base import (
     EvalCheckpoint,
     progress_summary_path,
 )
+from hdbench.machine import describe, machine_info
 from hdbench.models.precision import NATIVE_BF16_FLAGS, native_bf16
 from hdbench.models.trainer import snapshot_steps
 from hdbench.paths import project_root
@@ -650,6 +651,8 @@ class Runner:
             **cell.identity(),
             **cell.settings(),
             "git_commit": self._commit,
+            # Read here, not at start-up: a Ray worker's machine and threads are its own.
+            "machine": machine_info(),
             "status": "running",
             "error": "",
             "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
@@ -657,12 +660,19 @@ class Runner:
         if not train:
             kept = ("train_keys", "train_seconds", "train_report")
             record.update({k: previous[k] for k in kept if previous and k in previous})
+            # The training's seconds were measured where it ran, perhaps not here.
+            trained_on = (previous or {}).get("train_machine") or (previous or {}).get("machine")
+            if trained_on:
+                record["train_machine"] = trained_on
             record["reevaluated"] = time.strftime("%Y-%m-%dT%H:%M:%S")
         self.store.remove_episodes(cell.key)
         self.store.write_record(record)
         run: CellRun | None = None
         try:
-            tags = {"hdbench.git_commit": self._commit}
+            tags = {
+                "hdbench.git_commit": self._commit,
+                "hdbench.machine": describe(record["machine"]),
+            }
             if not train:
                 tags["hdbench.reeval"] = "true"
             run = self.tracker.start_cell(cell, tags)

@@ -46,6 +46,7 @@ def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
     assert row["tags.hdbench.dataset_id"] == "fake/maze2d-umaze-smoke"
     assert row["tags.hdbench.dataset_hash"] == "abc123"
     assert row["tags.hdbench.git_commit"]
+    assert "cores, " in row["tags.hdbench.machine"]
     assert row["status"] == "FINISHED"
     assert row["metrics.score_mean"] > 0
     # Loss curve and budget curve are histories, not single values.

@@ -269,6 +269,28 @@ def _cost_row(label: str, rec: pd.DataFrame, models: dict[str, float]) -> dict:
     }
 
 
+def machines_line(records: pd.DataFrame) -> str:
+    """`Machines: ...`: how many finished cells ran on each machine their records name (and,
+    for cells re-evaluated on another machine, where their training ran); '' when no record
+    names one, as in results from before cells recorded it. Seconds compare only within one."""
+    if records.empty or "machine" not in records:
+        return ""
+    done = records[records["status"] == "finished"] if "status" in records else records
+    counts: dict[tuple[str, str], int] = {}
+    for _, r in done.iterrows():
+        ran = r.get("machine") if isinstance(r.get("machine"), str) else ""
+        counts[(ran, "")] = counts.get((ran, ""), 0) + 1
+        trained = r.get("train_machine")
+        if isinstance(trained, str) and trained != ran:
+            key = (trained, " of their training, re-evaluated elsewhere")
+            counts[key] = counts.get(key, 0) + 1
+    parts = [
+        (f"`{name}`" if name else "not recorded") + f" ({n} cell{'s' if n != 1 else ''}{role})"
+        for (name, role), n in counts.items()
+    ]
+    return "Machines (seconds compare only within one): " + ", ".join(parts) if parts else ""
+
+
 def _cost_text(sel: tables.Selection, cost: pd.DataFrame) -> str:
     """What the totals count: reuse within the suite, partial resumes, copies from another
     suite; every count comes from the records."""
@@ -659,9 +681,13 @@ def render_report(
     commits = sorted(set(sel.records.get("git_commit", pd.Series(dtype=str)).dropna()))
     if commits:
         lines += ["Code: " + ", ".join(f"`{c}`" for c in commits), ""]
+    machines = machines_line(sel.records)
+    if machines:
+        lines += [machines, ""]
+    where = "the machines above" if machines else "this machine"
     if not totals.empty:
         lines += [
-            "Training cost (this machine): totals per planner, then per cell and component.",
+            f"Training cost ({where}): totals per planner, then per cell and component.",
             "",
             _cost_text(sel, cost),
             "",
@@ -673,7 +699,7 @@ def render_report(
             "",
         ]
     else:
-        lines += ["Training cost (this machine):", "", tables.md_table(cost), ""]
+        lines += [f"Training cost ({where}):", "", tables.md_table(cost), ""]
     files = (
         "`table.tex`, `table.csv`, `claims.csv`"
         + (", `floors.csv`" if not floors.empty else "")

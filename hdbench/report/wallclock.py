@@ -334,6 +334,9 @@ def _runs_text(runs: list[dict]) -> list[str]:
         # Recorded since 2026-12: bf16 autocast on a CPU without it is emulated (~10x fp32).
         if run["device"] == "cpu" and m.get("native_bf16") is not None:
             device += f", native bf16: {'yes' if m['native_bf16'] else 'no'}"
+        # Recorded since 2026-12-17: the CPU's vector extensions (hdbench.machine).
+        if run["device"] == "cpu" and m.get("simd"):
+            device += f", {m['simd']}"
         lines.append(
             f"| {run['variant']} | {device} ({m['cores']} cores), torch {m['torch']} "
             f"| {m['threads']} | {run['date'][:10]} | {run['load_before']} | `{run['command']}` |"
