@@ -141,9 +141,12 @@ def _cmd_results_status(args: argparse.Namespace) -> int:
     loaded = load_suite(args.suite, missing_data_ok=True)
     store = ResultStore(args.results_dir or default_results_dir(loaded.name))
     counts: Counter[str] = Counter()
+    used: dict[str, set[str]] = {}
     for cell in expand(loaded):
         record = store.record(cell.key) or {}
         status = record.get("status")
+        if status == "finished" and record.get("dataset_id") and record.get("dataset_hash"):
+            used.setdefault(str(record["dataset_id"]), set()).add(str(record["dataset_hash"]))
         if status is None:
             done = [
                 (other.root.name, other.record(cell.key) or {})
@@ -177,7 +180,30 @@ def _cmd_results_status(args: argparse.Namespace) -> int:
                 print(f"    {line}")
     summary = ", ".join(f"{n} {what}" for what, n in sorted(counts.items()))
     print(f"{loaded.name}: {sum(counts.values())} cells: {summary} ({store.root})")
+    for line in _data_lines(used):
+        print(line)
     return 0
+
+
+def _data_lines(used: dict[str, set[str]]) -> list[str]:
+    """Per dataset the finished cells trained on: whether this machine's generated copy has the
+    contents they used, so that on a new machine the data is checked before any training."""
+    from hdbench.data.minari_io import generated_digest
+
+    lines = []
+    for dataset_id, hashes in sorted(used.items()):
+        here = generated_digest(dataset_id)
+        if here is None:
+            state = "not generated on this machine (or not one hdbench generates)"
+        elif here in hashes:
+            state = "this machine's copy has the same contents: new cells can join them"
+        else:
+            state = (
+                f"this machine's copy has other contents ({here}): new cells on it fail "
+                "until the suite is redone on it (`--force`) or those contents are restored"
+            )
+        lines.append(f"data {dataset_id}: finished cells used {', '.join(sorted(hashes))}; {state}")
+    return lines
 
 
 def _cmd_results_prune(args: argparse.Namespace) -> int:

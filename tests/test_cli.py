@@ -93,6 +93,19 @@ def test_results_status_says_where_each_cell_stands(tmp_path, capsys, monkeypatc
     )
     assert lines[6] == f"{name[6]}: not run"
     rest = len(cells) - 4
-    assert lines[-1].startswith(
+    assert lines[-2].startswith(
         f"fake: {len(cells)} cells: 1 copyable, 1 failed, 1 finished, {rest} not run, 1 running"
     )
+    # Last, whether this machine's data can extend the finished cells (a new machine's check).
+    assert lines[-1] == (
+        f"data hdbench/x-v0: finished cells used {'c' * 16}; this machine's copy has other "
+        f"contents ({'b' * 16}): new cells on it fail until the suite is redone on it (`--force`) "
+        "or those contents are restored"
+    )
+    meta.write_text(json.dumps({"hdbench": {"complete": True, "content_sha256": "c" * 64}}))
+    assert main(["results", "status", str(suite), "--results-dir", str(tmp_path / "fake")]) == 0
+    last = capsys.readouterr().out.splitlines()[-1]
+    assert last.endswith("this machine's copy has the same contents: new cells can join them")
+    meta.unlink()
+    assert main(["results", "status", str(suite), "--results-dir", str(tmp_path / "fake")]) == 0
+    assert "not generated on this machine" in capsys.readouterr().out.splitlines()[-1]
