@@ -4,7 +4,8 @@ Run: `.venv/bin/python bench/unet.py [--repeats 5] [--threads 2]` (or `make benc
 Markdown table; medians over `--repeats` timed calls after one warm-up call.
 `--kernels 5 19 25 31 [--horizon 128]` times Diffuser with those kernels instead (Figure 3's
 models on U-Maze), e.g. to plan that figure's compute on a new machine. On a CPU without native
-bf16 (see hdbench.models.precision) the bf16 rows show torch's emulation: ~10x the fp32 time.
+bf16 (see hdbench.models.precision) the bf16 rows show torch's emulation, ~10x the fp32 time:
+`--precisions fp32` leaves them out.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from functools import partial
 
 import torch
 
+from hdbench.machine import describe, machine_info
 from hdbench.models.diffusion import GaussianDiffusion
 from hdbench.models.precision import native_bf16
 from hdbench.models.unet import TemporalUnet
@@ -57,7 +59,10 @@ def _forward(net: TemporalUnet, x: torch.Tensor, t: torch.Tensor, bf16: bool) ->
 
 
 def bench(
-    repeats: int, batch: int, configs: list[tuple[str, int, int, tuple[int, ...], int]]
+    repeats: int,
+    batch: int,
+    configs: list[tuple[str, int, int, tuple[int, ...], int]],
+    precisions: tuple[str, ...] = ("fp32", "bf16"),
 ) -> list[tuple[str, str, float, float]]:
     rows = []
     for label, horizon, tdim, mults, kernel in configs:
@@ -66,7 +71,7 @@ def bench(
         opt = torch.optim.Adam(diffusion.parameters(), lr=2e-4)
         x, x1 = torch.randn(batch, horizon, tdim), torch.randn(1, horizon, tdim)
         t = torch.zeros(1, dtype=torch.long)
-        for precision in ("fp32", "bf16"):
+        for precision in precisions:
             bf16 = precision == "bf16"
             train_ms = _median_ms(partial(_train_step, diffusion, opt, x, bf16), repeats)
             fwd_ms = _median_ms(partial(_forward, net, x1, t, bf16), repeats)
@@ -81,6 +86,13 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=32)
     parser.add_argument("--kernels", type=int, nargs="+", help="Diffuser kernels to time instead")
     parser.add_argument("--horizon", type=int, default=128, help="their horizon (with --kernels)")
+    parser.add_argument(
+        "--precisions",
+        nargs="+",
+        choices=("fp32", "bf16"),
+        default=["fp32", "bf16"],
+        help="which to time (on a CPU without native bf16, bf16 is ~10x fp32: `--precisions fp32`)",
+    )
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     configs = CONFIGS
@@ -89,12 +101,13 @@ def main() -> None:
             (f"Diffuser H{args.horizon} k{k}", args.horizon, 6, (1, 4, 8), k) for k in args.kernels
         ]
     print(
-        f"torch {torch.__version__}, {args.threads} threads, batch {args.batch}, "
-        f"median of {args.repeats}, native bf16: {native_bf16()}"
+        f"{describe(machine_info())}, batch {args.batch}, median of {args.repeats}, "
+        f"native bf16: {native_bf16()}"
     )
     print("| model | precision | ms / training step | ms / denoising forward (1 plan) |")
     print("|---|---|---|---|")
-    for label, precision, train_ms, fwd_ms in bench(args.repeats, args.batch, configs):
+    rows = bench(args.repeats, args.batch, configs, tuple(args.precisions))
+    for label, precision, train_ms, fwd_ms in rows:
         print(f"| {label} | {precision} | {train_ms:.0f} | {fwd_ms:.1f} |")
 
 
