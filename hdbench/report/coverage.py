@@ -19,6 +19,7 @@ section says how many retraced routes agree with the evaluated ones.
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -228,7 +229,9 @@ def trajectories_figure(
         for r in routes
     ]
     axes[0][0].legend(handles=handles, fontsize=6, loc="center", framealpha=0.8)
-    fig.suptitle(f"{spec.title}: executed trajectories, coloured by route (grey: none)")
+    # Wrapped to the figure's width: one panel is narrower than the title.
+    title = f"{spec.title}: executed trajectories, coloured by route (grey: none)"
+    fig.suptitle(textwrap.fill(title, width=45 * len(panels)), fontsize=9)
     fig.tight_layout()
     path = out_dir / f"coverage_{env}.png"
     fig.savefig(path, dpi=120)
