@@ -19,7 +19,6 @@ section says how many retraced routes agree with the evaluated ones.
 from __future__ import annotations
 
 import math
-import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +32,7 @@ from scipy import stats
 
 from hdbench import families
 from hdbench.report import claims as claims_mod
+from hdbench.report.plots import fitted_suptitle
 from hdbench.report.tables import Selection
 from hdbench.results import ResultStore
 from hdbench.suites import LoadedSuite, expand
@@ -229,9 +229,7 @@ def trajectories_figure(
         for r in routes
     ]
     axes[0][0].legend(handles=handles, fontsize=6, loc="center", framealpha=0.8)
-    # Wrapped to the figure's width: one panel is narrower than the title.
-    title = f"{spec.title}: executed trajectories, coloured by route (grey: none)"
-    fig.suptitle(textwrap.fill(title, width=45 * len(panels)), fontsize=9)
+    fitted_suptitle(fig, f"{spec.title}: executed trajectories, coloured by route (grey: none)")
     fig.tight_layout()
     path = out_dir / f"coverage_{env}.png"
     fig.savefig(path, dpi=120)

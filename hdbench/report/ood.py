@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from hdbench import families
+from hdbench.report.plots import fitted_suptitle
 from hdbench.report.tables import Selection, fmt, md_table
 from hdbench.results import ResultStore
 from hdbench.stats import mean_se
@@ -169,7 +170,7 @@ def plans_figure(
             ax.plot(*s[:2], "o", ms=3, color=color)
             ax.plot(*g[:2], "*", ms=8, color=color, mec="k", mew=0.4)
         ax.set_title(f"{label} ({len(plans)} plans, {updates:,} updates)", fontsize=8)
-    fig.suptitle(f"{spec.title}: sampled plans, coloured by test task (start o, goal *)")
+    fitted_suptitle(fig, f"{spec.title}: sampled plans, coloured by test task (start o, goal *)")
     fig.tight_layout()
     path = out_dir / f"ood_plans_{env}.png"
     fig.savefig(path, dpi=120)

@@ -4,6 +4,7 @@ K), plans over mazes."""
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -18,6 +19,13 @@ from hdbench.report.tables import Selection, score_table  # noqa: E402
 from hdbench.results import ResultStore  # noqa: E402
 from hdbench.stats import mean_se  # noqa: E402
 from hdbench.suites import Figure, LoadedSuite  # noqa: E402
+
+
+def fitted_suptitle(fig: plt.Figure, text: str) -> None:
+    """A figure title wrapped to the figure's width (a one-panel figure is narrower than many
+    titles, which would be cut at both edges)."""
+    # ~12 characters per inch at 9 points.
+    fig.suptitle(textwrap.fill(text, width=max(20, int(12 * fig.get_figwidth()))), fontsize=9)
 
 
 def _grid(n: int) -> tuple[plt.Figure, np.ndarray]:
