@@ -100,7 +100,7 @@ def test_the_cycle_check_finds_a_cycle() -> None:
 # Layers, lowest first: a module may import only its own layer or lower ones.
 LAYERS = [
     ("hdbench.errors", "hdbench.paths", "hdbench.stats"),
-    ("hdbench.models", "hdbench.data"),
+    ("hdbench.models", "hdbench.data", "hdbench.machine"),
     ("hdbench.planners", "hdbench.families"),
     ("hdbench.suites",),
     ("hdbench.results", "hdbench.study_tables", "hdbench.tracking", "hdbench.migrate"),
