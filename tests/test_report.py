@@ -420,7 +420,8 @@ figures:
 
 def test_table4_section_reads_j_losses_from_the_cells_train_reports(tmp_path):
     """On the committed hopper-medium cells: each planner's high-level J held-out loss, the
-    paper's beside it, and the sign of the difference per training seed."""
+    paper's beside it (as printed: one decimal), and the verdict on "HD-DA's J loss is below
+    HD's" from the sign of the difference per training seed, counted in the summary."""
     results = Path(__file__).parents[1] / "results" / "gym_hopper_medium"
     records = [json.loads(p.read_text()) for p in (results / "cells").glob("*.json")]
     loss = {
@@ -436,9 +437,11 @@ def test_table4_section_reads_j_losses_from_the_cells_train_reports(tmp_path):
     assert table.loc[0, "HD"] == pytest.approx(loss["HD"], abs=0.05)
     assert table.loc[0, "HD-DA (paper)"] == 88.8
     lower = pd.read_csv(tmp_path / "r" / "guidance_lower.csv")
-    expected = "lower" if loss["HD-DA"] < loss["HD"] else "higher"
+    expected = "reproduced" if loss["HD-DA"] < loss["HD"] else "not reproduced"
     assert list(lower["verdict"]) == [expected]
     assert lower.loc[0, "paper: difference"] == pytest.approx(-12.9)
+    assert "| 101.7 |" in text
+    assert f"- **J-loss claims** (1): {int(expected == 'reproduced')} reproduced" in text
 
 
 @pytest.mark.parametrize(

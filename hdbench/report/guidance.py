@@ -5,8 +5,9 @@ Read from results only: each finished planner cell's train report holds its high
 Diffuser, dense) component's J loss on held-out windows (`value_val_fraction` of the window
 starts), in return units, as the paper's Table 4 reports it. Per row the loss is averaged over
 the row's envs and training seeds; the paper's values sit beside ours (the suite's `paper:` rows
-named `j_loss.<row id>`). Each `lower` pair [a, b] asks whether a's J loss is below b's on that
-row: one number per training seed, so the verdict is the sign of the difference with the seeds'
+named `j_loss.<row id>`). Each `lower` pair [a, b] is the claim that a's J loss is below b's
+on that row: one number per training seed, so the verdict is the sign of the difference in
+every seed (reproduced / not reproduced; inconclusive when the seeds disagree), with the seeds'
 range, not a bootstrap interval.
 """
 
@@ -63,9 +64,10 @@ def loss_table(loaded: LoadedSuite, sel: Selection, labels: list[str]) -> pd.Dat
 
 
 def lower_table(loaded: LoadedSuite, sel: Selection, pairs: list[list[str]]) -> pd.DataFrame:
-    """One row per (table row, pair [a, b]): a's and b's loss, the per-seed differences' mean
-    and range, the paper's difference, and the verdict (`lower` when a's loss is below b's for
-    every training seed, `higher` when above for every seed, else `mixed`)."""
+    """One row per (table row, pair [a, b]): the per-seed differences' mean and range, the
+    paper's difference, and the verdict on the claim that a's loss is below b's (`reproduced`
+    when below for every training seed, `not reproduced` when above for every seed,
+    `inconclusive` when the seeds disagree, `missing` before both have finished)."""
     losses = _losses(sel)
     out = []
     for row in loaded.suite.table_rows():
@@ -85,11 +87,11 @@ def lower_table(loaded: LoadedSuite, sel: Selection, pairs: list[list[str]]) -> 
                 diff = f"{sum(per_seed) / len(per_seed):+.1f}"
                 spread = f"[{min(per_seed):+.1f}, {max(per_seed):+.1f}]"
                 if all(d < 0 for d in per_seed):
-                    verdict = "lower"
+                    verdict = "reproduced"
                 elif all(d > 0 for d in per_seed):
-                    verdict = "higher"
+                    verdict = "not reproduced"
                 else:
-                    verdict = "mixed"
+                    verdict = "inconclusive"
             out.append(
                 {
                     "row": row.label or row.id,
@@ -108,12 +110,13 @@ def lower_table(loaded: LoadedSuite, sel: Selection, pairs: list[list[str]]) -> 
 
 def section(
     loaded: LoadedSuite, sel: Selection
-) -> tuple[list[str], list[tuple[str, pd.DataFrame]], list[str]]:
-    """The report's Table 4 lines, its CSV tables (stem, frame), and one verdict per `lower`
-    pair and row (for the summary); all empty for suites without a `guidance` figure."""
+) -> tuple[list[str], list[tuple[str, pd.DataFrame]], pd.DataFrame]:
+    """The report's Table 4 lines, its CSV tables (stem, frame), and the J-loss claims (one
+    `verdict` per `lower` pair and row, for the summary); all empty for suites without a
+    `guidance` figure."""
     spec = figure_spec(loaded)
     if spec is None:
-        return [], [], []
+        return [], [], pd.DataFrame()
     labels = spec.labels or [b.label for b in loaded.suite.baselines]
     pairs = spec.lower or []
     losses = loss_table(loaded, sel, labels)
@@ -128,18 +131,19 @@ def section(
         "were measured on D4RL's data with its J; ours on this suite's data, so compare "
         "directions and ratios, not magnitudes.",
         "",
-        md_table(losses),
+        # J's losses are read to one decimal, as the paper prints them.
+        md_table(losses, lambda _column, value: f"{value:.1f}"),
         "",
     ]
-    verdicts: list[str] = []
     if not lower.empty:
         lines += [
-            "Lower J loss: `lower` when the first planner's loss is below the second's for every "
-            "training seed, `higher` when above for every seed, `mixed` otherwise (one number "
-            "per training seed: no interval).",
+            "Claims on J's loss, as the paper's Table 4 reads (dense actions lower it): "
+            "reproduced when the first planner's loss is below the second's for every training "
+            "seed, not reproduced when above for every seed, inconclusive when the seeds "
+            "disagree (one number per training seed: no interval, so with one seed the verdict "
+            "is the sign of one difference).",
             "",
             md_table(lower),
             "",
         ]
-        verdicts = list(lower["verdict"])
-    return lines, [("guidance_loss", losses), ("guidance_lower", lower)], verdicts
+    return lines, [("guidance_loss", losses), ("guidance_lower", lower)], lower

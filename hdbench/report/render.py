@@ -344,6 +344,7 @@ def summary_block(
     floors: pd.DataFrame,
     totals: pd.DataFrame,
     coverage: pd.DataFrame | None = None,
+    guidance: pd.DataFrame | None = None,
 ) -> list[str]:
     """Lines of the `Summary` section: what ran, verdict counts, compute, the caveat. Every number
     comes from the results; the caveat comes from the suite file's notes."""
@@ -384,6 +385,8 @@ def summary_block(
         lines.append(counts_line("Sanity floors", floors, floors_mod.VERDICTS))
     if coverage is not None and not coverage.empty:
         lines.append(counts_line("Coverage verdicts", coverage, claims_mod.VERDICTS))
+    if guidance is not None and not guidance.empty:
+        lines.append(counts_line("J-loss claims", guidance, claims_mod.VERDICTS))
     if not totals.empty:
         total = totals.iloc[-1]
         copied, sources = _copied_from(sel)
@@ -508,7 +511,7 @@ def render_report(
     sweep_lines, sweep_csvs, sweep_figs = sweep_mod.section(
         loaded, results_dir.parent, out_dir, _rel(sweep_mod.sweep_dir(loaded, results_dir.parent))
     )
-    guide_lines, guide_csvs, _ = guidance_mod.section(loaded, sel)
+    guide_lines, guide_csvs, guide_claims = guidance_mod.section(loaded, sel)
     select_lines, select_csvs = selection_mod.section(loaded, sel)
     for stem, table in ood_csvs + cov_csvs + sweep_csvs + guide_csvs + select_csvs:
         table.to_csv(out_dir / f"{stem}.csv", index=False)
@@ -523,7 +526,7 @@ def render_report(
         f"_Rendered by `hdbench report` from `{_rel(results_dir)}`: {done} of {len(sel.cells)} "
         f"cells finished; no number here is typed by hand._",
         "",
-        *summary_block(loaded, sel, claims, floors, totals, cov_verdicts),
+        *summary_block(loaded, sel, claims, floors, totals, cov_verdicts, guide_claims),
         "## Table",
         "",
         cap,
