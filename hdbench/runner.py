@@ -19,11 +19,13 @@ the cell's result had been stored).
 
 Concurrent runs. Runners in several processes may share a suite: a cell is computed under a file
 lock (`ResultStore.lock_path`), and its component model folders are trained and read under locks
-of their own (`model_root/.locks/<key>.lock`, taken in sorted order, so two cells that share a
-model never train it at once). A cell locked by another process is put off until the others are
-done, then waited for; after taking a lock the runner reads the cell's record again and skips a
-cell another process finished meanwhile, saying so. Dataset generation and MLflow's experiment
-creation are race-safe on their side.
+of their own (`model_root/.locks/<key>.rwlock`, taken in sorted order): exclusive while a cell
+trains, resumes or removes a model, so two cells that share a model never train it at once, and
+shared while it only reads the snapshots, so cells that evaluate one finished model (HD and
+HD-DA share their low level) run side by side. A cell locked by another process is put off until
+the others are done, then waited for; after taking a lock the runner reads the cell's record
+again and skips a cell another process finished meanwhile, saying so. Dataset generation and
+MLflow's experiment creation are race-safe on their side.
 
 Dependencies are injected (no global state): `families` maps a family name to its `EnvFamily`
 (default: the registry's), `planner_factory` builds planners (tests pass fakes for both).
@@ -56,7 +58,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from filelock import FileLock, Timeout
+from filelock import FileLock, ReadWriteLock, Timeout
 from tqdm.auto import tqdm
 
 from hdbench import families as family_registry
@@ -543,7 +545,8 @@ class Runner:
         try:
             info = self._dataset(cell)
             planner = self.planner_factory(cell.config, info.obs_dim, info.act_dim)
-            with self._model_locks(planner.component_keys(info.data_key).values()):
+            keys = planner.component_keys(info.data_key).values()
+            with self._model_locks(keys, shared=True):
                 for step in cell.eval_steps:
                     planner.load(self.model_root, info.data_key, step)
         except Exception as err:  # noqa: BLE001 - reported, the stored result is kept
@@ -605,18 +608,25 @@ class Runner:
         return False
 
     @contextmanager
-    def _model_locks(self, keys: Iterable[str]) -> Iterator[None]:
-        """Hold the file locks of these component model folders (sorted: no deadlock)."""
+    def _model_locks(self, keys: Iterable[str], *, shared: bool = False) -> Iterator[None]:
+        """Hold the locks of these component model folders (sorted: no deadlock): exclusive to
+        train, resume or remove them; `shared` to read their snapshots beside other readers."""
         folder = self.model_root / ".locks"
         folder.mkdir(parents=True, exist_ok=True)
         with ExitStack() as stack:
             for key in sorted(set(keys)):
-                lock = FileLock(str(folder / f"{key.replace('/', '_')}.lock"))
-                if not _try_lock(lock):
-                    self.echo(
-                        f"model {key}: another process is training or reading it; waiting for it"
-                    )
-                    lock.acquire()
+                # One instance per hold: a waiting hold must not reuse another's (filelock).
+                lock = ReadWriteLock(
+                    str(folder / f"{key.replace('/', '_')}.rwlock"), is_singleton=False
+                )
+                stack.callback(lock.close)
+                acquire = lock.acquire_read if shared else lock.acquire_write
+                try:
+                    acquire(timeout=0)
+                except Timeout:
+                    doing = "training" if shared else "training or reading"
+                    self.echo(f"model {key}: another process is {doing} it; waiting for it")
+                    acquire()
                 stack.callback(lock.release)
             yield
 
@@ -743,29 +753,55 @@ class Runner:
         # Written now, so `hdbench results status` can show a running cell's models' progress.
         self.store.write_record(record)
         run.set_tags({f"hdbench.train_key.{name}": key for name, key in keys.items()})
-        # Held through evaluation too: no other process trains, resumes or removes these
-        # folders while this cell reads its snapshots.
-        with self._model_locks(keys.values()):
-            if self.on_evaluated is not None:
+        if self.on_evaluated is not None:
+            # Training and evaluation alternate: exclusive throughout.
+            with self._model_locks(keys.values()):
                 frames = self._train_in_stages(cell, info, planner, keys, run, record, train)
-            else:
-                if train:
+                self._log_checkpoints(cell, info, planner, run)
+            return frames
+        if train:
+            # Models another cell finished are only loaded: under a shared hold, beside the
+            # cells evaluating them; anything to train (or --force) holds them exclusively.
+            with self._model_locks(keys.values(), shared=True):
+                only_loads = not self.force and not self._needs_training(planner, keys)
+                if only_loads:
                     self._train(cell, info, planner, keys, run, record)
-                frames = []
-                t0 = time.perf_counter()
-                for step in cell.eval_steps:
-                    self._load_for_evaluation(planner, info, step)
-                    frames.append(self._evaluate(cell, info, planner, step, run))
-                before = sum(f.attrs["eval_seconds_before"] for f in frames)
-                record["eval_seconds"] = round(time.perf_counter() - t0 + before, 3)
-            if self.log_checkpoints:
-                files = planner.checkpoint_files(
-                    self.model_root, info.data_key, cell.config.train_steps
-                )
-                for name, paths in files.items():
-                    for path in paths:
-                        run.log_artifact(path, f"checkpoints/{name}")
+            if not only_loads:
+                with self._model_locks(keys.values()):
+                    self._train(cell, info, planner, keys, run, record)
+        # Shared through evaluation: other cells may read these folders meanwhile, but no
+        # process trains, resumes or removes them while this cell reads its snapshots.
+        with self._model_locks(keys.values(), shared=True):
+            frames = []
+            t0 = time.perf_counter()
+            for step in cell.eval_steps:
+                self._load_for_evaluation(planner, info, step)
+                frames.append(self._evaluate(cell, info, planner, step, run))
+            before = sum(f.attrs["eval_seconds_before"] for f in frames)
+            record["eval_seconds"] = round(time.perf_counter() - t0 + before, 3)
+            self._log_checkpoints(cell, info, planner, run)
         return frames
+
+    def _log_checkpoints(self, cell: Cell, info: DatasetInfo, planner: Any, run: CellRun) -> None:
+        """With `log_checkpoints`, the cell's snapshot files as MLflow artifacts."""
+        assert cell.config is not None
+        if not self.log_checkpoints:
+            return
+        files = planner.checkpoint_files(self.model_root, info.data_key, cell.config.train_steps)
+        for name, paths in files.items():
+            for path in paths:
+                run.log_artifact(path, f"checkpoints/{name}")
+
+    def _needs_training(self, planner: Any, keys: Mapping[str, str]) -> bool:
+        """Whether fitting `planner` would train any of its components (True for a planner
+        whose components cannot say)."""
+        components = getattr(planner, "components", None)
+        if not isinstance(components, Mapping) or set(components) != set(keys):
+            return True
+        return any(
+            not hasattr(c, "needs_training") or c.needs_training(self.model_root / keys[name])
+            for name, c in components.items()
+        )
 
     def _load_for_evaluation(self, planner: Any, info: DatasetInfo, step: int) -> None:
         planner.load(self.model_root, info.data_key, step)

@@ -8,11 +8,13 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from filelock import ReadWriteLock, Timeout
 
 from hdbench.families.base import EvalCheckpoint
 from hdbench.models.trainer import snapshot_path
@@ -435,6 +437,50 @@ def test_parallel_components_reach_the_planners_fit(tmp_path):
     plain.planner_factory = factory
     plain.run()
     assert all(not p.fit_parallel for p in built if hasattr(p, "fit_parallel"))
+
+
+def test_model_locks_are_shared_by_readers_and_exclusive_for_training(tmp_path):
+    """Cells that only evaluate a finished model hold its lock shared, so they run side by side;
+    one that trains (or resumes, or removes) it waits for every reader, and readers for it."""
+    said: list[str] = []
+    reader, other = make_runner(tmp_path, echo=said.append), make_runner(tmp_path, echo=said.append)
+    trained = threading.Event()
+
+    def train() -> None:
+        with other._model_locks(["m1"]):
+            trained.set()
+
+    with reader._model_locks(["m1", "m0"], shared=True):
+        with other._model_locks(["m1"], shared=True):
+            assert said == []  # a second reader did not wait
+        writer = threading.Thread(target=train)
+        writer.start()
+        assert not trained.wait(0.5)
+        assert said == ["model m1: another process is training or reading it; waiting for it"]
+    writer.join(10)
+    assert trained.is_set()
+    # And a reader waits for a training cell.
+    probe = ReadWriteLock(str(tmp_path / "models" / ".locks" / "m1.rwlock"), is_singleton=False)
+    with other._model_locks(["m1"]), pytest.raises(Timeout):
+        probe.acquire_read(timeout=0)
+    probe.close()
+
+
+def test_a_cell_on_finished_models_runs_while_another_cell_reads_them(tmp_path):
+    """Cells that only load finished models (another suite trained them) never wait for the
+    cells evaluating those models: both hold the model locks shared."""
+    make_runner(tmp_path).run()
+    models = [p.name for p in (tmp_path / "models").iterdir() if p.name != ".locks"]
+    said: list[str] = []
+    # Results elsewhere: no sibling suite to copy the finished cells from.
+    second = make_runner(tmp_path, results="elsewhere/suite", echo=said.append)
+    outcome: list = []
+    with make_runner(tmp_path)._model_locks(models, shared=True):
+        worker = threading.Thread(target=lambda: outcome.append(second.run()))
+        worker.start()
+        worker.join(120)
+    assert outcome and len(outcome[0].finished) == 12
+    assert not [m for m in said if "waiting for it" in m]
 
 
 def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monkeypatch):
