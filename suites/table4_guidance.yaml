@@ -31,3 +31,6 @@ claims:
 figures:
   - {kind: guidance, labels: [HD, HD-DA], lower: [[HD-DA, HD]]}
   - {kind: budget, claims: true}
+notes:
+  - "Caveat: one dataset (hopper-medium-replay) of three and one training seed: the J-loss verdict is the sign of one difference, and this data (10,000 transitions of SAC's early replay buffer, data return 7.0 on D4RL's scale) is far weaker than D4RL's."
+  - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two or three processes on two cores): hopper-medium-replay's HD and HD-DA, copied from table2_gym (`hdbench run table4_guidance --reuse-only`). Training: HD's high level 28.8 s per 100 updates and its J 26.9; HD-DA's high level 29.3 and its J 26.5; their shared low level 9.7 and 4.9 (~1.9 core-hours for the three models); evaluation 1,224 s (HD) and 945 s (HD-DA) for 10 episodes at 4k and at 8k updates. Walker2d's and HalfCheetah's rows wait for their data and models (~3.5 core-hours per dataset, table2_gym's compute plan)."
