@@ -125,6 +125,30 @@ def _cmd_results_apply_selection(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_results_value_errors(args: argparse.Namespace) -> int:
+    from hdbench.runner import Runner
+    from hdbench.suites import load_suite
+    from hdbench.tracking import Tracker
+
+    loaded = load_suite(args.suite)
+    _set_threads(args.threads)
+    runner = Runner(
+        loaded,
+        results_dir=args.results_dir,
+        only=args.only,
+        envs=args.envs,
+        tracker=Tracker(enabled=False),
+        progress=False,
+    )
+    stored = 0
+    for cell in runner.cells():
+        line = runner.store_value_errors(cell)
+        stored += ": stored " in line
+        print(line)
+    print(f"{loaded.name}: J's held-out errors stored for {stored} cell(s) in {runner.store.root}")
+    return 0
+
+
 def _cmd_results_status(args: argparse.Namespace) -> int:
     from collections import Counter
 
@@ -740,6 +764,21 @@ def build_parser() -> argparse.ArgumentParser:
     apply.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
     apply.add_argument("--dry-run", action="store_true", help="list the changes, write nothing")
     apply.set_defaults(func=_cmd_results_apply_selection)
+    verr = results_sub.add_parser(
+        "value-errors",
+        help="store J's per-window held-out errors for finished cells that predate them",
+        description="Cells trained since J's held-out errors are kept store them as they run "
+        "(results/<suite>/value_errors/). For older finished cells, score them from the trained "
+        "models in the model store (only loaded, under shared locks; nothing is trained, no "
+        "record or episode changes), after checking the models reproduce the loss the record "
+        "holds. Table 4 pairs two planners' J on these windows for its interval.",
+    )
+    verr.add_argument("suite", help="suite name or path")
+    verr.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
+    verr.add_argument("--only", nargs="+", default=None, help="baseline labels (default: all)")
+    verr.add_argument("--envs", nargs="+", default=None, help="envs (default: all)")
+    verr.add_argument("--threads", type=int, default=None, help="torch threads")
+    verr.set_defaults(func=_cmd_results_value_errors)
     _add_harness_commands(sub)
     return parser
 

@@ -5,6 +5,7 @@ Layout (everything a report needs; small enough to commit):
     results/<suite>/cells/<key>.json       one record per cell: status, error, config, timings
     results/<suite>/episodes/<key>.csv     one row per (evaluation checkpoint, episode)
     results/<suite>/plans/<key>/<updates>.npz  a small batch of saved plans (starts, goals, plans)
+    results/<suite>/value_errors/<key>.csv J's squared error per held-out window, per component
     results/<suite>/cells.csv              all cell records, one row each (config as cfg_* columns)
     results/<suite>/episodes.csv           all episode rows, one row per episode
     results/<suite>/.locks/<key>.lock      a cell's file lock: held by the process computing it
@@ -148,6 +149,9 @@ class ResultStore:
         self.write_episodes(key, episodes.assign(suite=suite, label=label))
         for updates, saved in src.plans(key).items():
             self.save_plans(key, updates, saved["starts"], saved["goals"], saved["plans"])
+        errors = src.value_errors(key)
+        if errors is not None:
+            _atomic_write(self._value_errors_path(key), errors.to_csv(index=False))
         self.write_record({**record, "suite": suite, "label": label, "reused_from": src.root.name})
         return True
 
@@ -170,6 +174,8 @@ class ResultStore:
         old_plans = self.root / "plans" / old
         if old_plans.is_dir():
             old_plans.rename(self.root / "plans" / new)
+        if new != old and self._value_errors_path(old).is_file():
+            self._value_errors_path(old).rename(self._value_errors_path(new))
         self.write_record({**record, **updates, "key": new})
         if new != old:
             self._cell_path(old).unlink()
@@ -181,7 +187,36 @@ class ResultStore:
 
         self._cell_path(key).unlink(missing_ok=True)
         self._episodes_path(key).unlink(missing_ok=True)
+        self._value_errors_path(key).unlink(missing_ok=True)
         shutil.rmtree(self.root / "plans" / key, ignore_errors=True)
+
+    def _value_errors_path(self, key: str) -> Path:
+        return self.root / "value_errors" / f"{key}.csv"
+
+    def save_value_errors(
+        self, key: str, errors: dict[str, tuple[np.ndarray, np.ndarray]]
+    ) -> Path | None:
+        """errors: component -> (window starts (n,), J's squared errors (n,)) -> one CSV with
+        columns component, window_start, squared_error; None (nothing written) when empty."""
+        if not errors:
+            return None
+        frame = pd.concat(
+            [
+                pd.DataFrame({"component": name, "window_start": starts, "squared_error": sq})
+                for name, (starts, sq) in sorted(errors.items())
+            ],
+            ignore_index=True,
+        )
+        path = self._value_errors_path(key)
+        _atomic_write(path, frame.to_csv(index=False, float_format="%.9g"))
+        return path
+
+    def value_errors(self, key: str) -> pd.DataFrame | None:
+        """One cell's J errors (component, window_start, squared_error), or None."""
+        path = self._value_errors_path(key)
+        if not path.is_file():
+            return None
+        return pd.read_csv(path, dtype={"component": str})
 
     def save_plans(
         self, key: str, updates: int, starts: np.ndarray, goals: np.ndarray, plans: np.ndarray

@@ -537,6 +537,58 @@ class Runner:
         with self._model_locks(keys.values()):
             self._train(cell, info, planner, keys, NullRun(), {})
 
+    def store_value_errors(self, cell: Cell) -> str:
+        """For a finished planner cell whose J held-out errors are not in results yet (cells
+        from before they were kept): score them from its trained models, which are only loaded
+        (shared locks, nothing trained), and store them beside its record, which is untouched;
+        -> one line saying what was done or why not."""
+        name = self._name(cell)
+        record = self.store.record(cell.key)
+        if cell.kind == "reference" or not record or record.get("status") != "finished":
+            return f"{name}: not a finished planner cell, skipped"
+        if self.store.value_errors(cell.key) is not None:
+            return f"{name}: already stored"
+        reported = {
+            comp: numbers["value_val_loss"]
+            for comp, numbers in (record.get("train_report") or {}).items()
+            if numbers.get("value_val_loss") is not None
+        }
+        if not reported:
+            return f"{name}: no J held-out loss in its record, nothing to score"
+        assert cell.config is not None
+        info = self._dataset(cell)
+        if info.data_hash != record.get("dataset_hash"):
+            return (
+                f"{name}: the data here ({info.dataset_id}, hash {info.data_hash}) is not what it "
+                f"ran on (hash {record.get('dataset_hash')}), skipped"
+            )
+        planner = self.planner_factory(cell.config, info.obs_dim, info.act_dim)
+        keys = planner.component_keys(info.data_key)
+        if dict(keys) != record.get("train_keys"):
+            return f"{name}: its models' keys changed since it ran, skipped"
+        with self._model_locks(keys.values(), shared=True):
+            if self._needs_training(planner, keys):
+                return f"{name}: its models are not all trained in {self.model_root}, skipped"
+            # Every component is trained: fit only loads them and scores J's held-out windows.
+            planner.fit(
+                self.family(cell.family).episodes(info),
+                self.model_root,
+                data_key=info.data_key,
+                snapshot_steps=tuple(cell.eval_steps),
+            )
+            errors = planner.value_errors(self.model_root, info.data_key)
+        for comp, loss in reported.items():
+            scored = errors.get(comp)
+            mean = float(np.mean(scored[1])) if scored is not None else math.nan
+            if not math.isclose(mean, float(loss), rel_tol=1e-4):
+                return (
+                    f"{name}: component {comp!r} scores {mean:.6g} on its held-out windows now, "
+                    f"its record {float(loss):.6g}: not the models it ran with, skipped"
+                )
+        self.store.save_value_errors(cell.key, errors)
+        windows_ = ", ".join(f"{c} {len(e[0])}" for c, e in sorted(errors.items()))
+        return f"{name}: stored J's errors on held-out windows ({windows_})"
+
     def _missing_checkpoints(self, cell: Cell) -> str:
         """Why a finished cell cannot be evaluated from its checkpoints ('' when it can)."""
         if cell.kind == "reference":
@@ -890,6 +942,9 @@ class Runner:
         )
         record["train_seconds"] = round(time.perf_counter() - t0, 3)
         record["train_report"] = {k: _plain(v) for k, v in report.components.items()}
+        if hasattr(planner, "value_errors"):
+            errors = planner.value_errors(self.model_root, info.data_key)
+            self.store.save_value_errors(cell.key, errors)
         for comp, numbers in record["train_report"].items():
             loss = numbers.get("final_loss")
             if loss is not None and not math.isfinite(float(loss)):

@@ -3,6 +3,7 @@ and validation loss, on tiny synthetic episodes (some ending in a termination)."
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -306,6 +307,36 @@ def test_value_validation_loss_is_reported_stored_and_reread(episodes, tmp_path:
     with torch.no_grad():
         pred = dense.value_net(noisy, t).numpy() * std + mean
     np.testing.assert_allclose(loss, np.mean((pred - ret) ** 2), rtol=1e-4)
+
+
+def test_value_errors_per_window_are_kept_and_recomputed_the_same(episodes, tmp_path) -> None:
+    """Beside J's held-out loss, each held-out window's squared error (Table 4 pairs two
+    planners' J on them): their mean is the loss; a J scored before the file existed gets it on
+    its next fit, equal; a loss that the weights no longer give is an error, not a new number."""
+    config = _config("diffuser")
+    planner = planners.build(config, OBS, ACT)
+    loss = planner.fit(episodes, tmp_path, data_key="k").components["dense"]["value_val_loss"]
+    starts, errors = planner.value_errors(tmp_path, "k")["dense"]
+    dense = planner.components["dense"]
+    flat = windows.FlatData.from_episodes(episodes, terminal_pad=planner.terminal_pad)
+    _, val = dense.value_split(windows.window_starts(flat, 8))
+    np.testing.assert_array_equal(starts, val)
+    assert (errors >= 0).all() and errors.std() > 0
+    assert np.mean(errors) == pytest.approx(loss, rel=1e-5)
+
+    value_dir = tmp_path / planner.component_keys("k")["dense"] / "value"
+    (value_dir / "val_errors.csv").unlink()
+    again = planners.build(config, OBS, ACT)
+    assert again.fit(episodes, tmp_path, data_key="k").components["dense"]["value_val_loss"] == loss
+    starts2, errors2 = again.value_errors(tmp_path, "k")["dense"]
+    np.testing.assert_array_equal(starts2, starts)
+    np.testing.assert_allclose(errors2, errors, rtol=1e-6)
+
+    (value_dir / "val_errors.csv").unlink()
+    stored = json.loads((value_dir / "val_loss.json").read_text())
+    (value_dir / "val_loss.json").write_text(json.dumps({**stored, "value_val_loss": loss * 2}))
+    with pytest.raises(ValueError, match="the weights or the data changed"):
+        planners.build(config, OBS, ACT).fit(episodes, tmp_path, data_key="k")
 
 
 def test_padding_must_match_the_component(episodes) -> None:

@@ -146,6 +146,13 @@ def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
     for record in records:
         losses = [v.get("value_val_loss") for v in record["train_report"].values()]
         assert any(loss is not None and np.isfinite(loss) for loss in losses), record["label"]
+        # ... and each held-out window's error beside the record, whose mean it is.
+        errors = runner.store.value_errors(record["key"])
+        assert errors is not None, record["label"]
+        for comp, part in errors.groupby("component"):
+            loss = record["train_report"][comp]["value_val_loss"]
+            assert part["squared_error"].mean() == pytest.approx(loss, rel=1e-4)
+    _check_value_errors_backfill(runner, loaded, cells, tmp_path)
     readme = render_report(
         "smoke_locomotion", results_dir=tmp_path / "results", out_dir=tmp_path / "report"
     )
@@ -153,6 +160,37 @@ def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
     assert "Hopper Medium" in text and "D4RL's scale" in text and "HD-DA > Diffuser" in text
     # The data section: the dataset's size and behaviour policy, from the cells' records.
     assert "## Data" in text and "hopper-medium-smoke" in text and "SAC snapshot" in text
+
+
+def _check_value_errors_backfill(runner, loaded, cells, tmp_path) -> None:
+    """`hdbench results value-errors` for cells from before the errors were kept: scored again
+    from the trained models, the same; never twice; refused for models that do not give the
+    record's loss. Copying a cell carries its errors, removing it removes them."""
+
+    from hdbench.results import ResultStore
+
+    hd = next(c for c in cells if c.planner == "hd")
+    path = runner.store.root / "value_errors" / f"{hd.key}.csv"
+    kept = runner.store.value_errors(hd.key)
+    path.unlink()
+    assert "stored J's errors" in runner.store_value_errors(hd)
+    again = runner.store.value_errors(hd.key)
+    pd.testing.assert_frame_equal(again, kept, rtol=1e-6)
+    assert runner.store_value_errors(hd).endswith("already stored")
+    path.unlink()
+    record_path = runner.store.root / "cells" / f"{hd.key}.json"
+    record = json.loads(record_path.read_text())
+    record["train_report"]["high"]["value_val_loss"] *= 2
+    record_path.write_text(json.dumps(record))
+    assert "not the models it ran with, skipped" in runner.store_value_errors(hd)
+    assert not path.exists()
+
+    other = ResultStore(tmp_path / "other")
+    sd = next(c for c in cells if c.planner == "sd")
+    assert other.copy_cell(runner.store, sd.key, "copy", "SD")
+    pd.testing.assert_frame_equal(other.value_errors(sd.key), runner.store.value_errors(sd.key))
+    other.remove_cell(sd.key)
+    assert other.value_errors(sd.key) is None
 
 
 def test_the_guide_scale_sweep_reuses_the_trained_models(tmp_path, monkeypatch) -> None:

@@ -444,6 +444,45 @@ def test_table4_section_reads_j_losses_from_the_cells_train_reports(tmp_path):
     assert f"- **J-loss claims** (1): {int(expected == 'reproduced')} reproduced" in text
 
 
+@pytest.mark.parametrize("shift", [-30.0, 30.0, 0.0])
+def test_table4_j_loss_claim_is_a_paired_interval_over_held_out_windows(tmp_path, shift):
+    """With per-window errors stored, the J-loss claim gets a paired bootstrap interval over the
+    windows both J's scored: HD-DA's errors = HD's + `shift` (+ noise) reads reproduced below 0,
+    not reproduced above, inconclusive when the shift is lost in the noise."""
+    import shutil
+
+    from hdbench.results import ResultStore
+
+    results = tmp_path / "results"
+    shutil.copytree(Path(__file__).parents[1] / "results" / "gym_hopper_medium", results)
+    store = ResultStore(results)
+    keys = {
+        r["label"]: r["key"]
+        for r in (json.loads(p.read_text()) for p in (results / "cells").glob("*.json"))
+        if r["label"] in ("HD", "HD-DA")
+    }
+    rng = np.random.default_rng(0)
+    starts = np.arange(0, 4000, 7)
+    hd = rng.gamma(2.0, 50.0, len(starts))
+    hd_da = np.maximum(hd + shift + rng.normal(0, 5.0, len(starts)), 0.0)
+    # HD-DA's J scored one window HD's did not: only the common ones pair.
+    store.save_value_errors(keys["HD"], {"high": (starts, hd)})
+    store.save_value_errors(
+        keys["HD-DA"], {"high": (np.append(starts, 5000), np.append(hd_da, 1e6))}
+    )
+    suite = tmp_path / "guidance_check.yaml"
+    suite.write_text(GUIDANCE_SUITE)
+    render_report(suite, results_dir=results, out_dir=tmp_path / "r")
+    lower = pd.read_csv(tmp_path / "r" / "guidance_lower.csv")
+    assert lower.loc[0, "held-out windows"] == len(starts)
+    low, high = (float(x) for x in lower.loc[0, "95% CI (paired windows)"].strip("[]").split(","))
+    difference = float(lower.loc[0, "ours: difference"])
+    assert difference == pytest.approx(np.mean(hd_da - hd), abs=0.05)
+    assert low <= difference <= high
+    expected = {-30.0: "reproduced", 30.0: "not reproduced", 0.0: "inconclusive"}[shift]
+    assert lower.loc[0, "verdict"] == expected
+
+
 @pytest.mark.parametrize(
     ("edit", "message"),
     [

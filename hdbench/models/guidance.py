@@ -58,8 +58,10 @@ def value_loss(
     target: torch.Tensor,
     cond: Conditioning | None = None,
     generator: torch.Generator | None = None,
+    reduce: bool = True,
 ) -> torch.Tensor:
-    """MSE of J on noisy inputs: x0: (batch, horizon, dim), target: (batch,) returns -> scalar.
+    """MSE of J on noisy inputs: x0: (batch, horizon, dim), target: (batch,) returns -> scalar
+    (with `reduce` false: (batch,), each window's squared error).
 
     The noise comes from the planner's own schedule (`diffusion.q_sample`), so J is accurate on
     the x_t it will be asked to score during guided sampling. `generator` draws t and the noise
@@ -75,7 +77,8 @@ def value_loss(
     x_noisy = diffusion.q_sample(x0, t, noise)
     if cond is not None:
         x_noisy = cond.apply(x_noisy)
-    return ((value_net(x_noisy, t).float() - target) ** 2).mean()
+    errors = (value_net(x_noisy, t).float() - target) ** 2
+    return errors.mean() if reduce else errors
 
 
 @dataclass(frozen=True)

@@ -263,6 +263,19 @@ class DiffusionPlanner:
             component.load(Path(model_root) / keys[name], step)
         return step
 
+    def value_errors(
+        self, model_root: Path, data_key: str
+    ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per component with a scored J: (held-out window starts (n,), J's squared errors (n,)),
+        as its last fit scored them (Table 4 pairs two planners' J on the same windows)."""
+        keys = self.component_keys(data_key)
+        out = {}
+        for name, component in self.components.items():
+            errors = component.value_val_errors(Path(model_root) / keys[name])
+            if errors is not None:
+                out[name] = errors
+        return out
+
     def checkpoint_files(self, model_root: Path, data_key: str, step: int) -> dict[str, list[Path]]:
         """Per component: the files that hold its weights at `step` (the EMA snapshot and what is
         kept beside it), not the optimiser-carrying resume point. For archiving in MLflow."""

@@ -56,6 +56,8 @@ _VAL_BATCH = 1024
 # U-Net scores ~50 windows/s on one core), in batches.
 _DIFFUSION_VAL_WINDOWS = 1024
 _DIFFUSION_VAL_BATCH = 128
+# Beside J's snapshots: one row per scored held-out window (its start, J's squared error).
+VALUE_ERRORS_FILE = "val_errors.csv"
 
 
 @dataclass(frozen=True)
@@ -444,26 +446,28 @@ class Component:
 
         As in training, each window is noised to a random diffusion step t and J scores x_t; t
         and the noise come from a generator of the seed, so the number is reproducible. J
-        regresses z-scores, so its z-score MSE is multiplied back by std^2.
+        regresses z-scores, so its z-score MSE is multiplied back by std^2. Each scored
+        window's squared error goes to `val_errors.csv` beside it (window start, error), so a
+        report can pair two planners' J on the same windows; a J scored before that file
+        existed gets it here, recomputed (the same draws, so the same errors).
         """
         path = value_dir / "val_loss.json"
-        if path.is_file():
-            return float(json.loads(path.read_text())["value_val_loss"])
-        s = self.spec
-        mean, std = self.value_scale
-        norm, diffusion = self.normalizer, self.diffusion
-        picked = val_starts[:: max(1, -(-len(val_starts) // _VAL_WINDOWS))]
-        generator = torch.Generator(device=self.device).manual_seed(s.train.seed)
-        total = 0.0
-        for lo in range(0, len(picked), _VAL_BATCH):
-            x, ret = self.gather(flat, picked[lo : lo + _VAL_BATCH])
-            x = torch.as_tensor(norm.normalize(x), device=self.device)
-            target = torch.as_tensor((ret - mean) / std, device=self.device)
-            cond = self.condition(x, goal=False)
-            with torch.no_grad():
-                z_mse = value_loss(self.value_net, diffusion, x, target, cond, generator)
-            total += float(z_mse) * len(x)
-        val_loss = total / len(picked) * std**2
+        stored = json.loads(path.read_text()) if path.is_file() else None
+        if stored is not None and (value_dir / VALUE_ERRORS_FILE).is_file():
+            return float(stored["value_val_loss"])
+        picked, errors = self._value_errors(flat, val_starts)
+        val_loss = float(errors.astype(np.float64).mean())
+        if stored is not None and not math.isclose(
+            val_loss, float(stored["value_val_loss"]), rel_tol=1e-4
+        ):
+            raise ValueError(
+                f"{self.name}: J's held-out loss recomputed in {value_dir} is {val_loss:.6g}, "
+                f"but val_loss.json there holds {stored['value_val_loss']:.6g}: the weights "
+                "or the data changed since it was scored"
+            )
+        _write_value_errors(value_dir / VALUE_ERRORS_FILE, picked, errors)
+        if stored is not None:
+            return float(stored["value_val_loss"])
         tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")
         tmp.write_text(
             json.dumps(
@@ -472,6 +476,37 @@ class Component:
         )
         os.replace(tmp, path)
         return val_loss
+
+    def _value_errors(
+        self, flat: windows.FlatData, val_starts: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """-> (scored window starts (n,), J's squared error on each (n,), in return units)."""
+        s = self.spec
+        mean, std = self.value_scale
+        norm, diffusion = self.normalizer, self.diffusion
+        picked = val_starts[:: max(1, -(-len(val_starts) // _VAL_WINDOWS))]
+        generator = torch.Generator(device=self.device).manual_seed(s.train.seed)
+        chunks = []
+        for lo in range(0, len(picked), _VAL_BATCH):
+            x, ret = self.gather(flat, picked[lo : lo + _VAL_BATCH])
+            x = torch.as_tensor(norm.normalize(x), device=self.device)
+            target = torch.as_tensor((ret - mean) / std, device=self.device)
+            cond = self.condition(x, goal=False)
+            with torch.no_grad():
+                z_sq = value_loss(
+                    self.value_net, diffusion, x, target, cond, generator, reduce=False
+                )
+            chunks.append(z_sq.double().cpu().numpy() * std**2)
+        return np.asarray(picked), np.concatenate(chunks) if chunks else np.zeros(0)
+
+    def value_val_errors(self, ckpt_dir: Path) -> tuple[np.ndarray, np.ndarray] | None:
+        """(window starts (n,), J's squared errors (n,)) on its held-out windows, as the last fit
+        scored them, or None (no J, no held-out windows, or not scored yet)."""
+        path = Path(ckpt_dir) / "value" / VALUE_ERRORS_FILE
+        if not self.spec.value_steps or not path.is_file():
+            return None
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        return table[:, 0].astype(np.int64), table[:, 1]
 
     def _build_value_net(self) -> ValueNet:
         s = self.spec
@@ -507,6 +542,7 @@ class Component:
                 snapshot_path(value_dir, self.spec.value_steps, tag),
                 extra_path(value_dir),
                 value_dir / "val_loss.json",
+                value_dir / VALUE_ERRORS_FILE,
             ]
         return [p for p in files if p.is_file()]
 
@@ -579,3 +615,12 @@ class Component:
             # Pins are held exactly in normalised space; restore the caller's values bit for bit.
             out[:, step, : s.obs_dim] = pins[step]
         return out
+
+
+def _write_value_errors(path: Path, starts: np.ndarray, errors: np.ndarray) -> None:
+    """One row per window (start, squared error), written atomically."""
+    tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")
+    lines = ["window_start,squared_error"]
+    lines += [f"{int(a)},{float(b):.9g}" for a, b in zip(starts, errors, strict=True)]
+    tmp.write_text("\n".join(lines) + "\n")
+    os.replace(tmp, path)

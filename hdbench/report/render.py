@@ -511,7 +511,7 @@ def render_report(
     sweep_lines, sweep_csvs, sweep_figs = sweep_mod.section(
         loaded, results_dir.parent, out_dir, _rel(sweep_mod.sweep_dir(loaded, results_dir.parent))
     )
-    guide_lines, guide_csvs, guide_claims = guidance_mod.section(loaded, sel)
+    guide_lines, guide_csvs, guide_claims = guidance_mod.section(loaded, sel, results_dir)
     select_lines, select_csvs = selection_mod.section(loaded, sel)
     for stem, table in ood_csvs + cov_csvs + sweep_csvs + guide_csvs + select_csvs:
         table.to_csv(out_dir / f"{stem}.csv", index=False)
