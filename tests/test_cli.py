@@ -109,3 +109,23 @@ def test_results_status_says_where_each_cell_stands(tmp_path, capsys, monkeypatc
     meta.unlink()
     assert main(["results", "status", str(suite), "--results-dir", str(tmp_path / "fake")]) == 0
     assert "not generated on this machine" in capsys.readouterr().out.splitlines()[-1]
+
+
+def test_results_value_errors_skips_cells_it_cannot_score(tmp_path, capsys):
+    """Every cell gets one line saying why nothing was scored: not finished, or finished with
+    no J loss in its record (it loads no data or model for those)."""
+    from pathlib import Path
+
+    from hdbench.results import ResultStore
+    from hdbench.suites import expand, load_suite
+
+    suite = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
+    cells = expand(load_suite(suite))
+    store = ResultStore(tmp_path)
+    store.write_record({"key": cells[0].key, "status": "finished", "train_report": {"m": {}}})
+    args = ["results", "value-errors", str(suite), "--results-dir", str(tmp_path)]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "no J held-out loss in its record, nothing to score" in out
+    assert out.count("not a finished planner cell, skipped") == len(cells) - 1
+    assert "stored for 0 cell(s)" in out
