@@ -50,3 +50,7 @@ claims:
 figures:
   - {kind: param, field: K, labels: [HD-DA, HD-DA-K8]}
   - {kind: budget, claims: true}
+notes:
+  - "Caveat: one training seed, 8k updates (the paper: 1M), the cpu-tier data (table2_gym's Data table, far weaker than D4RL's); 10 episodes per cell, env seeds shared by every column (the claims are paired). Each claim is applied to every row, also where the paper's own difference has the other sign (hopper-medium-replay's HD-DA-K8 > Diffuser: paper -2.3; walker2d-medium's and halfcheetah-medium-replay's HD-DA > HD-DA-K8): read a verdict beside the paper's difference."
+  - "Finding (hopper-medium-replay, K): HD-DA-K8 scores 10.5 at 8k updates (10.0 at 4k), between HD-DA's K 4 (9.9) and Diffuser (11.5). HD-DA > HD-DA-K8 is not reproduced (-0.5 [-1.1, -0.1]; paper +3.4); HD-DA-K8 trails Diffuser (-1.1 [-1.7, -0.3]), as in the paper on this dataset (-2.3). Every episode falls at 120-140 steps, so the three differ by about one point of D4RL's scale."
+  - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two to four processes on two cores): hopper-medium-replay's HD-DA-K8 (`hdbench run table8_k_gym --envs hopper-medium-replay --only HD-DA-K8 --threads 1`): its high level 44.2 s per 100 updates (J 19.3), its low level (9-step segments) 6.6 (J 4.1), 5,022 s of training in all; evaluation 553 s for 10 episodes at 4k and at 8k updates. The other cells are table2_gym's, copied (`--reuse-only`). hopper-medium's HD-DA-K8 is not run yet (~1.5 core-hours)."
