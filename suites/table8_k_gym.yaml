@@ -43,14 +43,24 @@ paper:
   hopper-medium-replay: {Diffuser: "93.6 ± 0.4", HD-DA: "94.7 ± 0.7", HD-DA-K8: "91.3 ± 1.3"}
   walker2d-medium-replay: {Diffuser: "70.6 ± 1.6", HD-DA: "84.1 ± 2.2", HD-DA-K8: "76.4 ± 2.7"}
   gym-avg: {Diffuser: 77.5, HD-DA: 84.6, HD-DA-K8: 81.8}
+# Each claim on the rows where the paper's own difference has its sign (HD-DA-K8 trails Diffuser
+# on hopper-medium-replay; HD-DA trails HD-DA-K8 on walker2d's medium and medium-expert and on
+# halfcheetah-medium-replay).
 claims:
   - {better: HD-DA, worse: Diffuser}
-  - {better: HD-DA-K8, worse: Diffuser}
-  - {better: HD-DA, worse: HD-DA-K8}
+  - better: HD-DA-K8
+    worse: Diffuser
+    rows: [halfcheetah-medium-expert, hopper-medium-expert, walker2d-medium-expert,
+           halfcheetah-medium, hopper-medium, walker2d-medium,
+           halfcheetah-medium-replay, walker2d-medium-replay, gym-avg]
+  - better: HD-DA
+    worse: HD-DA-K8
+    rows: [halfcheetah-medium-expert, hopper-medium-expert, halfcheetah-medium, hopper-medium,
+           hopper-medium-replay, walker2d-medium-replay, gym-avg]
 figures:
   - {kind: param, field: K, labels: [HD-DA, HD-DA-K8]}
   - {kind: budget, claims: true}
 notes:
-  - "Caveat: one training seed, 8k updates (the paper: 1M), the cpu-tier data (table2_gym's Data table, far weaker than D4RL's); 10 episodes per cell, env seeds shared by every column (the claims are paired). Each claim is applied to every row, also where the paper's own difference has the other sign (hopper-medium-replay's HD-DA-K8 > Diffuser: paper -2.3; walker2d-medium's and halfcheetah-medium-replay's HD-DA > HD-DA-K8): read a verdict beside the paper's difference."
-  - "Finding (hopper-medium-replay, K): HD-DA-K8 scores 10.5 at 8k updates (10.0 at 4k), between HD-DA's K 4 (9.9) and Diffuser (11.5). HD-DA > HD-DA-K8 is not reproduced (-0.5 [-1.1, -0.1]; paper +3.4); HD-DA-K8 trails Diffuser (-1.1 [-1.7, -0.3]), as in the paper on this dataset (-2.3). Every episode falls at 120-140 steps, so the three differ by about one point of D4RL's scale."
+  - "Caveat: one training seed, 8k updates (the paper: 1M), the cpu-tier data (table2_gym's Data table, far weaker than D4RL's); 10 episodes per cell, env seeds shared by every column (the claims are paired). Each claim is tested on the rows where the paper's own difference has its sign only (`rows:`): not HD-DA-K8 > Diffuser on hopper-medium-replay (paper -2.3), nor HD-DA > HD-DA-K8 on walker2d-medium (-0.2), walker2d-medium-expert (-0.5) and halfcheetah-medium-replay (-1.4)."
+  - "Finding (hopper-medium-replay, K): HD-DA-K8 scores 10.5 at 8k updates (10.0 at 4k), between HD-DA's K 4 (9.9) and Diffuser (11.5). HD-DA > HD-DA-K8 is not reproduced (-0.5 [-1.1, -0.1]; paper +3.4); HD-DA-K8 trails Diffuser (-1.1 [-1.7, -0.3], from the episodes; not a claim on this row), as in the paper on this dataset (-2.3). Every episode falls at 120-140 steps, so the three differ by about one point of D4RL's scale."
   - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two to four processes on two cores): hopper-medium-replay's HD-DA-K8 (`hdbench run table8_k_gym --envs hopper-medium-replay --only HD-DA-K8 --threads 1`): its high level 44.2 s per 100 updates (J 19.3), its low level (9-step segments) 6.6 (J 4.1), 5,022 s of training in all; evaluation 553 s for 10 episodes at 4k and at 8k updates. The other cells are table2_gym's, copied (`--reuse-only`). hopper-medium's HD-DA-K8 is not run yet (~1.5 core-hours)."

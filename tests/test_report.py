@@ -381,6 +381,33 @@ def test_claims_along_the_budget_is_a_key_of_budget_figures_only(tmp_path):
         load_suite(bad)
 
 
+def test_a_claim_with_rows_is_tested_on_those_rows_only(fake_results, tmp_path):
+    # Where the paper's own difference has the other sign, the suite leaves the row out of the
+    # claim: no verdict there, in the Claims section or along the budget.
+    from hdbench.errors import ConfigError
+
+    suite, results = fake_results
+    narrowed = tmp_path / "fake.yaml"
+    narrowed.write_text(
+        suite.read_text()
+        .replace(
+            "{better: HD, worse: Diffuser}", "{better: HD, worse: Diffuser, rows: [multi2d-umaze]}"
+        )
+        .replace("{kind: budget}", "{kind: budget, claims: true}")
+    )
+    out = tmp_path / "report"
+    render_report(narrowed, results_dir=results, out_dir=out)
+    assert pd.read_csv(out / "claims.csv")["row"].tolist() == ["multi2d-umaze"]
+    assert set(pd.read_csv(out / "claims_budget.csv")["row"]) == {"multi2d-umaze"}
+    full = tmp_path / "full"
+    render_report(suite, results_dir=results, out_dir=full)
+    assert set(pd.read_csv(full / "claims.csv")["row"]) == {"maze2d-umaze", "multi2d-umaze"}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(narrowed.read_text().replace("rows: [multi2d-umaze]", "rows: [maze2d-huge]"))
+    with pytest.raises(ConfigError, match="rows names 'maze2d-huge', not a table row"):
+        load_suite(bad)
+
+
 def test_model_training_is_counted_once_per_model_from_its_rate():
     from types import SimpleNamespace
 

@@ -190,6 +190,8 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
     out = []
     for row in suite.table_rows():
         for claim in suite.claims:
+            if claim.rows is not None and row.id not in claim.rows:
+                continue
             c = compare(
                 final,
                 claim.better,

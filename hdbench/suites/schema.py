@@ -247,13 +247,16 @@ class Claim(_Strict):
     """The paper claims `better` scores higher than `worse` (column labels) on `metric`, an
     episode column (default the primary `score`; e.g. `reached`, or a map's `plan_mse` with
     `lower_is_better`). `paper_row`: the `paper:` row holding the paper's values of `metric`
-    (default: each table row's own)."""
+    (default: each table row's own). `rows`: the table rows the paper's numbers make the claim
+    on (default: every row); a row where the paper's own difference has the other sign is no
+    test of the claim."""
 
     better: str
     worse: str
     metric: str = "score"
     lower_is_better: bool = False
     paper_row: str | None = None
+    rows: list[str] | None = Field(default=None, min_length=1)
 
 
 class Floor(_Strict):
@@ -446,6 +449,12 @@ class Suite(_Strict):
                     f"claim {claim.better} > {claim.worse}: paper_row {claim.paper_row!r} is not "
                     f"a row of `paper:`; allowed: {sorted(self.paper)}"
                 )
+            for row_id in claim.rows or []:
+                if row_id not in row_ids:
+                    raise ValueError(
+                        f"claim {claim.better} > {claim.worse}: rows names {row_id!r}, not a "
+                        f"table row; allowed: {row_ids}"
+                    )
         for floor in self.floors:
             for row_id in floor.rows:
                 if row_id not in row_ids:
