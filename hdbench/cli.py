@@ -131,6 +131,13 @@ def _cmd_results_value_errors(args: argparse.Namespace) -> int:
     from hdbench.tracking import Tracker
 
     loaded = load_suite(args.suite)
+    if not loaded.suite.keeps_value_errors():
+        print(
+            f"{loaded.path}: no figure reads J's held-out errors (only a `guidance` figure's "
+            "`lower:` pairs do), so its cells keep none; nothing stored",
+            file=sys.stderr,
+        )
+        return 2
     _set_threads(args.threads)
     runner = Runner(
         loaded,
@@ -766,12 +773,14 @@ def build_parser() -> argparse.ArgumentParser:
     apply.set_defaults(func=_cmd_results_apply_selection)
     verr = results_sub.add_parser(
         "value-errors",
-        help="store J's per-window held-out errors for finished cells that predate them",
-        description="Cells trained since J's held-out errors are kept store them as they run "
-        "(results/<suite>/value_errors/). For older finished cells, score them from the trained "
-        "models in the model store (only loaded, under shared locks; nothing is trained, no "
-        "record or episode changes), after checking the models reproduce the loss the record "
-        "holds. Table 4 pairs two planners' J on these windows for its interval.",
+        help="store J's per-window held-out errors for finished cells that lack them",
+        description="Only suites with a `guidance` figure's `lower:` pairs keep J's held-out "
+        "errors (results/<suite>/value_errors/): Table 4 pairs two planners' J on these windows "
+        "for its interval. Their cells store them as they train, and a cell copied from a suite "
+        "that keeps none scores them when its data is here. For the rest (older cells, copies "
+        "made where the data was not), score them from the trained models in the model store "
+        "(only loaded, under shared locks; nothing is trained, no record or episode changes), "
+        "after checking the models reproduce the loss the record holds.",
     )
     verr.add_argument("suite", help="suite name or path")
     verr.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")

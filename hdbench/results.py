@@ -138,10 +138,12 @@ class ResultStore:
                 out.setdefault(str(rec["dataset_hash"]), []).append(str(rec.get("label", "")))
         return out
 
-    def copy_cell(self, src: ResultStore, key: str, suite: str, label: str) -> bool:
-        """Copy a finished cell (record, episodes, plans) from `src`, relabelled to this `suite`
-        and its baseline `label`; False (nothing copied) unless `src` holds it finished with its
-        episodes."""
+    def copy_cell(
+        self, src: ResultStore, key: str, suite: str, label: str, value_errors: bool = True
+    ) -> bool:
+        """Copy a finished cell (record, episodes, plans, and J's held-out errors where `src`
+        has them and `value_errors`) from `src`, relabelled to this `suite` and its baseline
+        `label`; False (nothing copied) unless `src` holds it finished with its episodes."""
         record = src.record(key)
         episodes = src.episodes(key)
         if not record or record.get("status") != "finished" or episodes is None:
@@ -149,9 +151,9 @@ class ResultStore:
         self.write_episodes(key, episodes.assign(suite=suite, label=label))
         for updates, saved in src.plans(key).items():
             self.save_plans(key, updates, saved["starts"], saved["goals"], saved["plans"])
-        errors = src.value_errors(key)
-        if errors is not None:
-            _atomic_write(self._value_errors_path(key), errors.to_csv(index=False))
+        errors = src._value_errors_path(key)
+        if value_errors and errors.is_file():
+            _atomic_write(self._value_errors_path(key), errors.read_text())
         self.write_record({**record, "suite": suite, "label": label, "reused_from": src.root.name})
         return True
 

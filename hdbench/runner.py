@@ -334,8 +334,8 @@ class Runner:
         # training the same model directory at once.
         self.seeds = seeds
         self.envs = envs
-        # Only copy finished cells from sibling suites, compute nothing (safe beside a run that
-        # is training the same models).
+        # Only copy finished cells from sibling suites, train and evaluate nothing (safe beside
+        # a run that is training the same models; a copy that needs J's errors scored waits).
         self.reuse_only = reuse_only
         self.train_only = train_only
         self.progress = progress
@@ -654,10 +654,31 @@ class Runner:
             if conflict:
                 self.echo(f"{self._name(cell)}: not copied from {src.root.name}: {conflict}")
                 continue
-            if self.store.copy_cell(src, cell.key, suite=cell.suite, label=cell.label):
+            keeps = self.loaded.suite.keeps_value_errors()
+            if self.store.copy_cell(
+                src, cell.key, suite=cell.suite, label=cell.label, value_errors=keeps
+            ):
                 self.echo(f"{cell.label} {cell.env} seed {cell.seed}: copied from {src.root.name}")
+                if keeps and self.store.value_errors(cell.key) is None:
+                    self._score_copied_value_errors(cell)
                 return True
         return False
+
+    def _score_copied_value_errors(self, cell: Cell) -> None:
+        """A copied cell from a suite that keeps no J errors: score them from its models, when
+        its dataset is on this machine (locating it could mean generating it, for hours)."""
+        record = self.store.record(cell.key) or {}
+        dataset_id = record.get("dataset_id")
+        mine = self._datasets.get((cell.family, cell.dataset))
+        located = mine is not None and mine.dataset_id == dataset_id
+        if not located and (not dataset_id or generated_digest(str(dataset_id)) is None):
+            self.echo(
+                f"{self._name(cell)}: J's held-out errors not scored (its dataset {dataset_id} "
+                f"is not on this machine): `hdbench results value-errors {self.loaded.name}` "
+                "scores them where it and the models are"
+            )
+            return
+        self.echo(self.store_value_errors(cell))
 
     @contextmanager
     def _model_locks(self, keys: Iterable[str], *, shared: bool = False) -> Iterator[None]:
@@ -942,7 +963,7 @@ class Runner:
         )
         record["train_seconds"] = round(time.perf_counter() - t0, 3)
         record["train_report"] = {k: _plain(v) for k, v in report.components.items()}
-        if hasattr(planner, "value_errors"):
+        if self.loaded.suite.keeps_value_errors() and hasattr(planner, "value_errors"):
             errors = planner.value_errors(self.model_root, info.data_key)
             self.store.save_value_errors(cell.key, errors)
         for comp, numbers in record["train_report"].items():

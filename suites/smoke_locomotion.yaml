@@ -22,6 +22,8 @@ claims:
   - {better: HD-DA, worse: Diffuser}
 figures:
   - {kind: budget}
+  # J's held-out loss, HD vs HD-DA (Table 4's section): its cells keep J's per-window errors.
+  - {kind: guidance, labels: [HD, HD-DA], lower: [[HD-DA, HD]]}
 # The guide scale as a sweep axis (the official grid): `hdbench sweep <suite>`. Guidance only
 # changes sampling, so every trial reuses the trained models and costs evaluations alone.
 sweep:

@@ -113,13 +113,24 @@ def test_results_status_says_where_each_cell_stands(tmp_path, capsys, monkeypatc
 
 def test_results_value_errors_skips_cells_it_cannot_score(tmp_path, capsys):
     """Every cell gets one line saying why nothing was scored: not finished, or finished with
-    no J loss in its record (it loads no data or model for those)."""
+    no J loss in its record (it loads no data or model for those); a suite that keeps no J
+    errors is refused."""
     from pathlib import Path
 
     from hdbench.results import ResultStore
     from hdbench.suites import expand, load_suite
 
-    suite = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
+    fake = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
+    # Only a suite whose guidance figure compares J losses keeps the errors.
+    args = ["results", "value-errors", str(fake), "--results-dir", str(tmp_path)]
+    assert main(args) == 2
+    assert "no figure reads J's held-out errors" in capsys.readouterr().err
+    suite = tmp_path / "guided.yaml"
+    suite.write_text(
+        fake.read_text().replace(
+            "  - {kind: plans}", "  - {kind: plans}\n  - {kind: guidance, lower: [[HD, Diffuser]]}"
+        )
+    )
     cells = expand(load_suite(suite))
     store = ResultStore(tmp_path)
     store.write_record({"key": cells[0].key, "status": "finished", "train_report": {"m": {}}})

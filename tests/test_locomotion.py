@@ -191,6 +191,34 @@ def _check_value_errors_backfill(runner, loaded, cells, tmp_path) -> None:
     pd.testing.assert_frame_equal(other.value_errors(sd.key), runner.store.value_errors(sd.key))
     other.remove_cell(sd.key)
     assert other.value_errors(sd.key) is None
+    _check_only_guidance_suites_keep_value_errors(runner, loaded, tmp_path, hd, kept)
+
+
+def _check_only_guidance_suites_keep_value_errors(runner, loaded, tmp_path, hd, kept) -> None:
+    """A suite with no guidance figure keeps no J errors, neither when its cell trains nor when
+    it copies one; a guidance suite copying from it scores them from the models, the same."""
+    from hdbench.suites import load_suite
+
+    text = loaded.path.read_text()
+    assert "{kind: guidance," in text
+    plain = tmp_path / "smoke_plain.yaml"
+    lines = [line for line in text.splitlines() if "{kind: guidance," not in line]
+    plain.write_text("\n".join(lines).replace("name: smoke_locomotion", "name: smoke_plain"))
+    plain_loaded = load_suite(plain)
+    assert loaded.suite.keeps_value_errors() and not plain_loaded.suite.keeps_value_errors()
+    # HD's models are trained: it only loads them, evaluates, and keeps no errors.
+    alone = quiet_runner(plain_loaded, tmp_path, results_dir=tmp_path / "a" / "plain", only=["HD"])
+    assert alone.run().finished == [hd.key]
+    assert alone.store.value_errors(hd.key) is None
+    # A copy into it from the suite that keeps them leaves them behind.
+    copier = quiet_runner(plain_loaded, tmp_path, results_dir=tmp_path / "plain", only=["SD"])
+    summary = copier.run()
+    assert len(summary.reused) == 1 and runner.store.value_errors(summary.reused[0]) is not None
+    assert copier.store.value_errors(summary.reused[0]) is None
+    # Copied back into a guidance suite, HD's errors are scored from its models: the same.
+    guided = quiet_runner(loaded, tmp_path, results_dir=tmp_path / "a" / "guided", only=["HD"])
+    assert guided.run().reused == [hd.key]
+    pd.testing.assert_frame_equal(guided.store.value_errors(hd.key), kept, rtol=1e-6)
 
 
 def test_the_guide_scale_sweep_reuses_the_trained_models(tmp_path, monkeypatch) -> None:

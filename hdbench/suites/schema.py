@@ -506,6 +506,12 @@ class Suite(_Strict):
                 return family.references[name]
         return name
 
+    def keeps_value_errors(self) -> bool:
+        """Whether the suite's cells keep J's error on each held-out window (results/<suite>/
+        value_errors/): only a guidance figure's `lower` pairs read them (Table 4's interval),
+        and a Gym cell's errors run to hundreds of KB."""
+        return any(f.kind == "guidance" and f.lower for f in self.figures)
+
     def table_rows(self) -> list[Row]:
         """The declared rows, or one row per env."""
         if self.rows:
