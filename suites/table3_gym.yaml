@@ -44,3 +44,4 @@ figures:
   - {kind: budget, claims: true}
 notes:
   - "The paper's Table 3 reports only the average; the per-dataset rows show what it is made of. An average is missing until all nine datasets have a result for that column."
+  - "Finding (walker2d-medium): HD > Diffuser reproduced (+4.4 [+0.2, +8.7]) and HD > SD-DA reproduced (+3.1 [+0.8, +5.7]) at 8k updates; SD-DA > Diffuser inconclusive (+1.3 [-1.8, +4.5]). HD's lead over Diffuser grew from +2.0 at 4k (Claims along the budget), while SD-DA's shrank from +3.4."
