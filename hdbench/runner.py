@@ -636,25 +636,29 @@ class Runner:
     def _copy_conflict(self, cell: Cell, theirs: dict[str, Any]) -> str:
         """Why a sibling's record of `cell` must not be copied here ('' when it may): see
         `copy_conflict`, with the data this run located (or else this machine's copy)."""
-        dataset_id = theirs.get("dataset_id")
-        mine = self._datasets.get((cell.family, cell.dataset))
-        here = mine.data_hash if mine is not None and mine.dataset_id == dataset_id else None
-        if here is None and dataset_id:
-            # Not located by this run yet: this machine's generated copy, if it has one
-            # (locating could mean generating it, for hours).
-            here = generated_digest(str(dataset_id))
+        here = self._data_hash_here(cell, theirs.get("dataset_id"))
         return copy_conflict(self.store, cell.key, theirs, here)
+
+    def _data_hash_here(self, cell: Cell, dataset_id: str | None) -> str | None:
+        """The content hash of `dataset_id` as this run located it for `cell`, or else of this
+        machine's generated copy; None when neither is at hand."""
+        mine = self._datasets.get((cell.family, cell.dataset))
+        if mine is not None and mine.dataset_id == dataset_id:
+            return mine.data_hash
+        # Not located by this run yet: this machine's generated copy, if it has one (locating
+        # could mean generating it, for hours).
+        return generated_digest(str(dataset_id)) if dataset_id else None
 
     def _reuse(self, cell: Cell) -> bool:
         """Copy a finished cell with the same key from a sibling suite's results (e.g. Table 3
         shares Table 1's cells): same config, env, seed and evaluation, so the same result. Not
         one that used another content of its dataset than this suite's cells or this run's."""
+        keeps = self.loaded.suite.keeps_value_errors()
         for src in self.store.siblings_with(cell.key):
             conflict = self._copy_conflict(cell, src.record(cell.key) or {})
             if conflict:
                 self.echo(f"{self._name(cell)}: not copied from {src.root.name}: {conflict}")
                 continue
-            keeps = self.loaded.suite.keeps_value_errors()
             if self.store.copy_cell(
                 src, cell.key, suite=cell.suite, label=cell.label, value_errors=keeps
             ):
@@ -667,11 +671,8 @@ class Runner:
     def _score_copied_value_errors(self, cell: Cell) -> None:
         """A copied cell from a suite that keeps no J errors: score them from its models, when
         its dataset is on this machine (locating it could mean generating it, for hours)."""
-        record = self.store.record(cell.key) or {}
-        dataset_id = record.get("dataset_id")
-        mine = self._datasets.get((cell.family, cell.dataset))
-        located = mine is not None and mine.dataset_id == dataset_id
-        if not located and (not dataset_id or generated_digest(str(dataset_id)) is None):
+        dataset_id = (self.store.record(cell.key) or {}).get("dataset_id")
+        if self._data_hash_here(cell, dataset_id) is None:
             self.echo(
                 f"{self._name(cell)}: J's held-out errors not scored (its dataset {dataset_id} "
                 f"is not on this machine): `hdbench results value-errors {self.loaded.name}` "
