@@ -834,26 +834,35 @@ class Runner:
                 self._log_checkpoints(cell, info, planner, run)
             return frames
         if train:
-            # Models another cell finished are only loaded: under a shared hold, beside the
-            # cells evaluating them; anything to train (or --force) holds them exclusively.
+            # Models another cell finished are only loaded: under one shared hold from the
+            # check through evaluation, beside the cells evaluating them (released in between,
+            # a --force run elsewhere could retrain them under this cell's loaded weights).
+            # Anything to train (or --force) holds them exclusively, then shared to evaluate.
             with self._model_locks(keys.values(), shared=True):
                 only_loads = not self.force and not self._needs_training(planner, keys)
                 if only_loads:
                     self._train(cell, info, planner, keys, run, record)
-            if not only_loads:
-                with self._model_locks(keys.values()):
-                    self._train(cell, info, planner, keys, run, record)
+                    return self._evaluate_steps(cell, info, planner, run, record)
+            with self._model_locks(keys.values()):
+                self._train(cell, info, planner, keys, run, record)
         # Shared through evaluation: other cells may read these folders meanwhile, but no
         # process trains, resumes or removes them while this cell reads its snapshots.
         with self._model_locks(keys.values(), shared=True):
-            frames = []
-            t0 = time.perf_counter()
-            for step in cell.eval_steps:
-                self._load_for_evaluation(planner, info, step)
-                frames.append(self._evaluate(cell, info, planner, step, run))
-            before = sum(f.attrs["eval_seconds_before"] for f in frames)
-            record["eval_seconds"] = round(time.perf_counter() - t0 + before, 3)
-            self._log_checkpoints(cell, info, planner, run)
+            return self._evaluate_steps(cell, info, planner, run, record)
+
+    def _evaluate_steps(
+        self, cell: Cell, info: DatasetInfo, planner: Any, run: CellRun, record: dict[str, Any]
+    ) -> list[pd.DataFrame]:
+        """Evaluate the trained planner at each of the cell's evaluation steps (the caller
+        holds its model locks shared); records the evaluation seconds."""
+        frames = []
+        t0 = time.perf_counter()
+        for step in cell.eval_steps:
+            self._load_for_evaluation(planner, info, step)
+            frames.append(self._evaluate(cell, info, planner, step, run))
+        before = sum(f.attrs["eval_seconds_before"] for f in frames)
+        record["eval_seconds"] = round(time.perf_counter() - t0 + before, 3)
+        self._log_checkpoints(cell, info, planner, run)
         return frames
 
     def _log_checkpoints(self, cell: Cell, info: DatasetInfo, planner: Any, run: CellRun) -> None:

@@ -10,6 +10,7 @@ import subprocess
 import sys
 import threading
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import pandas as pd
@@ -481,6 +482,31 @@ def test_a_cell_on_finished_models_runs_while_another_cell_reads_them(tmp_path):
         worker.join(120)
     assert outcome and len(outcome[0].finished) == 12
     assert not [m for m in said if "waiting for it" in m]
+
+
+def test_a_cell_on_finished_models_holds_them_shared_once_through_evaluation(tmp_path):
+    """A cell that only loads its models keeps one shared hold from the check through its last
+    evaluation: released in between, a --force run elsewhere could retrain them meanwhile."""
+    make_runner(tmp_path).run()
+    second = make_runner(tmp_path, results="elsewhere/suite")
+    holds: list[tuple[tuple[str, ...], bool]] = []
+    locks = second._model_locks
+
+    @contextmanager
+    def spy(keys, *, shared=False):
+        keys = tuple(keys)
+        holds.append((keys, shared))
+        with locks(keys, shared=shared):
+            yield
+
+    second._model_locks = spy
+    assert len(second.run().finished) == 12
+    records = [r for r in load_cell_records(tmp_path / "elsewhere" / "suite") if "train_keys" in r]
+    assert records and all(shared for _, shared in holds)
+    # One hold per planner cell, on exactly its models.
+    assert sorted(sorted(k) for k, _ in holds) == sorted(
+        sorted(r["train_keys"].values()) for r in records
+    )
 
 
 def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monkeypatch):
