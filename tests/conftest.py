@@ -1,0 +1,16 @@
+"""Settings for the whole test session."""
+
+from __future__ import annotations
+
+import os
+
+import torch
+
+# One torch thread per test process, and for the processes the tests start (CLI runs, Ray and
+# spawned workers read these variables): the tests' models are tiny, and torch's default of one
+# thread per core slows down many times over as soon as another process shares the cores.
+# Measured on 2 cores beside one other job: the closed-loop HD runner test (test_families.py)
+# 755 s with torch's 2 threads, 25 s with one. A value set by the caller is kept.
+for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+torch.set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
