@@ -9,8 +9,9 @@ import torch
 # One torch thread per test process, and for the processes the tests start (CLI runs, Ray and
 # spawned workers read these variables): the tests' models are tiny, and torch's default of one
 # thread per core slows down many times over as soon as another process shares the cores.
-# Measured on 2 cores beside one other job: the closed-loop HD runner test (test_families.py)
-# 755 s with torch's 2 threads, 25 s with one. A value set by the caller is kept.
+# Measured on 2 cores: the closed-loop HD runner test (test_families.py) took 680-755 s with
+# torch's 2 threads beside one to three other jobs, 25 s with one thread beside one job; the
+# whole suite 3,559 s, then 581 s. A value set by the caller is kept.
 for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 torch.set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
