@@ -45,3 +45,4 @@ figures:
 notes:
   - "The paper's Table 3 reports only the average; the per-dataset rows show what it is made of. An average is missing until all nine datasets have a result for that column."
   - "Finding (walker2d-medium): HD > Diffuser reproduced (+4.4 [+0.2, +8.7]) and HD > SD-DA reproduced (+3.1 [+0.8, +5.7]) at 8k updates; SD-DA > Diffuser inconclusive (+1.3 [-1.8, +4.5]). HD's lead over Diffuser grew from +2.0 at 4k (Claims along the budget), while SD-DA's shrank from +3.4."
+  - "Finding (walker2d-medium-replay): all three claims inconclusive at 8k updates: HD > Diffuser +0.1 [-2.6, +2.6], SD-DA > Diffuser -1.7 [-7.0, +3.3], HD > SD-DA +1.8 [-2.4, +6.2] (Diffuser 10.9, SD-DA 9.2, HD 11.0; standard errors 1.2-2.1 over 10 episodes), and at 4k (-2.4, +2.9, -5.3, each interval holding 0); SD-DA's 4k mean (12.3) rests on three episodes that ran the full 1,000 steps (19.7-24.4 each; the other seven 2.5-20.8, median 6.6)."
