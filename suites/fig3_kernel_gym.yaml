@@ -34,3 +34,6 @@ claims:
 figures:
   - {kind: param, field: kernel_size, labels: [Diffuser, Diffuser-KS13, Diffuser-KS21]}
   - {kind: budget, claims: true}
+notes:
+  - "The figure's claims are on the nine-dataset average, as the paper draws it, so they are missing until every dataset has all five columns; the Cells section lists each dataset's cells."
+  - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two or three processes on two cores): hopper-medium's Diffuser-KS13 (`hdbench run fig3_kernel_gym --envs hopper-medium --only Diffuser-KS13 --threads 1`, resumed from update 3,000): 9.1 +/- 0.2 on D4RL's scale at 8k updates (6.7 +/- 0.8 at 4k), beside kernel 5's 8.9 (Diffuser, table2_gym's cell); every 8k episode falls at 111-131 steps. Its recorded training seconds (8,750; 177.7 s per 100 updates, J 24.9) are wall-clock and include about 98 minutes the process was paused (`kill -STOP`, 14:48-15:41 and 15:49-16:34) while other cells ran, so they overstate its cost; the 1.6-2.5 updates per second it showed running beside one or two processes (40-62 s per 100) are the rate to plan with. Evaluation 1,144 s for 10 episodes at 4k and at 8k updates."
