@@ -14,9 +14,9 @@ seeds: [0]
 # in how it moves between the two. Every Gym suite that copies table2_gym's cells says the same.
 eval_checkpoints: [0.5, 1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.01, walker2d-medium: 0.001, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
-  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {hopper-medium: 0.001, walker2d-medium: 0.0001, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
-  - {label: HD, planner: hd, overrides: {guide_scale: {hopper-medium: 0.001, walker2d-medium: 0.0001, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.001}}}
+  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.01, walker2d-medium: 0.001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
+  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {hopper-medium: 0.001, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
+  - {label: HD, planner: hd, overrides: {guide_scale: {hopper-medium: 0.001, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.001}}}
 references: [random]
 rows:
   - {id: hopper-medium, label: Medium Hopper, envs: [hopper-medium]}
