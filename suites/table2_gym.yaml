@@ -38,6 +38,10 @@ rows:
     envs: [halfcheetah-medium-expert, hopper-medium-expert, walker2d-medium-expert,
            halfcheetah-medium, hopper-medium, walker2d-medium,
            halfcheetah-medium-replay, hopper-medium-replay, walker2d-medium-replay]
+  - id: gym-avg-5
+    label: "Average (5 run: Medium, Med-Replay Hopper / Walker2d)"
+    envs: [halfcheetah-medium, hopper-medium, walker2d-medium, hopper-medium-replay, walker2d-medium-replay]
+    paper_mean_of_envs: true
 paper_source: "Table 2 (Gym tasks; averaged over 5 planning seeds, 1M updates; BC is D4RL's, no s.e.)"
 paper:
   halfcheetah-medium-expert: {Diffuser: "88.9 ± 0.3", HD-DA: "92.5 ± 0.3", BC: 55.2}
@@ -55,6 +59,7 @@ claims:
 figures:
   - {kind: budget, claims: true}
 notes:
+  - "Rows: `Average (5 run: ...)` is the mean over the five datasets this tier has run every planner on (the issue orders medium and medium-replay first; halfcheetah-medium-replay and the three medium-expert datasets are not run at this budget). The paper prints no such row: its paper values there are the mean of the paper's own values on the same five datasets, computed by the report (`paper_mean_of_envs`). A claim on it is a paired bootstrap of the mean of the five datasets' differences, each dataset's episodes resampled alone. The nine-dataset Average stays missing until all nine have run."
   - "Caveat: the cpu-tier data is SAC-made here at a cpu budget and far weaker than D4RL's (Data table), so these cells test the ordering of planners on this data, not the paper's numbers; the paper's BC column is the reference a learned planner should beat, and the Data table's data return is this data's own."
   - "Guide scales: chosen per dataset and planner on validation episodes by suite gym_guide_select (its report's Selection section); its choices become these baselines' per-env `guide_scale` overrides (and those of table3_gym, table4_guidance, table8_k_gym, fig3_kernel_gym), which tests/test_committed.py keeps equal to them. Until it has run, the tier's values stand (the official config's per-dataset ones)."
   - "Finding (hopper-medium): HD-DA > Diffuser is reproduced at 8k updates (+0.5, Claims), but the lead shrinks from +2.2 at 4k (Claims along the budget, under Score along the budget): Diffuser climbs from 7.1 to 8.9 while HD-DA, SD-DA and HD sit at 9.4-9.7 at both checkpoints, at the data's own 9.4 and BC's 9.5, every episode falling before the time limit. So on this data HD-DA's lead at this budget is one of learning speed (it reaches the data's level sooner); whether Diffuser meets it later is beyond 8k updates and not tested."

@@ -33,6 +33,10 @@ rows:
     envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
            hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
            hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
+  - id: gym-5
+    label: "Average (5 run: Medium, Med-Replay Hopper / Walker2d)"
+    envs: [halfcheetah-medium, hopper-medium, walker2d-medium, hopper-medium-replay, walker2d-medium-replay]
+    paper_mean_of_envs: true
 paper_source: "Table 3 (Gym-MuJoCo average over the nine datasets; no s.e. reported; its SD column under SD-DA)"
 paper:
   gym: {Diffuser: 77.5, SD-DA: 80.7, HD: 81.7}
@@ -43,6 +47,7 @@ claims:
 figures:
   - {kind: budget, claims: true}
 notes:
+  - "Rows: `Average (5 run: ...)` is the mean over the five datasets this tier has run every planner on (the issue orders medium and medium-replay first; halfcheetah-medium-replay and the three medium-expert datasets are not run at this budget). The paper prints no such row: its paper values there are the mean of the paper's own values on the same five datasets, computed by the report (`paper_mean_of_envs`). A claim on it is a paired bootstrap of the mean of the five datasets' differences, each dataset's episodes resampled alone. The nine-dataset Average stays missing until all nine have run."
   - "The paper's Table 3 reports only the average; the per-dataset rows show what it is made of. An average is missing until all nine datasets have a result for that column."
   - "Finding (walker2d-medium): HD > Diffuser reproduced (+4.4 [+0.2, +8.7]) and HD > SD-DA reproduced (+3.1 [+0.8, +5.7]) at 8k updates; SD-DA > Diffuser inconclusive (+1.3 [-1.8, +4.5]). HD's lead over Diffuser grew from +2.0 at 4k (Claims along the budget), while SD-DA's shrank from +3.4."
   - "Finding (walker2d-medium-replay): all three claims inconclusive at 8k updates: HD > Diffuser +0.1 [-2.6, +2.6], SD-DA > Diffuser -1.7 [-7.0, +3.3], HD > SD-DA +1.8 [-2.4, +6.2] (Diffuser 10.9, SD-DA 9.2, HD 11.0; standard errors 1.2-2.1 over 10 episodes), and at 4k (-2.4, +2.9, -5.3, each interval holding 0); SD-DA's 4k mean (12.3) rests on three episodes that ran the full 1,000 steps (19.7-24.4 each; the other seven 2.5-20.8, median 6.6)."

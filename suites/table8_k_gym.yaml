@@ -31,6 +31,10 @@ rows:
     envs: [halfcheetah-medium-expert, hopper-medium-expert, walker2d-medium-expert,
            halfcheetah-medium, hopper-medium, walker2d-medium,
            halfcheetah-medium-replay, hopper-medium-replay, walker2d-medium-replay]
+  - id: gym-avg-5
+    label: "Average (5 run: Medium, Med-Replay Hopper / Walker2d)"
+    envs: [halfcheetah-medium, hopper-medium, walker2d-medium, hopper-medium-replay, walker2d-medium-replay]
+    paper_mean_of_envs: true
 paper_source: "Table 8 (mean ± s.e. over 5 seeds; K1 is Diffuser, K4 HD-DA's default)"
 paper:
   halfcheetah-medium-expert: {Diffuser: "88.9 ± 0.3", HD-DA: "92.5 ± 0.3", HD-DA-K8: "91.5 ± 0.3"}
@@ -52,15 +56,16 @@ claims:
     worse: Diffuser
     rows: [halfcheetah-medium-expert, hopper-medium-expert, walker2d-medium-expert,
            halfcheetah-medium, hopper-medium, walker2d-medium,
-           halfcheetah-medium-replay, walker2d-medium-replay, gym-avg]
+           halfcheetah-medium-replay, walker2d-medium-replay, gym-avg, gym-avg-5]
   - better: HD-DA
     worse: HD-DA-K8
     rows: [halfcheetah-medium-expert, hopper-medium-expert, halfcheetah-medium, hopper-medium,
-           hopper-medium-replay, walker2d-medium-replay, gym-avg]
+           hopper-medium-replay, walker2d-medium-replay, gym-avg, gym-avg-5]
 figures:
   - {kind: param, field: K, labels: [HD-DA, HD-DA-K8]}
   - {kind: budget, claims: true}
 notes:
+  - "Rows: `Average (5 run: ...)` is the mean over the five datasets this tier has run every planner on (the issue orders medium and medium-replay first; halfcheetah-medium-replay and the three medium-expert datasets are not run at this budget). The paper prints no such row: its paper values there are the mean of the paper's own values on the same five datasets, computed by the report (`paper_mean_of_envs`). A claim on it is a paired bootstrap of the mean of the five datasets' differences, each dataset's episodes resampled alone. The nine-dataset Average stays missing until all nine have run."
   - "Caveat: one training seed, 8k updates (the paper: 1M), the cpu-tier data (table2_gym's Data table, far weaker than D4RL's); 10 episodes per cell, env seeds shared by every column (the claims are paired). Each claim is tested on the rows where the paper's own difference has its sign only (`rows:`): not HD-DA-K8 > Diffuser on hopper-medium-replay (paper -2.3), nor HD-DA > HD-DA-K8 on walker2d-medium (-0.2), walker2d-medium-expert (-0.5) and halfcheetah-medium-replay (-1.4)."
   - "Finding (hopper-medium-replay, K): HD-DA-K8 scores 10.5 at 8k updates (10.0 at 4k), between HD-DA's K 4 (9.9) and Diffuser (11.5). HD-DA > HD-DA-K8 is not reproduced (-0.5 [-1.1, -0.1]; paper +3.4); HD-DA-K8 trails Diffuser (-1.1 [-1.7, -0.3], from the episodes; not a claim on this row), as in the paper on this dataset (-2.3). Every episode falls at 120-140 steps, so the three differ by about one point of D4RL's scale."
   - "Finding (hopper-medium, K): HD-DA-K8 scores 9.6 at 8k updates (9.8 at 4k), beside HD-DA's K 4 (9.5) and above Diffuser (8.9). HD-DA-K8 > Diffuser is reproduced (+0.7 [+0.3, +1.1]; paper +12.4); HD-DA > HD-DA-K8 is not (-0.2 [-0.3, -0.1]; paper +12.6). Every episode falls at 126-134 steps, so the three differ by under one point of D4RL's scale, as on hopper-medium-replay."

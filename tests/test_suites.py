@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from hdbench import families
@@ -218,3 +220,55 @@ def test_writing_out_a_default_keeps_keys(tmp_path):
     longer = tmp_path / "longer.yaml"
     longer.write_text(base + "eval: {max_steps: 200}\n")
     assert not set(keys) & {c.key for c in expand(load_suite(longer)) if c.kind == "planner"}
+
+
+SUBSET_AVERAGE = """
+name: subset_avg
+tier: smoke
+envs: [maze2d-umaze, maze2d-medium, maze2d-large]
+baselines:
+  - {label: Diffuser, planner: diffuser}
+  - {label: HD, planner: hd}
+rows:
+  - {id: maze2d-umaze, envs: [maze2d-umaze]}
+  - {id: maze2d-medium, envs: [maze2d-medium]}
+  - {id: maze2d-large, envs: [maze2d-large]}
+  - id: two-run
+    label: Average of 2 run
+    envs: [maze2d-umaze, maze2d-medium]
+    paper_mean_of_envs: true
+paper:
+  maze2d-umaze: {Diffuser: "113.9 ± 3.1", HD: "128.4 ± 3.6"}
+  maze2d-medium: {HD: 135.6}
+  maze2d-large: {Diffuser: 123.0, HD: 155.8}
+claims:
+  - {better: HD, worse: Diffuser}
+"""
+
+
+def test_a_subset_average_takes_the_paper_mean_of_its_envs_only(tmp_path):
+    from hdbench.report.claims import claims_table
+
+    path = tmp_path / "subset_avg.yaml"
+    path.write_text(SUBSET_AVERAGE)
+    loaded = load_suite(path)
+    hd = loaded.suite.paper_value("two-run", "HD")
+    # The large maze is not in the row, so its 155.8 stays out; the derived value has no s.e.
+    assert hd.mean == pytest.approx((128.4 + 135.6) / 2) and hd.se is None
+    # The medium maze has no Diffuser value in the paper, so neither has the average.
+    assert loaded.suite.paper_value("two-run", "Diffuser") is None
+    assert loaded.suite.paper_value("maze2d-umaze", "Diffuser").se == 3.1
+    claims = claims_table(loaded, pd.DataFrame(columns=["label", "env", "seed", "score"]))
+    row = claims.set_index("row").loc["two-run"]
+    assert row.verdict == "missing" and math.isnan(row.paper_difference)
+    umaze = claims.set_index("row").loc["maze2d-umaze"]
+    assert umaze.paper_difference == pytest.approx(128.4 - 113.9)
+
+
+def test_a_subset_average_with_typed_paper_values_is_refused(tmp_path):
+    path = tmp_path / "subset_avg.yaml"
+    path.write_text(
+        SUBSET_AVERAGE.replace("  maze2d-large: {", "  two-run: {HD: 1.0}\n  maze2d-large: {")
+    )
+    with pytest.raises(ConfigError, match="two-run.*paper_mean_of_envs"):
+        load_suite(path)

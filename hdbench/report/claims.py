@@ -200,8 +200,9 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
                 value=claim.metric,
                 lower_is_better=claim.lower_is_better,
             )
-            paper = suite.paper.get(claim.paper_row or row.id, {})
-            pb, pw = paper.get(claim.better), paper.get(claim.worse)
+            paper_row = claim.paper_row or row.id
+            pb = suite.paper_value(paper_row, claim.better)
+            pw = suite.paper_value(paper_row, claim.worse)
             sign = -1.0 if claim.lower_is_better else 1.0
             paper_diff = sign * (pb.mean - pw.mean) if pb and pw else math.nan
             missing = math.isnan(float(c["difference"]))

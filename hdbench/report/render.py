@@ -82,6 +82,12 @@ def caption(loaded: LoadedSuite, sel: tables.Selection, scale: ScoreScale | None
         text += f"; budget: {budget_summary(planner_cells)}"
     if suite.paper and scale.paper:
         text += f". Paper: {suite.paper_source or 'as reported'}"
+        derived = [r.label or r.id for r in suite.table_rows() if r.paper_mean_of_envs]
+        if derived:
+            text += (
+                f"; the paper prints no row {', '.join(derived)}: its paper values there are "
+                "the mean of the paper's values on that row's envs"
+            )
     return text + f". Reproduce: `hdbench run {path} && hdbench report {path}`."
 
 

@@ -81,7 +81,7 @@ def score_table(loaded: LoadedSuite, final: pd.DataFrame, value: str = "score") 
                 ses.append(s)
                 n_eps += len(x)
                 seeds |= set(sel["seed"])
-            paper = suite.paper.get(row.id, {}).get(col)
+            paper = suite.paper_value(row.id, col)
             if means:
                 mean = float(np.mean(means))
                 se = float(math.sqrt(sum(s * s for s in ses)) / len(ses))

@@ -110,11 +110,15 @@ class Baseline(_Strict):
 
 
 class Row(_Strict):
-    """One table row: an env, or several envs averaged (Table 3's per-benchmark averages)."""
+    """One table row: an env, or several envs averaged (Table 3's per-benchmark averages).
+    `paper_mean_of_envs`: the paper prints no such row (an average over the subset of envs a
+    tier ran); its paper value per column is the mean of the paper's values on the rows of its
+    envs alone, where every one of them has one."""
 
     id: str
     label: str | None = None
     envs: list[str] = Field(min_length=1)
+    paper_mean_of_envs: bool = False
 
 
 # Rows of the `paper:` block an `ood` section reads (Table 5's metrics), beside table rows.
@@ -411,6 +415,12 @@ class Suite(_Strict):
             for env in row.envs:
                 if env not in self.envs:
                     raise ValueError(f"row {row.id!r} names env {env!r}; allowed: {self.envs}")
+        for row in self.rows or []:
+            if row.paper_mean_of_envs and row.id in self.paper:
+                raise ValueError(
+                    f"row {row.id!r} has paper_mean_of_envs, so the paper's values are its envs' "
+                    f"mean; remove paper[{row.id!r}] or the flag"
+                )
         for row_id, values in self.paper.items():
             if row_id not in paper_ids:
                 raise ValueError(f"paper row {row_id!r} is not a table row; allowed: {paper_ids}")
@@ -517,6 +527,22 @@ class Suite(_Strict):
         if self.rows:
             return list(self.rows)
         return [Row(id=env, label=families.env_spec(env).title, envs=[env]) for env in self.envs]
+
+    def paper_value(self, row_id: str, column: str) -> PaperValue | None:
+        """The paper's value of `column` on `row_id` (a row of `paper:`): as typed, or for a table
+        row with `paper_mean_of_envs` the mean of its envs' single-env rows' values (no s.e.;
+        None unless each env has one)."""
+        row = next((r for r in self.table_rows() if r.id == row_id), None)
+        if row is None or not row.paper_mean_of_envs:
+            return self.paper.get(row_id, {}).get(column)
+        values = []
+        for env in row.envs:
+            single = [r.id for r in self.table_rows() if r.envs == [env] and r.id in self.paper]
+            value = self.paper[single[0]].get(column) if single else None
+            if value is None:
+                return None
+            values.append(value.mean)
+        return PaperValue(mean=sum(values) / len(values))
 
     def columns(self) -> list[str]:
         """Column labels in table order: baselines, then reference rows."""
