@@ -20,6 +20,15 @@ baselines:
   - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {hopper-medium: 0.001, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
   - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.001}}}
 rows:
+  - {id: hopper-medium, label: Medium Hopper, envs: [hopper-medium]}
+  - {id: walker2d-medium, label: Medium Walker2d, envs: [walker2d-medium]}
+  - {id: halfcheetah-medium, label: Medium HalfCheetah, envs: [halfcheetah-medium]}
+  - {id: hopper-medium-replay, label: Med-Replay Hopper, envs: [hopper-medium-replay]}
+  - {id: walker2d-medium-replay, label: Med-Replay Walker2d, envs: [walker2d-medium-replay]}
+  - {id: halfcheetah-medium-replay, label: Med-Replay HalfCheetah, envs: [halfcheetah-medium-replay]}
+  - {id: hopper-medium-expert, label: Med-Expert Hopper, envs: [hopper-medium-expert]}
+  - {id: walker2d-medium-expert, label: Med-Expert Walker2d, envs: [walker2d-medium-expert]}
+  - {id: halfcheetah-medium-expert, label: Med-Expert HalfCheetah, envs: [halfcheetah-medium-expert]}
   - id: gym
     label: Gym-MuJoCo
     envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
@@ -35,5 +44,5 @@ figures:
   - {kind: param, field: kernel_size, labels: [Diffuser, Diffuser-KS13, Diffuser-KS21]}
   - {kind: budget, claims: true}
 notes:
-  - "The figure's claims are on the nine-dataset average, as the paper draws it, so they are missing until every dataset has all five columns; the Cells section lists each dataset's cells."
+  - "The paper draws only the nine-dataset average (the Gym-MuJoCo row), so its claims there are missing until every dataset has all five columns. The per-dataset rows test the same two claims on each dataset where both columns have run (the paper gives no per-dataset values, so their paper difference is blank): kernel 13 has run on hopper-medium only and kernel 21 on none, which is what the budget afforded (table2_gym's compute plan)."
   - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two or three processes on two cores): hopper-medium's Diffuser-KS13 (`hdbench run fig3_kernel_gym --envs hopper-medium --only Diffuser-KS13 --threads 1`, resumed from update 3,000): 9.1 +/- 0.2 on D4RL's scale at 8k updates (6.7 +/- 0.8 at 4k), beside kernel 5's 8.9 (Diffuser, table2_gym's cell); every 8k episode falls at 111-131 steps. Its recorded training seconds (8,750; 177.7 s per 100 updates, J 24.9) are wall-clock and include about 98 minutes the process was paused (`kill -STOP`, 14:48-15:41 and 15:49-16:34) while other cells ran, so they overstate its cost; the 1.6-2.5 updates per second it showed running beside one or two processes (40-62 s per 100) are the rate to plan with. Evaluation 1,144 s for 10 episodes at 4k and at 8k updates."

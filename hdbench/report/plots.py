@@ -156,6 +156,8 @@ def param_figure(loaded: LoadedSuite, spec: Figure, sel: Selection, path: Path) 
                 ax.axhline(t.loc[lab, "mean"], ls="--", color=color, label=lab)
             if not math.isnan(t.loc[lab, "paper_mean"]):
                 ax.axhline(t.loc[lab, "paper_mean"], ls=":", color=color, label=f"{lab} (paper)")
+        if t["mean"].isna().all() and t["paper_mean"].isna().all():
+            ax.text(0.5, 0.5, "no results yet", transform=ax.transAxes, ha="center", va="center")
         ax.set_title(row.label or row.id)
         ax.set_xlabel(spec.field)
         ax.set_ylabel("normalised score")
