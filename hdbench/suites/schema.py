@@ -415,7 +415,6 @@ class Suite(_Strict):
             for env in row.envs:
                 if env not in self.envs:
                     raise ValueError(f"row {row.id!r} names env {env!r}; allowed: {self.envs}")
-        for row in self.rows or []:
             if row.paper_mean_of_envs and row.id in self.paper:
                 raise ValueError(
                     f"row {row.id!r} has paper_mean_of_envs, so the paper's values are its envs' "
@@ -532,12 +531,14 @@ class Suite(_Strict):
         """The paper's value of `column` on `row_id` (a row of `paper:`): as typed, or for a table
         row with `paper_mean_of_envs` the mean of its envs' single-env rows' values (no s.e.;
         None unless each env has one)."""
-        row = next((r for r in self.table_rows() if r.id == row_id), None)
+        # Only declared rows carry the flag, so the default one-row-per-env layout is not built.
+        rows = self.rows or []
+        row = next((r for r in rows if r.id == row_id), None)
         if row is None or not row.paper_mean_of_envs:
             return self.paper.get(row_id, {}).get(column)
         values = []
         for env in row.envs:
-            single = [r.id for r in self.table_rows() if r.envs == [env] and r.id in self.paper]
+            single = [r.id for r in rows if r.envs == [env] and r.id in self.paper]
             value = self.paper[single[0]].get(column) if single else None
             if value is None:
                 return None
