@@ -272,13 +272,15 @@ def _set_threads(n: int | None) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from hdbench.suites import load_suite
+
+    # A bad suite is refused before the seconds of imports that only a run needs.
+    loaded = load_suite(args.suite)
     from hdbench.preload import import_all
     from hdbench.runner import Runner
-    from hdbench.suites import load_suite
     from hdbench.tracking import Tracker
 
     import_all()  # pin a run of hours to the code it starts with (hdbench.preload)
-    loaded = load_suite(args.suite)
     _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)
     runner = Runner(
@@ -383,14 +385,15 @@ def _cmd_ui(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from hdbench.errors import ConfigError
+    from hdbench.suites import load_suite
+
+    loaded = load_suite(args.suite)  # a bad suite is refused before the imports a sweep needs
     from hdbench.preload import import_all
     from hdbench.study_tables import METRIC, export_trials
-    from hdbench.suites import load_suite
     from hdbench.sweep import default_storage, run_sweep, study_name, worker_seed
     from hdbench.tracking import Tracker
 
     import_all()
-    loaded = load_suite(args.suite)
     _set_threads(args.threads)
     tracker = Tracker(enabled=not args.no_mlflow)
     executor = _executor(args)
