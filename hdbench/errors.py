@@ -33,8 +33,10 @@ def short(value: object, n: int = SHORT) -> str:
 
 
 def suggest(name: object, choices: Iterable[str]) -> str:
-    """`; did you mean 'x'?` for the closest of `choices` to a misspelt `name`, else ''."""
+    """`; did you mean 'x'?` for the closest of `choices` to a misspelt `name` (whatever their
+    case), else ''."""
     if not isinstance(name, str):
         return ""
-    close = difflib.get_close_matches(name, list(choices), n=1)
-    return f"; did you mean {close[0]!r}?" if close else ""
+    folded = {c.casefold(): c for c in choices}
+    close = difflib.get_close_matches(name[:200].casefold(), list(folded), n=1)
+    return f"; did you mean {folded[close[0]]!r}?" if close else ""

@@ -202,7 +202,10 @@ class EnvFamily(Protocol):
     # per-episode columns beyond `return`, `score` (and `episode`, `length`).
     extra_columns: tuple[ExtraColumn, ...]
     # Optional (read with getattr): `scales`, the scores an episode row carries (default
-    # DEFAULT_SCALES); `scoring`, a version string in every cell key (default "": none).
+    # DEFAULT_SCALES); `scoring`, a version string in every cell key (default "": none);
+    # `task`, "goal" or "reward" (hdbench.planners: which planners serve it; default: any);
+    # `min_dataset_steps(dataset, span)`, the fewest generated steps whose data holds one
+    # training window of `span` steps (default: `span`).
 
     def envs(self) -> dict[str, EnvSpec]:
         """The env catalogue (cheap: no simulator is built)."""

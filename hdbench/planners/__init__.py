@@ -10,22 +10,34 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Literal
 
-from hdbench.errors import ConfigError
+from hdbench.errors import ConfigError, short, suggest
 from hdbench.planners.config import PlannerConfig, validate_config
 
 Structure = Literal["flat", "hierarchical"]
+# What an env family asks of a policy (its `task`): `goal`, reach a goal the episode names
+# (mazes: plans end at it); `reward`, earn return with no goal given (locomotion, kitchen).
+Task = Literal["goal", "reward"]
 
-# name -> ("module:Class", structure), imported lazily so listing names never imports torch.
-# `flat`: one dense window (Diffuser). `hierarchical`: a sparse window of horizon // K jumps
-# (SD, SD-DA) refined by a low level (HD, HD-DA).
-_REGISTRY: dict[str, tuple[str, Structure]] = {
-    "diffuser": ("hdbench.planners.diffuser:DiffuserPlanner", "flat"),
-    "sd": ("hdbench.planners.sparse:SparsePlanner", "hierarchical"),
-    "sd_da": ("hdbench.planners.sparse:SparseDenseActionPlanner", "hierarchical"),
-    "hd": ("hdbench.planners.hierarchical:HierarchicalPlanner", "hierarchical"),
-    "hd_da": ("hdbench.planners.hierarchical:HierarchicalDenseActionPlanner", "hierarchical"),
+# name -> ("module:Class", structure, tasks it serves), imported lazily so listing names never
+# imports torch. `flat`: one dense window (Diffuser). `hierarchical`: a sparse window of
+# horizon // K jumps (SD, SD-DA) refined by a low level (HD, HD-DA).
+_REGISTRY: dict[str, tuple[str, Structure, tuple[Task, ...]]] = {
+    "diffuser": ("hdbench.planners.diffuser:DiffuserPlanner", "flat", ("goal", "reward")),
+    "sd": ("hdbench.planners.sparse:SparsePlanner", "hierarchical", ("goal", "reward")),
+    "sd_da": (
+        "hdbench.planners.sparse:SparseDenseActionPlanner",
+        "hierarchical",
+        ("goal", "reward"),
+    ),
+    "hd": ("hdbench.planners.hierarchical:HierarchicalPlanner", "hierarchical", ("goal", "reward")),
+    "hd_da": (
+        "hdbench.planners.hierarchical:HierarchicalDenseActionPlanner",
+        "hierarchical",
+        ("goal", "reward"),
+    ),
     # Behaviour cloning, the offline-RL tables' reference row (not diffusion; closed loop only).
-    "bc": ("hdbench.planners.bc:BCPlanner", "flat"),
+    # It ignores goals and plans no states, so it has nothing to offer a maze.
+    "bc": ("hdbench.planners.bc:BCPlanner", "flat", ("reward",)),
 }
 
 
@@ -34,15 +46,34 @@ def available() -> list[str]:
     return sorted(_REGISTRY)
 
 
-def _entry(name: str) -> tuple[str, Structure]:
+def _entry(name: str) -> tuple[str, Structure, tuple[Task, ...]]:
     if name not in _REGISTRY:
-        raise ConfigError(f"unknown planner {name!r}; known planners: {', '.join(available())}")
+        raise ConfigError(
+            f"unknown planner {short(name)}; known planners: {', '.join(available())}"
+            f"{suggest(name, available())}"
+        )
     return _REGISTRY[name]
 
 
 def structure(name: str) -> Structure:
     """`flat` (Diffuser) or `hierarchical` (SD, SD-DA, HD, HD-DA): selects tier defaults."""
     return _entry(name)[1]
+
+
+def serves(name: str, task: str | None) -> bool:
+    """Whether planner `name` can act on a family whose `task` this is (None: undeclared, any)."""
+    return task is None or task in _entry(name)[2]
+
+
+def for_task(task: str | None) -> list[str]:
+    """The planners that serve `task`."""
+    return [name for name in available() if serves(name, task)]
+
+
+def window_span(config: PlannerConfig) -> int:
+    """The dense steps one training window spans (the fewest an episode must have to give one):
+    the horizon of a diffusion planner, one step (an observation and its action) for BC."""
+    return 1 if config.planner == "bc" else config.horizon
 
 
 def check(config: PlannerConfig) -> None:

@@ -8,15 +8,41 @@ Multi2D, or SD alone and HD's high level, share one trained model. How a planner
 
 from __future__ import annotations
 
-from typing import Literal
+import functools
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StrictBool,
+    TypeAdapter,
+    ValidationError,
+)
 
-from hdbench.errors import ConfigError
+from hdbench.errors import ConfigError, short
 
 # The temporal U-Net's limits (hdbench.models.unet): GroupNorm groups and the largest kernel.
 GROUPS = 8
 MAX_KERNEL = 63
+
+
+def _not_a_bool(value: Any) -> Any:
+    # YAML reads yes / no / on / off as booleans, and pydantic would take them as 1 / 0.
+    if isinstance(value, bool):
+        raise ValueError("a number, not a boolean (YAML reads yes / no / on / off as true / false)")
+    return value
+
+
+# Numbers as user files write them: a YAML boolean is refused instead of read as 1 or 0; a float
+# field still takes an integer (`lr: 1`), and an integer field an integral float (`2000.0`).
+Int = Annotated[int, BeforeValidator(_not_a_bool)]
+Float = Annotated[float, BeforeValidator(_not_a_bool)]
+# A boolean is true or false, not 1 or "yes".
+Bool = StrictBool
+# The normalisers hdbench.models.normalize.fit_normalizer knows.
+Normalizer = Literal["limits", "gaussian"]
 
 
 class PlannerConfig(BaseModel):
@@ -28,72 +54,72 @@ class PlannerConfig(BaseModel):
     sees K + 1 dense steps.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     planner: str = "diffuser"
-    horizon: int = Field(128, ge=2)
-    K: int = Field(15, ge=1)
-    kernel_size: int = Field(5, ge=3)
-    dim: int = Field(32, ge=8)
-    dim_mults: tuple[int, ...] = (1, 4, 8)
-    n_diffusion_steps: int = Field(64, ge=1)
+    horizon: Int = Field(128, ge=2)
+    K: Int = Field(15, ge=1)
+    kernel_size: Int = Field(5, ge=3)
+    dim: Int = Field(32, ge=8)
+    dim_mults: tuple[Int, ...] = (1, 4, 8)
+    n_diffusion_steps: Int = Field(64, ge=1)
     # HD's low level has its own T (official code: 128; here 32 cost nothing from 4k updates).
-    low_n_diffusion_steps: int = Field(32, ge=1)
-    low_dim_mults: tuple[int, ...] = (1, 2, 4)
-    predict_epsilon: bool = False
-    clip_denoised: bool = True
-    action_weight: float = 1.0
-    loss_discount: float = 1.0
-    normalizer: str = "limits"
-    train_steps: int = Field(2000, ge=1)
-    batch_size: int = Field(32, ge=1)
-    lr: float = Field(2e-4, gt=0)
-    grad_accumulate: int = Field(1, ge=1)
-    ema_decay: float = Field(0.995, ge=0, le=1)
-    ema_start: int = Field(2000, ge=0)
-    ema_every: int = Field(10, ge=1)
+    low_n_diffusion_steps: Int = Field(32, ge=1)
+    low_dim_mults: tuple[Int, ...] = (1, 2, 4)
+    predict_epsilon: Bool = False
+    clip_denoised: Bool = True
+    action_weight: Float = Field(1.0, ge=0)
+    loss_discount: Float = Field(1.0, gt=0)
+    normalizer: Normalizer = "limits"
+    train_steps: Int = Field(2000, ge=1)
+    batch_size: Int = Field(32, ge=1)
+    lr: Float = Field(2e-4, gt=0)
+    grad_accumulate: Int = Field(1, ge=1)
+    ema_decay: Float = Field(0.995, ge=0, le=1)
+    ema_start: Int = Field(2000, ge=0)
+    ema_every: Int = Field(10, ge=1)
     # Weight averages one training run keeps, [decay, every] each (empty: only the one above).
     # (ema_decay, ema_every) picks the average that plans; configs that differ only in that pick
     # share their trained models, so comparing averages costs evaluations, not training.
-    ema_tracked: tuple[tuple[float, int], ...] = ()
-    checkpoint_every: int = Field(1000, ge=1)
-    bf16: bool = False
-    seed: int = 0
+    ema_tracked: tuple[tuple[Float, Int], ...] = ()
+    checkpoint_every: Int = Field(1000, ge=1)
+    bf16: Bool = False
+    seed: Int = Field(0, ge=0)
     # Value guidance (locomotion and kitchen); 0 disables it.
-    guide_scale: float = 0.0
-    n_guide_steps: int = Field(2, ge=1)
-    t_stopgrad: int = Field(2, ge=0)
-    scale_grad_by_std: bool = True
+    guide_scale: Float = Field(0.0, ge=0)
+    n_guide_steps: Int = Field(2, ge=1)
+    t_stopgrad: Int = Field(2, ge=0)
+    scale_grad_by_std: Bool = True
     # What the guidance step moves: `mean`, the posterior mean mu(x_t) (classifier guidance, J's
     # gradient taken at mu), or `x_t`, the noisy sample before it is denoised (jannerm/diffuser's
     # n_step_guided_p_sample: J's gradient at x_t, the input J was trained on; the mean then
     # comes from the moved x_t).
     guide_target: Literal["mean", "x_t"] = "mean"
-    value_train_steps: int = Field(0, ge=0)
-    discount: float = Field(0.99, gt=0, le=1)
+    value_train_steps: Int = Field(0, ge=0)
+    discount: Float = Field(0.99, gt=0, le=1)
     # Added to a terminated episode's last reward in J's targets (Diffuser: -100 on MuJoCo).
-    termination_penalty: float = 0.0
+    termination_penalty: Float = 0.0
     # Fraction of J's window starts held out to measure its validation loss (Table 4); 0 = none.
-    value_val_fraction: float = Field(0.0, ge=0, lt=1)
+    value_val_fraction: Float = Field(0.0, ge=0, lt=1)
     # Fraction of every training episode's steps (its last ones) held out from the diffusion
     # models, which report their loss on windows there (the OOD appendix holds out 10%); 0 =
     # none.
-    val_fraction: float = Field(0.0, ge=0, lt=1)
+    val_fraction: Float = Field(0.0, ge=0, lt=1)
     # Windows of a terminated episode may run past its end into absorbing padding (the terminal
     # state repeated, zero actions and rewards); truncated episodes never do.
-    terminal_padding: bool = False
+    terminal_padding: Bool = False
     # Plans sampled per observation; with a trained J the best-scoring one is kept (Diffuser's
     # policy), without one the first.
-    n_samples: int = Field(1, ge=1)
+    n_samples: Int = Field(1, ge=1)
     # Mazes pin the plan's last state to the goal; reward tasks pin only the start and guide.
-    goal_conditioned: bool = True
+    goal_conditioned: Bool = True
     # SD / the high level also diffuses the action at each jump (needed for SD's closed loop).
-    sparse_actions: bool = False
+    sparse_actions: Bool = False
     # Plan with deterministic DDIM over this many of the training timesteps (each component's T
     # caps it); None samples DDPM over all T, as trained. Sampling only: models are shared.
-    sample_steps: int | None = Field(None, ge=1)
+    sample_steps: Int | None = Field(None, ge=1)
     # HD's low level only: DDIM over this many of its timesteps (None: as `sample_steps`).
-    low_sample_steps: int | None = Field(None, ge=1)
+    low_sample_steps: Int | None = Field(None, ge=1)
 
 
 def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
@@ -156,3 +182,21 @@ def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
             f"of K with at least 2 jumps); K values that fit: {fits}, or override `horizon` (per "
             "env group, e.g. horizon: {umaze: ...})"
         )
+
+
+@functools.cache
+def _field_adapter(key: str) -> TypeAdapter:
+    info = PlannerConfig.model_fields[key]
+    return TypeAdapter(Annotated[info.annotation, info], config=ConfigDict(allow_inf_nan=False))
+
+
+def field_problem(key: str, value: Any) -> str | None:
+    """Why `value` cannot be the PlannerConfig field `key` (what is allowed), or None: checks a
+    single override or tier value where it is written, before any config is resolved."""
+    try:
+        _field_adapter(key).validate_python(value)
+    except ValidationError as err:
+        e = err.errors()[0]
+        msg = e["msg"].removeprefix("Value error, ")
+        return f"{msg} (got {short(value)})"
+    return None

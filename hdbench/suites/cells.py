@@ -16,7 +16,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from hdbench import families, planners
-from hdbench.errors import ConfigError
+from hdbench.errors import ConfigError, short
 from hdbench.families.base import DatasetSpec, EnvSpec, EvalSpec
 from hdbench.planners.config import PlannerConfig
 from hdbench.suites.schema import Baseline, LoadedSuite
@@ -124,7 +124,7 @@ def resolve_config(loaded: LoadedSuite, baseline: Baseline, env: str, seed: int)
         config = PlannerConfig.model_validate(values)
     except ValidationError as err:
         msgs = "; ".join(
-            f"key {'.'.join(map(str, e['loc']))}: {e['msg']} (got {e.get('input')!r})"
+            f"key {'.'.join(map(str, e['loc']))}: {e['msg']} (got {short(e.get('input'))})"
             for e in err.errors()
         )
         raise ConfigError(f"{where}: {msgs}") from None
@@ -231,7 +231,28 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
                 )
             )
     _check_distinct(loaded, cells)
+    _check_dataset_steps(loaded, cells)
     return cells
+
+
+def _check_dataset_steps(loaded: LoadedSuite, cells: list[Cell]) -> None:
+    """A suite's `dataset_steps` must give every planner cell at least one training window: the
+    family's minimum for the window the cell's config trains on (its horizon; BC: one step).
+    A real Minari dataset (`dataset:`) is what it is, and is not checked here."""
+    n = loaded.suite.dataset_steps
+    if n is None:
+        return
+    for cell in cells:
+        if cell.config is None or cell.dataset.minari_id is not None:
+            continue
+        family = families.create(cell.family)
+        span = planners.window_span(cell.config)
+        least = getattr(family, "min_dataset_steps", lambda _name, s: s)(cell.dataset.name, span)
+        if n < least:
+            raise ConfigError(
+                f"{loaded.path}: dataset_steps: {n} is too few for baselines[{cell.label}] on "
+                f"{cell.env} (its training windows span {span} steps); allowed: at least {least}"
+            )
 
 
 def _check_distinct(loaded: LoadedSuite, cells: list[Cell]) -> None:

@@ -8,7 +8,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from hdbench import families
-from hdbench.errors import ConfigError, DatasetNotFoundError, HdbenchError
+from hdbench.errors import ConfigError, DatasetNotFoundError, HdbenchError, short, suggest
 from hdbench.paths import project_root
 from hdbench.suites.cells import expand
 from hdbench.suites.files import format_validation, read_yaml
@@ -26,7 +26,10 @@ def resolve_suite_path(name_or_path: str | Path, suites_dir: Path | None = None)
         if candidate.is_file():
             return candidate
     known = sorted(p.stem for p in base.glob("*.yaml") if p.stem != "tiers")
-    raise ConfigError(f"no suite {str(name_or_path)!r}; known suites in {base}: {', '.join(known)}")
+    raise ConfigError(
+        f"no suite {short(str(name_or_path))}; known suites in {base}: {', '.join(known)}"
+        f"{suggest(path.stem, known)}"
+    )
 
 
 def _find_tiers(suite_path: Path) -> Path:

@@ -10,30 +10,49 @@ from __future__ import annotations
 
 import math
 import re
+from collections import Counter
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictBool,
+    StrictInt,
+    field_validator,
+    model_validator,
+)
 
-from hdbench import families
+from hdbench import families, planners
+from hdbench.errors import short, suggest
 from hdbench.planners import available as available_planners
-from hdbench.planners.config import PlannerConfig
+from hdbench.planners.config import Bool, Float, Int, PlannerConfig, field_problem
 from hdbench.suites.tiers import EvalOverride, TierFile, TierSpec
 
 # Column labels go into Markdown and LaTeX tables, file names and MLflow filters: letters,
-# digits, spaces and _ . , + = ( ) [ ] - only (no quotes, pipes, backslashes or backticks).
+# digits, spaces and _ . , + = ( ) [ ] - only (no quotes, pipes, slashes, backslashes or
+# backticks), and not dots alone (`..` as a file name is the folder above).
 LABEL_PATTERN = r"^[A-Za-z0-9 _.,+=()\[\]-]+$"
+# A suite's name is a folder name (results/<name>, reports/<name>): letters, digits, _ . -,
+# not starting with a dot (`.` and `..` are this folder and the one above; `.x` is hidden).
+NAME_PATTERN = r"^[A-Za-z0-9_-][A-Za-z0-9_.-]*$"
+NAME_MAX = 100
+
+# Seeds (training, env, data) are non-negative: numpy's and torch's generators refuse others.
+Seed = Annotated[Int, Field(ge=0)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # No inf or nan anywhere: a suite's numbers are budgets, thresholds and paper values.
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class PaperValue(_Strict):
     """A value the paper reports: mean and, where given, standard error."""
 
-    mean: float
-    se: float | None = None
+    mean: Float
+    se: Float | None = Field(None, ge=0)
 
     @model_validator(mode="before")
     @classmethod
@@ -48,7 +67,7 @@ class PaperValue(_Strict):
         if isinstance(value, str):
             m = re.fullmatch(r"\s*(-?[\d.]+)\s*(?:(?:±|\+-|\+/-)\s*([\d.]+))?\s*", value)
             if not m:
-                raise ValueError(f"cannot read {value!r}; write '113.9 ± 3.1' or 113.9")
+                raise ValueError(f"cannot read {short(value)}; write '113.9 ± 3.1' or 113.9")
             return {"mean": float(m[1]), "se": float(m[2]) if m[2] else None}
         return value
 
@@ -60,9 +79,16 @@ def _check_keyed(key: str, value: dict) -> None:
     bad = [k for k in value if k not in envs and k not in groups]
     if bad:
         raise ValueError(
-            f"{key!r} is keyed by {bad}; allowed keys: env names ({', '.join(envs)}) or env "
-            f"groups ({', '.join(groups)})"
+            f"{key!r} is keyed by {short(bad)}; allowed keys: env names ({', '.join(envs)}) or "
+            f"env groups ({', '.join(groups)}){suggest(bad[0], [*envs, *groups])}"
         )
+
+
+def _known(what: str, name: str, allowed: list[str]) -> None:
+    """`name` must be one of `allowed` (a column label, row id, env): else ValueError naming
+    `what`, the allowed ones and the closest of them."""
+    if name not in allowed:
+        raise ValueError(f"{what} {short(name)}; allowed: {allowed}{suggest(name, allowed)}")
 
 
 class Baseline(_Strict):
@@ -81,10 +107,12 @@ class Baseline(_Strict):
     @field_validator("label")
     @classmethod
     def _clean_label(cls, label: str) -> str:
-        if not re.fullmatch(LABEL_PATTERN, label) or len(label) > 80:
+        dots_only = not label.strip(". ")
+        if len(label) > 80 or not re.fullmatch(LABEL_PATTERN, label) or dots_only:
             raise ValueError(
-                f"label {label!r}: allowed are 1-80 letters, digits, spaces and _ . , + = ( ) "
-                "[ ] - (labels go into tables, file names and MLflow queries)"
+                f"label {short(label)}: allowed are 1-80 letters, digits, spaces and _ . , + = ( ) "
+                "[ ] -, not only dots and spaces (labels go into tables, file names and MLflow "
+                "queries)"
             )
         return label
 
@@ -93,7 +121,8 @@ class Baseline(_Strict):
     def _known_planner(cls, name: str) -> str:
         if name not in available_planners():
             raise ValueError(
-                f"unknown planner {name!r}; allowed: {', '.join(available_planners())}"
+                f"unknown planner {short(name)}; allowed: {', '.join(available_planners())}"
+                f"{suggest(name, available_planners())}"
             )
         return name
 
@@ -103,10 +132,27 @@ class Baseline(_Strict):
         allowed = sorted(set(PlannerConfig.model_fields) - {"planner", "seed"})
         for key, value in overrides.items():
             if key not in allowed:
-                raise ValueError(f"unknown override {key!r}; allowed: {', '.join(allowed)}")
+                raise ValueError(
+                    f"unknown override {short(key)}; allowed: {', '.join(allowed)}"
+                    f"{suggest(key, allowed)}"
+                )
             if isinstance(value, dict):
                 _check_keyed(f"override {key}", value)
         return overrides
+
+    def override_problems(self) -> list[str]:
+        """`baselines[<label>].overrides.<key>[.<env or group>]: why` for each override value
+        that is no valid value of its PlannerConfig field (a per-env / per-group mapping's
+        values one by one)."""
+        out = []
+        for key, value in self.overrides.items():
+            where = f"baselines[{self.label}].overrides.{key}"
+            picks = value.items() if isinstance(value, dict) else [(None, value)]
+            for sub, picked in picks:
+                problem = field_problem(key, picked)
+                if problem is not None:
+                    out.append(f"{where}{'' if sub is None else f'.{sub}'}: {problem}")
+        return out
 
 
 class Row(_Strict):
@@ -118,7 +164,7 @@ class Row(_Strict):
     id: str
     label: str | None = None
     envs: list[str] = Field(min_length=1)
-    paper_mean_of_envs: bool = False
+    paper_mean_of_envs: Bool = False
 
 
 # Rows of the `paper:` block an `ood` section reads (Table 5's metrics), beside table rows.
@@ -153,9 +199,9 @@ class Figure(_Strict):
     labels: list[str] | None = None
     # time_to_score: thresholds on the suite's primary scale (mazes: D4RL's), stated in the
     # suite file so a reader sees which score was used; `score: 100` or `score: [100, 120]`.
-    score: list[float] | None = None
+    score: list[Float] | None = None
     # ood: saved plans drawn per planner (the paper's Figure 6 draws 32).
-    plans: int | None = Field(None, ge=1)
+    plans: Int | None = Field(None, ge=1)
     # coverage: [better, worse] planner pairs: better's route shares are closer to the data's.
     closer: list[list[str]] | None = None
     # guidance: [a, b] planner pairs: a's J held-out loss is below b's.
@@ -167,7 +213,7 @@ class Figure(_Strict):
     used_by: list[str] | None = None
     # budget: also each claim at every evaluation checkpoint both its sides reached, so a lead
     # that shrinks or grows with training (a learning-speed effect) shows with its intervals.
-    claims: bool = False
+    claims: Bool = False
 
     @model_validator(mode="after")
     def _keys_of_kind(self) -> Figure:
@@ -212,6 +258,7 @@ class Figure(_Strict):
             raise ValueError(
                 f"a {self.kind} figure needs `field`, one of: "
                 f"{', '.join(PlannerConfig.model_fields)}"
+                f"{suggest(self.field, PlannerConfig.model_fields)}"
             )
         if self.used_by is not None and self.kind != "select":
             raise ValueError(
@@ -258,7 +305,7 @@ class Claim(_Strict):
     better: str
     worse: str
     metric: str = "score"
-    lower_is_better: bool = False
+    lower_is_better: Bool = False
     paper_row: str | None = None
     rows: list[str] | None = Field(default=None, min_length=1)
 
@@ -269,7 +316,7 @@ class Floor(_Strict):
 
     rows: list[str] = Field(min_length=1)
     labels: list[str] = Field(min_length=1)
-    min: float | None = None
+    min: Float | None = None
     above: str | None = None
 
     @model_validator(mode="after")
@@ -288,21 +335,23 @@ class SweepSpec(_Strict):
 
     baseline: str
     env: str
-    space: dict[str, list[int | float | str]]
-    trials: int = Field(8, ge=1)
-    seed: int = 0
+    # Choices keep their YAML type (a bool stays a bool, not 1), and each must be a valid value
+    # of its field.
+    space: dict[str, list[StrictBool | StrictInt | float | str]]
+    trials: Int = Field(8, ge=1)
+    seed: Seed = 0
     # Early stopping: `median` stops a trial at an evaluation checkpoint where its score is below
     # the median of earlier trials' scores there (Optuna's MedianPruner); `none` trains every
     # trial to its full budget. No trial is pruned before `prune_startup_trials` trials have
     # completed (the median of fewer is noise), nor before it has trained `prune_warmup` of its
     # budget (early diffusion checkpoints rank configs poorly), nor at its full budget.
     pruner: Literal["median", "none"] = "median"
-    prune_startup_trials: int = Field(3, ge=0)
-    prune_warmup: float = Field(0.25, ge=0.0, le=1.0)
+    prune_startup_trials: Int = Field(3, ge=0)
+    prune_warmup: Float = Field(0.25, ge=0.0, le=1.0)
     # Trials are scored on validation episodes, not the ones the suite's tables report: env
     # seeds from `eval_seed` (default: the suite's eval_seed + VALIDATION_SEED_OFFSET), which
     # must not overlap the suite's own episode seeds.
-    eval_seed: int | None = None
+    eval_seed: Seed | None = None
 
     def validation_seed(self, suite_eval_seed: int) -> int:
         """The first env seed of the trials' evaluation episodes."""
@@ -313,38 +362,46 @@ class SweepSpec(_Strict):
     @field_validator("space")
     @classmethod
     def _fields(cls, space: dict[str, list]) -> dict[str, list]:
+        fields = list(PlannerConfig.model_fields)
         for key, choices in space.items():
-            if key not in PlannerConfig.model_fields:
+            if key not in fields:
                 raise ValueError(
-                    f"unknown sweep field {key!r}; allowed: {', '.join(PlannerConfig.model_fields)}"
+                    f"unknown sweep field {short(key)}; allowed: {', '.join(fields)}"
+                    f"{suggest(key, fields)}"
                 )
             if not choices:
                 raise ValueError(f"sweep field {key!r} needs at least one choice")
+            for choice in choices:
+                problem = field_problem(key, choice)
+                if problem is not None:
+                    raise ValueError(f"sweep.space.{key}: {problem}")
         return space
 
 
 class Suite(_Strict):
     """A suite file, validated."""
 
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str
     description: str = ""
     tier: Literal["smoke", "cpu", "paper"]
     envs: list[str] = Field(min_length=1)
-    seeds: list[int] = Field(default=[0], min_length=1)
+    seeds: list[Seed] = Field(default=[0], min_length=1)
     baselines: list[Baseline]
     references: list[str] = Field(default_factory=list)
-    episodes: int | None = Field(None, ge=1)
-    eval_checkpoints: list[float] | None = None
-    eval_seed: int = 0
+    episodes: Int | None = Field(None, ge=1)
+    eval_checkpoints: list[Float] | None = None
+    eval_seed: Seed = 0
     # How planners are evaluated (open / closed loop, re-planning interval, episode length);
     # unset fields come from the tier's family settings, then the family's default.
     eval: EvalOverride | None = None
     # A real Minari id for every env (e.g. a `D4RL/...` id), or a mapping from env or env
     # group to an id; envs not named train on the family's generated dataset.
     dataset: str | dict[str, str] | None = None
-    dataset_seed: int = 0
-    dataset_steps: int | None = Field(None, ge=1)
-    save_plans: int | None = Field(None, ge=0)
+    dataset_seed: Seed = 0
+    # At least one training window per generated episode: the family's minimum, checked
+    # against each baseline's window when the suite's cells are expanded.
+    dataset_steps: Int | None = Field(None, ge=1)
+    save_plans: Int | None = Field(None, ge=0)
     rows: list[Row] | None = None
     paper: dict[str, dict[str, PaperValue]] = Field(default_factory=dict)
     paper_source: str = ""
@@ -355,6 +412,27 @@ class Suite(_Strict):
     # Findings written by people (what a defect hunt found, what differs from the paper and
     # why); rendered verbatim under "Notes". Numbers belong in results, not here.
     notes: list[str] = Field(default_factory=list)
+
+    @field_validator("name")
+    @classmethod
+    def _folder_name(cls, name: str) -> str:
+        if len(name) > NAME_MAX or not re.fullmatch(NAME_PATTERN, name):
+            raise ValueError(
+                f"name {short(name)}: allowed are 1-{NAME_MAX} letters, digits and _ . -, not "
+                "starting with a dot (the name is the folder of its results and reports)"
+            )
+        return name
+
+    @field_validator("seeds")
+    @classmethod
+    def _distinct_seeds(cls, seeds: list[int]) -> list[int]:
+        twice = sorted(s for s, n in Counter(seeds).items() if n > 1)
+        if twice:
+            raise ValueError(
+                f"seeds {short(seeds)} list {short(twice)} more than once; allowed: distinct "
+                "seeds (each names one training run)"
+            )
+        return seeds
 
     @field_validator("baselines")
     @classmethod
@@ -372,7 +450,9 @@ class Suite(_Strict):
         known = families.catalogue()
         for env in envs:
             if env not in known:
-                raise ValueError(f"unknown env {env!r}; allowed: {', '.join(known)}")
+                raise ValueError(
+                    f"unknown env {short(env)}; allowed: {', '.join(known)}{suggest(env, known)}"
+                )
         return envs
 
     @field_validator("dataset")
@@ -390,19 +470,40 @@ class Suite(_Strict):
         return fractions
 
     @model_validator(mode="after")
+    def _baselines_fit(self) -> Suite:
+        """Every override value valid for its field, and every planner able to act on every
+        env (BC, which ignores goals, cannot reach a maze's)."""
+        for baseline in self.baselines:
+            problems = baseline.override_problems()
+            if problems:
+                raise ValueError(problems[0])
+        for env in self.envs:
+            family = families.create(families.env_spec(env).family)
+            task = getattr(family, "task", None)
+            for baseline in self.baselines:
+                if not planners.serves(baseline.planner, task):
+                    raise ValueError(
+                        f"baselines[{baseline.label}].planner: {baseline.planner!r} cannot act on "
+                        f"env {env!r} (family {family.name}, a {task}-driven task); allowed "
+                        f"there: {', '.join(planners.for_task(task))}"
+                    )
+        return self
+
+    @model_validator(mode="after")
     def _consistent(self) -> Suite:
         for ref in self.references:
             for env in self.envs:
                 family = families.create(families.env_spec(env).family)
                 if ref not in family.references:
                     raise ValueError(
-                        f"references: {ref!r} is not a reference policy of env {env!r} (family "
-                        f"{family.name}); allowed: {', '.join(family.references)}"
+                        f"references: {short(ref)} is not a reference policy of env {env!r} "
+                        f"(family {family.name}); allowed: {', '.join(family.references)}"
+                        f"{suggest(ref, family.references)}"
                     )
         labels = self.columns()
-        dupes = {x for x in labels if labels.count(x) > 1}
+        dupes = {x for x, n in Counter(labels).items() if n > 1}
         if dupes:
-            raise ValueError(f"duplicate baseline labels {sorted(dupes)}")
+            raise ValueError(f"duplicate baseline labels {short(sorted(dupes))}")
         row_ids = [r.id for r in self.table_rows()]
         # Table 5's metric rows are paper rows too when an `ood` section reads them.
         paper_ids = row_ids + (
@@ -414,63 +515,55 @@ class Suite(_Strict):
         for row in self.rows or []:
             for env in row.envs:
                 if env not in self.envs:
-                    raise ValueError(f"row {row.id!r} names env {env!r}; allowed: {self.envs}")
+                    raise ValueError(
+                        f"row {short(row.id)} names env {short(env)}; allowed: {self.envs}"
+                        f"{suggest(env, self.envs)}"
+                    )
             if row.paper_mean_of_envs and row.id in self.paper:
                 raise ValueError(
-                    f"row {row.id!r} has paper_mean_of_envs, so the paper's values are its envs' "
-                    f"mean; remove paper[{row.id!r}] or the flag"
+                    f"row {short(row.id)} has paper_mean_of_envs, so the paper's values are its "
+                    f"envs' mean; remove paper[{short(row.id)}] or the flag"
                 )
         for row_id, values in self.paper.items():
             if row_id not in paper_ids:
-                raise ValueError(f"paper row {row_id!r} is not a table row; allowed: {paper_ids}")
+                raise ValueError(
+                    f"paper row {short(row_id)} is not a table row; allowed: {paper_ids}"
+                    f"{suggest(row_id, paper_ids)}"
+                )
             for label in values:
-                if label not in labels:
-                    raise ValueError(f"paper[{row_id!r}] names column {label!r}; allowed: {labels}")
+                _known(f"paper[{short(row_id)}] names column", label, labels)
         for fig in self.figures:
             pairs = (fig.closer or []) + (fig.lower or []) + list((fig.groups or {}).values())
             for label in (fig.labels or []) + [x for pair in pairs for x in pair]:
-                if label not in labels:
-                    raise ValueError(
-                        f"figure {fig.kind!r} names column {label!r}; allowed: {labels}"
-                    )
+                _known(f"figure {fig.kind!r} names column", label, labels)
             for name, members in (fig.groups or {}).items():
                 self._check_select_group(name, members, str(fig.field))
         if self.sweep is not None:
-            if self.sweep.baseline not in [b.label for b in self.baselines]:
-                raise ValueError(
-                    f"sweep.baseline {self.sweep.baseline!r}; allowed: "
-                    f"{[b.label for b in self.baselines]}"
-                )
-            if self.sweep.env not in self.envs:
-                raise ValueError(f"sweep.env {self.sweep.env!r}; allowed: {self.envs}")
+            _known("sweep.baseline", self.sweep.baseline, [b.label for b in self.baselines])
+            _known("sweep.env", self.sweep.env, self.envs)
         metrics = self.episode_metrics()
         for claim in self.claims:
             for label in (claim.better, claim.worse):
-                if label not in labels:
-                    raise ValueError(f"claim names column {label!r}; allowed: {labels}")
+                _known("claim names column", label, labels)
             if claim.metric not in metrics:
                 raise ValueError(
-                    f"claim {claim.better} > {claim.worse}: metric {claim.metric!r}; allowed: "
-                    f"{', '.join(metrics)} (episode columns of the suite's env families)"
+                    f"claim {claim.better} > {claim.worse}: metric {short(claim.metric)}; "
+                    f"allowed: {', '.join(metrics)} (episode columns of the suite's env families)"
+                    f"{suggest(claim.metric, metrics)}"
                 )
-            if claim.paper_row is not None and claim.paper_row not in self.paper:
-                raise ValueError(
-                    f"claim {claim.better} > {claim.worse}: paper_row {claim.paper_row!r} is not "
-                    f"a row of `paper:`; allowed: {sorted(self.paper)}"
+            if claim.paper_row is not None:
+                _known(
+                    f"claim {claim.better} > {claim.worse}: paper_row (a row of `paper:`)",
+                    claim.paper_row,
+                    sorted(self.paper),
                 )
             for row_id in claim.rows or []:
-                if row_id not in row_ids:
-                    raise ValueError(
-                        f"claim {claim.better} > {claim.worse}: rows names {row_id!r}, not a "
-                        f"table row; allowed: {row_ids}"
-                    )
+                _known(f"claim {claim.better} > {claim.worse}: rows names", row_id, row_ids)
         for floor in self.floors:
             for row_id in floor.rows:
-                if row_id not in row_ids:
-                    raise ValueError(f"floor names row {row_id!r}; allowed: {row_ids}")
+                _known("floor names row", row_id, row_ids)
             for label in floor.labels + ([floor.above] if floor.above else []):
-                if label not in labels:
-                    raise ValueError(f"floor names column {label!r}; allowed: {labels}")
+                _known("floor names column", label, labels)
         return self
 
     def _check_select_group(self, name: str, members: list[str], field: str) -> None:

@@ -12,26 +12,34 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from hdbench import families
-from hdbench.errors import ConfigError
-from hdbench.planners.config import PlannerConfig
+from hdbench.errors import ConfigError, short, suggest
+from hdbench.planners.config import Float, Int, PlannerConfig, field_problem
 from hdbench.suites.files import format_validation, read_yaml
 
 TIER_NAMES = ("smoke", "cpu", "paper")
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+def _fractions(fractions: list[float] | None) -> list[float] | None:
+    if fractions is not None and not all(0 < f <= 1 for f in fractions):
+        raise ValueError(
+            f"eval_checkpoints {short(fractions)}; allowed: fractions of train_steps in (0, 1]"
+        )
+    return fractions
 
 
 class EvalOverride(_Strict):
     """Fields of `hdbench.families.base.EvalSpec` to override; unset ones are inherited."""
 
     mode: Literal["open", "closed"] | None = None
-    replan_every: int | None = Field(None, ge=1)
-    max_steps: int | None = Field(None, ge=1)
+    replan_every: Int | None = Field(None, ge=1)
+    max_steps: Int | None = Field(None, ge=1)
 
     def values(self) -> dict[str, Any]:
         return self.model_dump(exclude_none=True)
@@ -52,13 +60,15 @@ class FamilyTier(_Strict):
 
     description: str | None = None
     eval: EvalOverride | None = None
-    episodes: int | None = Field(None, ge=1)
-    eval_checkpoints: list[float] | None = Field(None, min_length=1)
-    save_plans: int | None = Field(None, ge=0)
+    episodes: Int | None = Field(None, ge=1)
+    eval_checkpoints: list[Float] | None = Field(None, min_length=1)
+    save_plans: Int | None = Field(None, ge=0)
     planner: dict[str, Any] = Field(default_factory=dict)
     flat: dict[str, Any] = Field(default_factory=dict)
     hierarchical: dict[str, Any] = Field(default_factory=dict)
     groups: dict[str, GroupTier] = Field(default_factory=dict)
+
+    _checkpoints = field_validator("eval_checkpoints")(_fractions)
 
 
 class TierSpec(_Strict):
@@ -66,13 +76,15 @@ class TierSpec(_Strict):
 
     description: str = ""
     dataset_tier: Literal["smoke", "cpu", "paper"]
-    episodes: int = Field(ge=1)
-    eval_checkpoints: list[float] = Field(min_length=1)
-    save_plans: int = Field(0, ge=0)
+    episodes: Int = Field(ge=1)
+    eval_checkpoints: list[Float] = Field(min_length=1)
+    save_plans: Int = Field(0, ge=0)
     planner: dict[str, Any] = Field(default_factory=dict)
     flat: dict[str, Any] = Field(default_factory=dict)
     hierarchical: dict[str, Any] = Field(default_factory=dict)
     families: dict[str, FamilyTier] = Field(default_factory=dict)
+
+    _checkpoints = field_validator("eval_checkpoints")(_fractions)
 
     def for_family(self, family: str, key: str) -> Any:
         """`description`, `episodes`, `eval_checkpoints` or `save_plans` for one family's envs:
@@ -100,7 +112,7 @@ class TierSpec(_Strict):
 
 
 class TierFile(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     smoke: TierSpec
     cpu: TierSpec
@@ -122,8 +134,8 @@ def load_tiers(path: Path) -> TierFile:
         for fam_name, fam in spec.families.items():
             if fam_name not in families.available():
                 raise ConfigError(
-                    f"{path}: {name}.families.{fam_name}: unknown family; allowed: "
-                    f"{', '.join(families.available())}"
+                    f"{path}: {name}.families.{short(fam_name)}: unknown family; allowed: "
+                    f"{', '.join(families.available())}{suggest(fam_name, families.available())}"
                 )
             groups = sorted({e.group for e in catalogue.values() if e.family == fam_name})
             where = f"families.{fam_name}"
@@ -132,16 +144,26 @@ def load_tiers(path: Path) -> TierFile:
             for group, grp in fam.groups.items():
                 if group not in groups:
                     raise ConfigError(
-                        f"{path}: {name}.{where}.groups.{group}: unknown group; allowed: "
-                        f"{', '.join(groups)}"
+                        f"{path}: {name}.{where}.groups.{short(group)}: unknown group; allowed: "
+                        f"{', '.join(groups)}{suggest(group, groups)}"
                     )
                 layers += [(f"{where}.groups.{group}.flat", grp.flat)]
                 layers += [(f"{where}.groups.{group}.hierarchical", grp.hierarchical)]
         for where, values in layers:
-            unknown = sorted(set(values) - set(PlannerConfig.model_fields))
-            if unknown:
-                raise ConfigError(
-                    f"{path}: {name}.{where}: unknown keys {unknown}; allowed: "
-                    f"{', '.join(PlannerConfig.model_fields)}"
-                )
+            _check_layer(path, f"{name}.{where}", values)
     return tiers
+
+
+def _check_layer(path: Path, where: str, values: dict[str, Any]) -> None:
+    """A layer of planner settings: PlannerConfig fields, each with a valid value."""
+    fields = list(PlannerConfig.model_fields)
+    unknown = sorted(set(values) - set(fields))
+    if unknown:
+        raise ConfigError(
+            f"{path}: {where}: unknown keys {short(unknown)}; allowed: {', '.join(fields)}"
+            f"{suggest(unknown[0], fields)}"
+        )
+    for key, value in values.items():
+        problem = field_problem(key, value)
+        if problem is not None:
+            raise ConfigError(f"{path}: {where}.{key}: {problem}")

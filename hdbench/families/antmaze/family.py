@@ -68,6 +68,8 @@ class AntMazeFamily:
         ExtraColumn("plan_calls", "policy calls per episode"),
     )
     scoring = "d4rl-antmaze-v1"
+    # Episodes name a goal to reach (hdbench.planners: the planners that serve such a task).
+    task = "goal"
     scales = (
         ScoreScale(
             "score",

@@ -56,6 +56,8 @@ class KitchenFamily:
         ExtraColumn("plan_calls", "policy calls per episode"),
     )
     scoring = "d4rl-kitchen-v1"
+    # Return with no goal given (hdbench.planners: the planners that serve such a task).
+    task = "reward"
     scales = (
         ScoreScale(
             "score",

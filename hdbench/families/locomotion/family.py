@@ -92,6 +92,8 @@ class LocomotionFamily:
         ExtraColumn("plan_calls", "policy calls per episode"),
     )
     scoring = "d4rl-v1"
+    # Return with no goal given (hdbench.planners: the planners that serve such a task).
+    task = "reward"
     scales = (
         ScoreScale(
             "score",
@@ -136,6 +138,11 @@ class LocomotionFamily:
                     options={"env": env, "level": level},
                 )
         return out
+
+    def min_dataset_steps(self, dataset: str, span: int) -> int:
+        """The fewest generated transitions whose data holds a training window of `span` steps:
+        medium-expert's are split into a medium and an expert half, and each must hold one."""
+        return span * (2 if dataset.endswith("medium-expert") else 1)
 
     def default_eval(self) -> EvalSpec:
         return EvalSpec(mode="closed", replan_every=1)

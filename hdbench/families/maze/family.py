@@ -44,6 +44,8 @@ class MazeFamily:
     # Part of every maze cell's key: bump it when what an episode row holds changes, so stored
     # results scored another way are never mixed with new ones.
     scoring = "d4rl-v1"
+    # Episodes name a goal to reach (hdbench.planners: the planners that serve such a task).
+    task = "goal"
     scales = (
         ScoreScale(
             "score",
@@ -93,6 +95,13 @@ class MazeFamily:
                     digest=spec.digest,
                 )
         return envs
+
+    def min_dataset_steps(self, dataset: str, span: int) -> int:
+        """The fewest generated steps whose data holds a training window of `span` steps: they
+        are split over N_STREAMS long episodes, and each must hold one."""
+        from hdbench.families.maze.datasets import N_STREAMS
+
+        return N_STREAMS * span
 
     def default_eval(self) -> EvalSpec:
         return EvalSpec(mode="open")
