@@ -63,7 +63,7 @@ from tqdm.auto import tqdm
 
 from hdbench import families as family_registry
 from hdbench.data.minari_io import generated_digest
-from hdbench.errors import ConfigError
+from hdbench.errors import ConfigError, suggest
 from hdbench.families.base import (
     DatasetInfo,
     DatasetSpec,
@@ -363,11 +363,17 @@ class Runner:
         """The suite's cells, filtered by `only` (baseline labels), `seeds` and `envs`."""
         cells = expand(self.loaded)
         if self.only:
-            labels = {c.label for c in cells}
-            unknown = [x for x in self.only if x not in labels]
+            # Labels match whatever their case (`--only hd` is HD); a misspelt one gets the
+            # closest label offered.
+            labels = {c.label.casefold(): c.label for c in cells}
+            unknown = [x for x in self.only if x.casefold() not in labels]
             if unknown:
-                raise ConfigError(f"--only {unknown}: no such baseline; allowed: {sorted(labels)}")
-            cells = [c for c in cells if c.label in self.only]
+                raise ConfigError(
+                    f"--only {unknown}: no such baseline; allowed: {sorted(labels.values())}"
+                    f"{suggest(unknown[0], labels.values())}"
+                )
+            wanted = {x.casefold() for x in self.only}
+            cells = [c for c in cells if c.label.casefold() in wanted]
         if self.seeds is not None:
             allowed = sorted(set(self.loaded.suite.seeds))
             unknown_seeds = [x for x in self.seeds if x not in allowed]
