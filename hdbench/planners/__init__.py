@@ -60,6 +60,11 @@ def structure(name: str) -> Structure:
     return _entry(name)[1]
 
 
+def tasks(name: str) -> tuple[Task, ...]:
+    """The tasks planner `name` serves (`goal`: reach the goal an episode names; `reward`)."""
+    return _entry(name)[2]
+
+
 def serves(name: str, task: str | None) -> bool:
     """Whether planner `name` can act on a family whose `task` this is (None: undeclared, any)."""
     return task is None or task in _entry(name)[2]

@@ -20,6 +20,7 @@ from pydantic import (
     TypeAdapter,
     ValidationError,
 )
+from pydantic_core import PydanticCustomError
 
 from hdbench.errors import ConfigError, short
 
@@ -31,7 +32,9 @@ MAX_KERNEL = 63
 def _not_a_bool(value: Any) -> Any:
     # YAML reads yes / no / on / off as booleans, and pydantic would take them as 1 / 0.
     if isinstance(value, bool):
-        raise ValueError("a number, not a boolean (YAML reads yes / no / on / off as true / false)")
+        raise PydanticCustomError(
+            "not_a_number", "a number, not a boolean (YAML reads yes / no / on / off as such)"
+        )
     return value
 
 

@@ -119,6 +119,10 @@ def read_yaml(path: Path) -> dict:
 MAX_MESSAGE = 1200
 
 
+# Errors whose message is our own (it quotes the value where that helps) or has no value.
+_SAYS_WHAT_IT_GOT = ("value_error", "assertion_error", "extra_forbidden", "missing")
+
+
 def _one_line(text: str, n: int = MAX_MESSAGE) -> str:
     text = " ".join(text.split())
     return text if len(text) <= n else f"{text[: n - 3]}..."
@@ -141,10 +145,8 @@ def format_validation(err: ValidationError, path: Path, model: type[BaseModel]) 
             msg = "unknown key"
             if len(e["loc"]) == 1:
                 msg += suggest(e["loc"][0], model.model_fields)
-        elif e["type"] in ("literal_error", "enum") or (
-            "input" in e and e["type"].endswith(("_type", "_parsing", "finite_number"))
-        ):
-            msg = f"{msg} (got {short(e.get('input'))})"
+        elif "input" in e and e["type"] not in _SAYS_WHAT_IT_GOT:
+            msg = f"{msg} (got {short(e['input'])})"
         line = f"{path}: {loc}: {msg}" if loc else f"{path}: {msg}"
         lines.append(_one_line(line))
     if any(e["type"] == "extra_forbidden" and len(e["loc"]) == 1 for e in errors):

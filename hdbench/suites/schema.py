@@ -429,7 +429,7 @@ class Suite(_Strict):
         twice = sorted(s for s, n in Counter(seeds).items() if n > 1)
         if twice:
             raise ValueError(
-                f"seeds {short(seeds)} list {short(twice)} more than once; allowed: distinct "
+                f"{short(seeds)} lists {short(twice)[1:-1]} more than once; allowed: distinct "
                 "seeds (each names one training run)"
             )
         return seeds
@@ -481,11 +481,13 @@ class Suite(_Strict):
             family = families.create(families.env_spec(env).family)
             task = getattr(family, "task", None)
             for baseline in self.baselines:
-                if not planners.serves(baseline.planner, task):
+                name = baseline.planner
+                if not planners.serves(name, task):
                     raise ValueError(
-                        f"baselines[{baseline.label}].planner: {baseline.planner!r} cannot act on "
-                        f"env {env!r} (family {family.name}, a {task}-driven task); allowed "
-                        f"there: {', '.join(planners.for_task(task))}"
+                        f"baselines[{baseline.label}].planner: {name!r} cannot act on env "
+                        f"{env!r} (family {family.name} sets {task!r} tasks; {name!r} serves "
+                        f"{' and '.join(planners.tasks(name))} ones); allowed there: "
+                        f"{', '.join(planners.for_task(task))}"
                     )
         return self
 
