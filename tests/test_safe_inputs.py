@@ -244,6 +244,12 @@ def test_the_committed_tiers_file_keeps_its_aliases():
         ("references: [expret]\n", "", "", ["references", "did you mean 'expert'?"]),
         ("claims: [{better: D, worse: Df}]\n", "", "", ["'Df'", "did you mean 'D'?"]),
         ("episodez: 3\n", "", "", ["episodez", "did you mean 'episodes'?"]),
+        (
+            "eval: {replan_evry: 2}\n",
+            "",
+            "",
+            ["eval.replan_evry: unknown key; allowed: mode", "did you mean 'replan_every'?"],
+        ),
     ],
 )
 def test_misspelt_names_get_the_closest_one_offered(

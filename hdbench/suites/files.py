@@ -8,7 +8,9 @@ so a huge value never turns into a huge message.
 
 from __future__ import annotations
 
+import typing
 from pathlib import Path
+from typing import Any
 
 import yaml
 from pydantic import BaseModel, ValidationError
@@ -133,6 +135,35 @@ def _loc(parts: tuple) -> str:
     return ".".join(str(p) if isinstance(p, int) else short(str(p), 40).strip("'\"") for p in parts)
 
 
+def _model_at(model: type[BaseModel], loc: tuple) -> type[BaseModel] | None:
+    """The model whose keys sit at `loc` inside `model` (list indices and mapping keys are
+    stepped over), or None where the path leaves models."""
+    current: type[BaseModel] | None = model
+    mapping_key = False  # the next part is a key of a mapping of models, not a field
+    for part in loc:
+        if isinstance(part, int) or mapping_key:
+            mapping_key = False
+            continue
+        field = current.model_fields.get(str(part)) if current is not None else None
+        if field is None:
+            return None
+        mapping_key = "dict[" in str(field.annotation)
+        current = _inner_model(field.annotation)
+    return current
+
+
+def _inner_model(annotation: Any) -> Any:
+    """The model inside an annotation such as `list[Baseline]`, `dict[str, FamilyTier]` or
+    `EvalOverride | None`, else None."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _inner_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
 def format_validation(err: ValidationError, path: Path, model: type[BaseModel]) -> str:
     """One line per error: `file: key.path: message`; an unknown top-level key lists the
     allowed ones of `model` (and the closest one to it)."""
@@ -142,9 +173,12 @@ def format_validation(err: ValidationError, path: Path, model: type[BaseModel]) 
         loc = _loc(e["loc"])
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
+            owner = _model_at(model, e["loc"][:-1])
             msg = "unknown key"
-            if len(e["loc"]) == 1:
-                msg += suggest(e["loc"][0], model.model_fields)
+            if owner is not None and len(e["loc"]) > 1:
+                msg += f"; allowed: {', '.join(owner.model_fields)}"
+            if owner is not None:
+                msg += suggest(e["loc"][-1], owner.model_fields)
         elif "input" in e and e["type"] not in _SAYS_WHAT_IT_GOT:
             msg = f"{msg} (got {short(e['input'])})"
         line = f"{path}: {loc}: {msg}" if loc else f"{path}: {msg}"
