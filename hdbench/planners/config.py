@@ -151,13 +151,13 @@ def validate_config(config: PlannerConfig, hierarchical: bool) -> None:
         bad = [list(t) for t in tracked if not (0 <= t[0] <= 1 and t[1] >= 1)]
         if bad or len(set(tracked)) != len(tracked):
             raise ConfigError(
-                f"key ema_tracked: {[list(t) for t in tracked]}; allowed: distinct [decay, every] "
-                "pairs with 0 <= decay <= 1 and every >= 1"
+                f"key ema_tracked: {short([list(t) for t in tracked])}; allowed: distinct "
+                "[decay, every] pairs with 0 <= decay <= 1 and every >= 1"
             )
         if (float(config.ema_decay), int(config.ema_every)) not in tracked:
             raise ConfigError(
                 f"keys ema_decay / ema_every: [{config.ema_decay}, {config.ema_every}] is not "
-                f"among ema_tracked {[list(t) for t in tracked]}; allowed: one of those pairs"
+                f"among ema_tracked {short([list(t) for t in tracked])}; allowed: one of them"
             )
     if config.n_samples < 1:
         raise ConfigError(f"key n_samples: {config.n_samples}; allowed: integers >= 1")

@@ -267,7 +267,7 @@ class Figure(_Strict):
         if (self.groups is not None) != (self.kind == "select"):
             raise ValueError(
                 "`groups` is the key of select figures (group name -> candidate baselines), "
-                f"and they need it; got kind {self.kind!r} with groups {self.groups!r}"
+                f"and they need it; got kind {self.kind!r} with groups {short(self.groups)}"
             )
         return self
 
@@ -573,19 +573,19 @@ class Suite(_Strict):
         each sets to a value of its own."""
         by_label = {b.label: b for b in self.baselines}
         if not members or any(m not in by_label for m in members):
-            raise ValueError(f"select group {name!r}: {members} must name baselines")
+            raise ValueError(f"select group {short(name)}: {short(members)} must name baselines")
         chosen = [by_label[m] for m in members]
         rest = [({k: v for k, v in b.overrides.items() if k != field}, b.planner) for b in chosen]
         values = [b.overrides.get(field) for b in chosen]
         if any(r != rest[0] for r in rest) or any(b.eval != chosen[0].eval for b in chosen):
             raise ValueError(
-                f"select group {name!r}: its baselines must differ only in {field!r} (same "
+                f"select group {short(name)}: its baselines must differ only in {field!r} (same "
                 "planner, other overrides and eval)"
             )
         if None in values or len({repr(v) for v in values}) < len(values):
             raise ValueError(
-                f"select group {name!r}: every baseline sets its own {field!r} override "
-                f"(got {dict(zip(members, values, strict=True))})"
+                f"select group {short(name)}: every baseline sets its own {field!r} override "
+                f"(got {short(dict(zip(members, values, strict=True)))})"
             )
 
     def episode_metrics(self) -> list[str]:
