@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from hdbench.machine import describe
+from hdbench.paths import contained
 
 # Columns every episode row has; the env family adds its own (e.g. mazes' `reached`).
 EPISODE_COLUMNS = [
@@ -54,6 +55,13 @@ SWEEP_TRIALS_FILE = "trials.csv"
 SWEEP_CURVES_FILE = "trial_curves.csv"
 
 
+def _keyed(root: Path, folder: str, key: str, suffix: str = "") -> Path:
+    # Keys come from records on disk and from callers: one holding `/` or `..` must not reach
+    # past its folder (remove_cell deletes what this returns).
+    path = contained(root / folder, key, what="cell key", flat=True)
+    return path.with_name(path.name + suffix)
+
+
 def _atomic_write(path: Path, text: str) -> None:
     # Write then rename, so a killed process never leaves a half-written record behind.
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -72,14 +80,17 @@ class ResultStore:
         self.root = Path(root)
 
     def _cell_path(self, key: str) -> Path:
-        return self.root / "cells" / f"{key}.json"
+        return _keyed(self.root, "cells", key, ".json")
 
     def _episodes_path(self, key: str) -> Path:
-        return self.root / "episodes" / f"{key}.csv"
+        return _keyed(self.root, "episodes", key, ".csv")
+
+    def _plans_dir(self, key: str) -> Path:
+        return _keyed(self.root, "plans", key)
 
     def lock_path(self, key: str) -> Path:
         """The file a process locks while it computes cell `key` (its parent folder exists)."""
-        path = self.root / ".locks" / f"{key}.lock"
+        path = _keyed(self.root, ".locks", key, ".lock")
         path.parent.mkdir(parents=True, exist_ok=True)
         return path
 
@@ -173,9 +184,9 @@ class ResultStore:
             ordered = [c for c in EPISODE_COLUMNS if c in episodes.columns]
             episodes = episodes[ordered + [c for c in episodes.columns if c not in ordered]]
             _atomic_write(self._episodes_path(new), episodes.to_csv(index=False))
-        old_plans = self.root / "plans" / old
+        old_plans = self._plans_dir(old)
         if old_plans.is_dir():
-            old_plans.rename(self.root / "plans" / new)
+            old_plans.rename(self._plans_dir(new))
         if new != old and self._value_errors_path(old).is_file():
             self._value_errors_path(old).rename(self._value_errors_path(new))
         self.write_record({**record, **updates, "key": new})
@@ -190,10 +201,10 @@ class ResultStore:
         self._cell_path(key).unlink(missing_ok=True)
         self._episodes_path(key).unlink(missing_ok=True)
         self._value_errors_path(key).unlink(missing_ok=True)
-        shutil.rmtree(self.root / "plans" / key, ignore_errors=True)
+        shutil.rmtree(self._plans_dir(key), ignore_errors=True)
 
     def _value_errors_path(self, key: str) -> Path:
-        return self.root / "value_errors" / f"{key}.csv"
+        return _keyed(self.root, "value_errors", key, ".csv")
 
     def save_value_errors(
         self, key: str, errors: dict[str, tuple[np.ndarray, np.ndarray]]
@@ -224,7 +235,7 @@ class ResultStore:
         self, key: str, updates: int, starts: np.ndarray, goals: np.ndarray, plans: np.ndarray
     ) -> Path:
         """starts (N, obs_dim), goals (N, goal_dim), plans (N, L, obs_dim) -> one .npz file."""
-        path = self.root / "plans" / key / f"{updates}.npz"
+        path = self._plans_dir(key) / f"{int(updates)}.npz"
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")
         try:
@@ -316,7 +327,7 @@ def load_episodes(root: Path) -> pd.DataFrame:
 def load_plans(root: Path, key: str) -> dict[int, dict[str, np.ndarray]]:
     """Saved plans of one cell: updates -> {starts, goals, plans}."""
     out = {}
-    for path in sorted((Path(root) / "plans" / key).glob("*.npz")):
+    for path in sorted(_keyed(Path(root), "plans", key).glob("*.npz")):
         with np.load(path) as z:
             out[int(path.stem)] = {k: z[k] for k in z.files}
     return out

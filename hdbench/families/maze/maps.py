@@ -152,6 +152,13 @@ class MazeSpec:
     optimal_paths: int = 0
 
     def __post_init__(self) -> None:
+        # Checked here as well as by parse_maze: a spec built in code also names env ids,
+        # dataset ids and the dataset's folder under Minari's, which `..` would climb out of.
+        if not _NAME.match(self.name):
+            raise ConfigError(
+                f"maze name {self.name!r}: lowercase letters, digits and '_', starting with a "
+                "letter (it names env ids, dataset ids and folders)"
+            )
         if not self.goal_cells:
             object.__setattr__(self, "goal_cells", (self.goal_cell,))
         if not self.title:
