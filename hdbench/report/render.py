@@ -16,7 +16,7 @@ import pandas as pd
 
 from hdbench import families
 from hdbench.families.base import DEFAULT_SCALES, ScoreScale
-from hdbench.paths import project_root
+from hdbench.paths import contained, project_root, suite_folder
 from hdbench.report import claims as claims_mod
 from hdbench.report import coverage as coverage_mod
 from hdbench.report import floors as floors_mod
@@ -26,6 +26,7 @@ from hdbench.report import plan_stats, plots, tables
 from hdbench.report import selection as selection_mod
 from hdbench.report import sweep as sweep_mod
 from hdbench.report import time_to_score as tts
+from hdbench.report.staging import staged
 from hdbench.results import load_cells, load_episodes
 from hdbench.suites import Cell, LoadedSuite, load_suite, resolve_config
 
@@ -461,17 +462,20 @@ def _other_metrics(loaded: LoadedSuite) -> str:
 def render_report(
     suite: str | Path, results_dir: Path | None = None, out_dir: Path | None = None
 ) -> Path:
-    """Render the report of a suite; returns the README's path."""
+    """Render the report of a suite; returns the README's path. The folder is replaced whole
+    (`hdbench.report.staging`): files of an earlier render that this one does not write go (a
+    plan figure of a cell no longer current, say), files a person put there stay."""
     # A real Minari dataset not on this machine leaves its rows without numbers, not the report.
     loaded = load_suite(suite, missing_data_ok=True)
-    root = project_root()
-    results_dir = Path(results_dir or root / "results" / loaded.name)
-    out_dir = Path(out_dir or root / "reports" / loaded.name)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    # Figures and extra tables of an earlier render (a plan figure of a cell no longer current,
-    # say) must not outlive it: this render writes every one it still has.
-    for old in [*out_dir.glob("*.png"), *out_dir.glob("table_*.csv")]:
-        old.unlink()
+    results_dir = Path(results_dir or suite_folder("results", loaded.name))
+    out_dir = Path(out_dir or suite_folder("reports", loaded.name))
+    with staged(out_dir) as stage:
+        _render(loaded, results_dir, stage)
+    return out_dir / "README.md"
+
+
+def _render(loaded: LoadedSuite, results_dir: Path, out_dir: Path) -> None:
+    """Write the report's files into `out_dir`, a fresh folder."""
     sel = tables.select(loaded, load_cells(results_dir), load_episodes(results_dir))
 
     scales = score_scales(loaded)
@@ -501,7 +505,8 @@ def render_report(
             if p:
                 figures.append(("Score along the training budget", p))
         elif spec.kind == "param":
-            p = plots.param_figure(loaded, spec, sel, out_dir / f"{spec.field}.png")
+            where = contained(out_dir, f"{spec.field}.png", what="figure field", flat=True)
+            p = plots.param_figure(loaded, spec, sel, where)
             if p:
                 figures.append((f"Score against {spec.field}", p))
         elif spec.kind == "plans":
@@ -715,6 +720,4 @@ def render_report(
         + (", `time_to_score.csv`" if tts_lines else "")
     )
     lines += [f"Files: {files}, figures as PNG.", ""]
-    readme = out_dir / "README.md"
-    readme.write_text("\n".join(lines))
-    return readme
+    (out_dir / "README.md").write_text("\n".join(lines))
