@@ -74,7 +74,7 @@ from hdbench.families.base import (
 from hdbench.machine import describe, machine_info
 from hdbench.models.precision import NATIVE_BF16_FLAGS, native_bf16
 from hdbench.models.trainer import snapshot_steps
-from hdbench.paths import project_root
+from hdbench.paths import project_root, suite_folder
 from hdbench.planners.config import PlannerConfig
 from hdbench.planners.interfaces import Policy
 from hdbench.results import EPISODE_COLUMNS, ResultStore, load_cell_records
@@ -170,7 +170,7 @@ class RunSummary:
 
 
 def default_results_dir(suite_name: str, root: Path | None = None) -> Path:
-    return (root or project_root()) / "results" / suite_name
+    return suite_folder("results", suite_name, root)
 
 
 # Seconds between saves of a closed-loop evaluation's progress (EvalCheckpoint).
@@ -480,6 +480,10 @@ class Runner:
             lock.acquire()
         try:
             record = self.store.record(cell.key)
+            if record is not None and record.get("status") == "running":
+                # Its holder died after this run began (the lock is ours now): close the MLflow
+                # run it left RUNNING before this one opens another.
+                self._close_dead_runs()
             settled = self._settled(record, seen)
             if settled == "concurrent":
                 self.echo(f"{self._name(cell)}: finished by another process meanwhile; not redone")
@@ -964,6 +968,7 @@ class Runner:
         self._check_precision(cell, planner)
         if self.force:
             self._restart_models(keys)
+        self._check_snapshots(cell, planner, keys)
         episodes = self.family(cell.family).episodes(info)
         t0 = time.perf_counter()
         # Snapshots at every evaluation step, so the budget curve reloads exactly those weights.
@@ -986,6 +991,20 @@ class Runner:
             loss = numbers.get("final_loss")
             if loss is not None and not math.isfinite(float(loss)):
                 raise CellFailed(f"component {comp!r} ended training with loss {loss}")
+
+    def _check_snapshots(self, cell: Cell, planner: Any, keys: Mapping[str, str]) -> None:
+        """ConfigError before any component trains when a shared model folder, trained past
+        this cell's budget or evaluation steps by another run, lacks a snapshot it needs."""
+        components = getattr(planner, "components", None)
+        if not isinstance(components, Mapping):
+            return
+        for name, component in components.items():
+            check = getattr(component, "snapshot_problem", None)
+            if check is None or name not in keys:
+                continue
+            problem = check(self.model_root / keys[name], cell.eval_steps)
+            if problem:
+                raise ConfigError(problem)
 
     def _check_precision(self, cell: Cell, planner: Any) -> None:
         """CellFailed, before any training, for a bf16 recipe on a CPU without native bf16:
@@ -1046,6 +1065,12 @@ class Runner:
             df[k] = v
         df = df[EPISODE_COLUMNS + [c for c in df.columns if c not in EPISODE_COLUMNS]]
         mean, se = mean_se(df["score"])
+        # Said as it lands, so a long run shows its scores without waiting for the report.
+        when = f" at {updates:,} updates" if cell.kind == "planner" else ""
+        self.echo(
+            f"{cell.label} / {cell.env} / seed {cell.seed}{when}: score {mean:.1f} ± {se:.1f} "
+            f"({len(df)} episodes)"
+        )
         run.log_metric("score_mean", mean, updates)
         run.log_metric("score_se", se, updates)
         run.log_metric("return_mean", mean_se(df["return"])[0], updates)

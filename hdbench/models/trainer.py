@@ -7,16 +7,28 @@ Layout under `ckpt_dir`:
   ema-<tag>_<step>.pt  the same for each average of `ema_tracked` when several are kept
                      (tag `<decay>x<every>`, e.g. ema-0.995x10_00008000.pt)
   extra.pt           whatever the caller must keep beside the weights (normalisers, config)
+  <file>.sha256      beside each of them: the sha256 of its bytes (`load_checkpoint` checks it)
 All are plain tensors and containers, loadable with `torch.load(weights_only=True)`. Every file is
 written atomically (a temporary name in the same folder, flushed, then renamed), so a process
 killed at any point leaves each file either whole or absent, never truncated; a temporary left by
 a killed process is removed when training in that folder starts again. Two processes must not
 train one folder at once: the runner holds a file lock per folder while it trains.
+
+Digests. A snapshot is written once, so its digest always holds: changed or truncated bytes
+raise CheckpointError. `latest.pt` and `extra.pt` are replaced as training goes on, also by
+writers that keep no digest (an older hdbench still running): their digest records the file's
+modification time and is checked only while it is unchanged (bit rot, a copy that kept times),
+a file replaced since getting a digest anew. A file without a digest (written before digests)
+loads as before and gets its digest then.
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
+import json
 import os
+import re
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -27,6 +39,7 @@ import torch
 from torch import nn
 from tqdm.auto import tqdm
 
+from hdbench.errors import HdbenchError
 from hdbench.models.ema import EMA
 
 
@@ -69,27 +82,109 @@ class NonFiniteLossError(RuntimeError):
     """Training produced a NaN or infinite loss."""
 
 
+class CheckpointError(HdbenchError):
+    """A checkpoint file whose bytes are not the ones written, or that cannot be read."""
+
+
 _TMP_MARK = ".tmp"
+_DIGEST_SUFFIX = ".sha256"
+# EMA snapshots (`snapshot_path`): written once, never replaced.
+_SNAPSHOT = re.compile(r"ema(-.+)?_\d+\.pt$")
 
 
-def _atomic_save(obj: dict, path: Path) -> None:
-    """torch.save to a temporary beside `path`, flushed to disk, then renamed over `path`."""
-    path = Path(path)
+def digest_path(path: Path) -> Path:
+    """The digest kept beside checkpoint file `path`."""
+    return Path(path).with_name(Path(path).name + _DIGEST_SUFFIX)
+
+
+def _write_atomic(
+    path: Path, data: bytes, before_rename: Callable[[Path], None] | None = None
+) -> None:
+    """`data` to a temporary beside `path`, flushed to disk, then renamed over `path`."""
     tmp = path.with_name(f"{path.name}{_TMP_MARK}{os.getpid()}")
     try:
         with open(tmp, "wb") as f:
-            torch.save(obj, f)
+            f.write(data)
             f.flush()
             os.fsync(f.fileno())
+        if before_rename is not None:
+            before_rename(tmp)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
 
 
+def _write_digest(path: Path, sha256: str, stat: os.stat_result) -> None:
+    record = {"sha256": sha256, "size": stat.st_size, "mtime_ns": stat.st_mtime_ns}
+    _write_atomic(digest_path(path), (json.dumps(record) + "\n").encode())
+
+
+def _atomic_save(obj: dict, path: Path) -> None:
+    """torch.save to a temporary beside `path`, flushed to disk, its digest written, then renamed
+    over `path` (a kill before the rename leaves a digest of another modification time)."""
+    path = Path(path)
+    buffer = io.BytesIO()
+    torch.save(obj, buffer)
+    data = buffer.getvalue()
+    sha256 = hashlib.sha256(data).hexdigest()
+    _write_atomic(path, data, lambda tmp: _write_digest(path, sha256, os.stat(tmp)))
+
+
+def _recorded_digest(path: Path, stat: os.stat_result) -> dict | None:
+    """The digest record that holds for this file (see the module's Digests), else None."""
+    try:
+        record = json.loads(digest_path(path).read_text())
+        written_once = _SNAPSHOT.match(path.name) is not None
+        if not isinstance(record["sha256"], str):
+            return None
+        return record if written_once or record["mtime_ns"] == stat.st_mtime_ns else None
+    except (OSError, ValueError, KeyError, TypeError):
+        return None  # no digest, or one damaged itself: the file is checked by loading it
+
+
+def _remedy(path: Path) -> str:
+    return (
+        f"delete its folder {path.parent} and rerun to train that model again from update 0, "
+        "or rerun with --force (retrains the models of every cell it runs)"
+    )
+
+
+def load_checkpoint(path: Path) -> dict:
+    """`torch.load(path, weights_only=True)`, its bytes checked against their digest first;
+    CheckpointError naming the file and the remedy when they differ or do not load. A file
+    without a digest of its own gets one once it loads."""
+    path = Path(path)
+    stat = os.stat(path)
+    data = path.read_bytes()
+    actual = hashlib.sha256(data).hexdigest()
+    recorded = _recorded_digest(path, stat)
+    if recorded is not None and recorded["sha256"] != actual:
+        size = int(recorded.get("size", 0))
+        short = " (truncated?)" if len(data) < size else ""
+        raise CheckpointError(
+            f"{path}: checkpoint changed since it was saved: {len(data):,} bytes{short} with "
+            f"sha256 {actual[:12]}..., written as {size:,} bytes with "
+            f"{recorded['sha256'][:12]}...; " + _remedy(path)
+        )
+    try:
+        obj = torch.load(io.BytesIO(data), weights_only=True)
+    except Exception as err:  # noqa: BLE001 - any unreadable file is the same problem
+        raise CheckpointError(
+            f"{path}: cannot be read as a checkpoint ({type(err).__name__}: "
+            f"{str(err).splitlines()[0] if str(err) else 'truncated?'}); " + _remedy(path)
+        ) from None
+    if recorded is None:
+        try:
+            _write_digest(path, actual, stat)
+        except OSError:
+            pass  # a read-only model store still loads
+    return obj
+
+
 def _remove_stale_temporaries(ckpt_dir: Path) -> None:
     # Left by a process killed inside _atomic_save (`*.tmp`: by hdbench before it named them by
     # pid); the caller holds the folder's lock, so no live writer owns them.
-    for pattern in (f"*.pt{_TMP_MARK}*", f"*{_TMP_MARK}"):
+    for pattern in (f"*.pt{_TMP_MARK}*", f"*{_TMP_MARK}", f"*{_DIGEST_SUFFIX}{_TMP_MARK}*"):
         for tmp in Path(ckpt_dir).glob(pattern):
             tmp.unlink(missing_ok=True)
 
@@ -129,7 +224,7 @@ def load_snapshot(
     path = snapshot_path(ckpt_dir, step, tag)
     if not path.exists():
         raise FileNotFoundError(f"no {what} snapshot for step {step} in {ckpt_dir}")
-    return torch.load(path, weights_only=True), step
+    return load_checkpoint(path), step
 
 
 def stored_report(ckpt_dir: Path) -> dict[str, float | None]:
@@ -139,7 +234,7 @@ def stored_report(ckpt_dir: Path) -> dict[str, float | None]:
     path = Path(ckpt_dir) / "latest.pt"
     if not path.exists():
         return {"step": float("nan"), "sec_per_100_updates": float("nan"), "final_loss": None}
-    state = torch.load(path, weights_only=True)
+    state = load_checkpoint(path)
     steps, seconds = state.get("timed_steps", 0), state.get("timed_seconds", 0.0)
     return {
         "step": float(state["step"]),
@@ -153,7 +248,7 @@ def completed_steps(ckpt_dir: Path) -> int:
     path = Path(ckpt_dir) / "latest.pt"
     if not path.exists():
         return 0
-    return int(torch.load(path, weights_only=True)["step"])
+    return int(load_checkpoint(path)["step"])
 
 
 class Trainer:
@@ -225,7 +320,7 @@ class Trainer:
         path = self.ckpt_dir / "latest.pt"
         if not path.exists():
             return 0
-        state = torch.load(path, weights_only=True)
+        state = load_checkpoint(path)
         self.module.load_state_dict(state["model"])
         # Resume points written before several averages were kept hold one, as "ema".
         saved = state.get("averages") or {"None": state["ema"]}

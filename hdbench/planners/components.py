@@ -12,6 +12,7 @@ import hashlib
 import json
 import math
 import os
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -28,8 +29,10 @@ from hdbench.models.trainer import (
     TrainSettings,
     completed_steps,
     extra_path,
+    load_checkpoint,
     load_snapshot,
     snapshot_path,
+    snapshot_steps,
     stored_report,
 )
 from hdbench.models.unet import TemporalUnet
@@ -262,6 +265,34 @@ class Component:
         if completed_steps(ckpt_dir) < s.train.steps:
             return True
         return bool(s.value_steps) and completed_steps(ckpt_dir / "value") < s.value_steps
+
+    def snapshot_problem(self, ckpt_dir: Path, steps: Iterable[int] = ()) -> str:
+        """Why `ckpt_dir` cannot give this component's weights at its budget and at `steps`
+        ('' when it can). A folder shared across budgets keeps the snapshots its runs wrote
+        (checkpoint_every multiples, their evaluation steps); training only goes forward, so a
+        step it already passed without writing one never gets it."""
+        s, ckpt_dir = self.spec, Path(ckpt_dir)
+        tag = s.train.ema_tag
+        wanted = {int(x) for x in steps if int(x) <= s.train.steps} | {s.train.steps}
+        folders = [(ckpt_dir, "", sorted(wanted))]
+        if s.value_steps:
+            folders.append((ckpt_dir / "value", "J's ", [s.value_steps]))
+        for folder, what, needed in folders:
+            done = completed_steps(folder)
+            missing = [
+                x for x in needed if x <= done and not snapshot_path(folder, x, tag).is_file()
+            ]
+            if missing:
+                held = snapshot_steps(folder, tag)
+                return (
+                    f"{self.name}: {what}model folder {folder} was trained to {done:,} updates "
+                    "by a run with another budget or evaluation steps and holds snapshots at "
+                    f"updates {held or 'none'}, not at "
+                    f"{missing} (this cell's budget {s.train.steps:,} and evaluation steps). "
+                    "Either ask for a budget and evaluation checkpoints among those, or rerun "
+                    "with --force to retrain the folder from update 0"
+                )
+        return ""
 
     def fit(
         self,
@@ -515,7 +546,7 @@ class Component:
     def _load_diffusion(self, ckpt_dir: Path, step: int | None) -> int:
         state, step = load_snapshot(ckpt_dir, step, self.spec.train.ema_tag)
         self.diffusion.load_state_dict(state)
-        extra = torch.load(extra_path(ckpt_dir), weights_only=True)
+        extra = load_checkpoint(extra_path(ckpt_dir))
         self.normalizer = Normalizer.from_state_dict(extra["normalizer"])
         self.diffusion.eval()
         self.step = step
@@ -527,7 +558,7 @@ class Component:
         state, _ = load_snapshot(value_dir, self.spec.value_steps, self.spec.train.ema_tag)
         self.value_net.load_state_dict(state)
         self.value_net.eval()
-        scale = torch.load(extra_path(value_dir), weights_only=True)["value_scale"]
+        scale = load_checkpoint(extra_path(value_dir))["value_scale"]
         self.value_scale = (float(scale[0]), float(scale[1]))
 
     def checkpoint_files(self, ckpt_dir: Path, step: int) -> list[Path]:
