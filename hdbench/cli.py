@@ -295,6 +295,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         tracker=tracker,
         parallel_components=args.parallel_levels,
         slow_bf16=args.slow_bf16,
+        progress=not args.no_progress,
     )
     summary = _executor(args).run(runner)
     print(f"{loaded.name}: {summary}; results in {runner.store.root}")
@@ -338,26 +339,76 @@ def _cmd_report(args: argparse.Namespace) -> int:
         readme = wallclock.render(results_root=root, out_dir=args.out)
         name = wallclock.NAME
     else:
-        from hdbench.report.render import render_report
         from hdbench.suites import load_suite
 
-        readme = render_report(args.suite, results_dir=args.results_dir, out_dir=args.out)
-        name = load_suite(args.suite, missing_data_ok=True).name
+        loaded = load_suite(args.suite, missing_data_ok=True)
+        name = loaded.name
+        nothing = _nothing_to_report(loaded, args.results_dir)
+        if nothing:
+            print(f"hdbench: error: {nothing}", file=sys.stderr)
+            return 2
+        from hdbench.report.render import render_report
+
+        readme = render_report(loaded.path, results_dir=args.results_dir, out_dir=args.out)
     print(f"report: {readme}")
     if not args.no_mlflow:
-        _log_report(readme, name)
+        _log_report(readme, name, args.results_dir)
+    if args.out is None:  # a report elsewhere (--out) is not one of reports/'s
+        _write_report_index()
     return 0
 
 
-def _log_report(readme: Path, suite: str) -> None:
-    """The rendered report (tables, figures) as artifacts of a `report` run in the suite's
-    experiment, so the MLflow UI shows the plots beside the runs."""
+def _cmd_report_or_index(args: argparse.Namespace) -> int:
+    """`hdbench report --index` rewrites only reports/README.md; otherwise one suite's report."""
+    if args.index != (args.suite is None):
+        print("hdbench: error: report takes a suite, or --index alone", file=sys.stderr)
+        return 2
+    if args.index:
+        _write_report_index()
+        return 0
+    return _cmd_report(args)
+
+
+def _write_report_index() -> None:
+    from hdbench.report.index import write_index
+
+    print(f"index: {write_index()}")
+
+
+def _nothing_to_report(loaded, results_dir: Path | None) -> str:
+    """Why a report of `loaded` would be empty ('' when it would not): no finished cell of the
+    suite in its results, and no missing real dataset for the report to name instead."""
+    from hdbench.paths import suite_folder
+    from hdbench.results import load_cells
+
+    if loaded.missing_data:
+        return ""  # the report says which Minari datasets to download
+    root = results_dir or suite_folder("results", loaded.name)
+    cells = load_cells(root)
+    if "status" in cells and (cells["status"] == "finished").any():
+        return ""
+    return (
+        f"{loaded.path}: no finished cells in {root}, so there is nothing to report; run it "
+        f"first (`hdbench run {loaded.name}`), or `hdbench results status {loaded.name}` to "
+        "see where each cell stands"
+    )
+
+
+def _log_report(readme: Path, suite: str, results_dir: Path | None = None) -> None:
+    """The rendered report (tables, figures) as artifacts of the suite's one `report` run, so
+    the MLflow UI shows the plots beside the runs; runs that killed processes left RUNNING are
+    closed first (FINISHED where `results_dir`, default results/<suite>, holds their result)."""
+    from hdbench.paths import suite_folder
+    from hdbench.results import load_cell_records
     from hdbench.tracking import Tracker
 
-    tracker = Tracker()
-    run = tracker.start_run(suite, run_name="report", tags={"hdbench.role": "report"})
-    run.log_artifact(readme.parent, "report")
-    run.end("FINISHED")
+    records = load_cell_records(results_dir or suite_folder("results", suite))
+    finished = {
+        str(r["mlflow_run_id"])
+        for r in records
+        if r.get("status") == "finished" and r.get("mlflow_run_id")
+    }
+    Tracker().log_report(suite, readme.parent, finished)
 
 
 def _cmd_ui(args: argparse.Namespace) -> int:
@@ -457,62 +508,28 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    import time
-
-    from hdbench.report.render import render_report
-    from hdbench.runner import Runner
     from hdbench.suites import load_suite
-    from hdbench.tracking import Tracker
 
-    t0 = time.perf_counter()
     loaded = load_suite("demo")
-    _set_threads(args.threads)
-    tracker = Tracker(enabled=not args.no_mlflow)
-    summary = Runner(
-        loaded, force=args.force, reeval=args.reeval, tracker=tracker, slow_bf16=args.slow_bf16
-    ).run()
-    readme = render_report(loaded.path)
-    if tracker.enabled:
-        _log_report(readme, loaded.name)
-    print(f"demo: {summary} in {time.perf_counter() - t0:.0f} s")
-    print(_demo_summary(readme.parent))
-    print(f"report: {readme}")
-    if tracker.enabled:
-        print(f"MLflow store: {tracker.uri}; browse it with `make ui` (http://127.0.0.1:5000)")
-    print(_demo_summary(readme.parent.parent / "table1_maze2d", committed=True))
-    return 1 if summary.failed else 0
+    from hdbench.demo import run_demo
 
-
-def _demo_summary(report_dir: Path, committed: bool = False) -> str:
-    """The rendered table and claims of a report, as plain lines (from its CSVs)."""
-    import pandas as pd
-
-    table_csv, claims_csv = report_dir / "table.csv", report_dir / "claims.csv"
-    if not table_csv.is_file():
-        return f"(no rendered table in {report_dir})"
-    table = pd.read_csv(table_csv)
-    head = (
-        f"committed {report_dir.name} (reports/{report_dir.name}/README.md)"
-        if committed
-        else ("this run")
+    flags = [
+        flag
+        for flag, on in (
+            ("--force", args.force),
+            ("--reeval", args.reeval),
+            ("--no-mlflow", args.no_mlflow),
+            ("--slow-bf16", args.slow_bf16),
+        )
+        if on
+    ]
+    return run_demo(
+        loaded,
+        flags=flags,
+        force=args.force,
+        tracker_enabled=not args.no_mlflow,
+        log_report=_log_report,
     )
-    lines = [f"{head}: normalised score, mean ± s.e. (paper's value in brackets)"]
-    for row, sub in table.groupby("row_label", sort=False):
-        cells = [
-            f"{r.column} {r.mean:.1f} ± {r.se:.1f}"
-            + ("" if pd.isna(r.paper_mean) else f" [{r.paper_mean:.1f}]")
-            for r in sub.itertuples()
-            if pd.notna(r.mean) and r.column in ("Diffuser", "SD", "HD", "Straight-to-goal")
-        ]
-        lines.append(f"  {row}: " + "; ".join(cells))
-    if claims_csv.is_file():
-        for r in pd.read_csv(claims_csv).itertuples():
-            if r.claim == "HD > Diffuser":
-                lines.append(
-                    f"  {r.row_label}: {r.claim} by {r.difference:+.1f} "
-                    f"[{r.ci_low:+.1f}, {r.ci_high:+.1f}] -> {r.verdict}"
-                )
-    return "\n".join(lines)
 
 
 def _add_executor_flags(p: argparse.ArgumentParser, unit: str) -> None:
@@ -597,13 +614,17 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
     )
     report.add_argument(
         "suite",
+        nargs="?",
         help="suite name or path, or table6_wallclock (bench/wallclock.py's results, rendered "
-        "beside the paper's Table 6)",
+        "beside the paper's Table 6); reports/README.md, the index, is rewritten after it",
     )
     report.add_argument("--results-dir", type=Path, default=None, help="default results/<suite>")
     report.add_argument("--out", type=Path, default=None, help="default reports/<suite>")
     report.add_argument("--no-mlflow", action="store_true", help="do not log the report to MLflow")
-    report.set_defaults(func=_cmd_report)
+    report.add_argument(
+        "--index", action="store_true", help="rewrite only reports/README.md (give no suite)"
+    )
+    report.set_defaults(func=_cmd_report_or_index)
 
     ui = sub.add_parser(
         "ui",
@@ -671,6 +692,11 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         )
         p.add_argument("--no-mlflow", action="store_true", help="do not log to MLflow")
         p.add_argument(
+            "--no-progress",
+            action="store_true",
+            help="no progress bars (scores are still printed as each checkpoint is evaluated)",
+        )
+        p.add_argument(
             "--slow-bf16",
             action="store_true",
             help="train bf16 recipes even on a CPU without native bf16 (AVX512-BF16 / AMX), "
@@ -685,11 +711,21 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         )
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("hdbench")
+    except PackageNotFoundError:  # a checkout run without installing it
+        return "unknown (not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hdbench",
         description="Benchmark harness for Hierarchical Diffuser (ICLR 2024).",
     )
+    parser.add_argument("--version", action="version", version=f"hdbench {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     data = sub.add_parser(
@@ -809,6 +845,29 @@ def main(argv: list[str] | None = None) -> int:
         # User-facing errors are one clear message, never a traceback.
         print(f"hdbench: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:
+        # A read-only folder, a full disk, a file removed under us: the system's words, the
+        # path, and what to do, not a traceback.
+        print(f"hdbench: error: {_os_error_line(err)}", file=sys.stderr)
+        return 2
+
+
+def _os_error_line(err: OSError) -> str:
+    """`<path>: <strerror>` and a hint, for an OSError that reached the command line."""
+    import errno
+
+    where = next((str(f) for f in (err.filename, err.filename2) if f is not None), "")
+    what = err.strerror or str(err) or type(err).__name__
+    hints = {
+        errno.EACCES: "check that folder's permissions (or run somewhere writable)",
+        errno.EPERM: "check that folder's permissions (or run somewhere writable)",
+        errno.EROFS: "the file system is read-only; run where you can write",
+        errno.ENOSPC: "free some disk space and rerun; finished cells are kept",
+        errno.EDQUOT: "free some disk space and rerun; finished cells are kept",
+        errno.ENOENT: "it is missing: check the path, or rerun to write it again",
+    }
+    hint = hints.get(err.errno or 0, "fix that and rerun; finished cells are kept")
+    return f"{where + ': ' if where else ''}{what} ({hint})"
 
 
 if __name__ == "__main__":

@@ -8,12 +8,14 @@ MLFLOW_ALLOW_FILE_STORE=true, so we never use it as the tracking store).
 
 Kills and concurrent runs. Every run hdbench creates carries the host, pid and process start time
 of its process (`hdbench.host`, `hdbench.pid`, `hdbench.pid_start`); `Tracker.reap` (called by the
-runner when a suite starts) closes the RUNNING runs of an experiment whose process is gone, so a
-`kill -9` never leaves a run RUNNING for ever. Creating the store's tables, an experiment or a
-group's parent run happens under a file lock beside the sqlite file (`mlruns/.locks/<db>/`; in
-the temp folder for a tracking server), so processes started together on a new suite do not race; an
-experiment created meanwhile elsewhere ("already exists") is read back. Parent runs are found by
-a tag holding a hash of (label, env) (`hdbench.group`), never by quoting a label in a filter.
+runner when a suite starts and when it takes over a cell whose holder died, and by `report`)
+closes the RUNNING runs of an experiment whose process is gone, so a `kill -9` never leaves a run
+RUNNING for ever. `report` keeps one report run per suite (`Tracker.log_report`). Creating the
+store's tables, an experiment or a group's parent run happens under a file lock beside the sqlite
+file (`mlruns/.locks/<db>/`; in the temp folder for a tracking server), so processes started
+together on a new suite do not race; an experiment created meanwhile elsewhere ("already exists")
+is read back. Parent runs are found by a tag holding a hash of (label, env) (`hdbench.group`),
+never by quoting a label in a filter.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import hashlib
 import json
 import math
 import os
+import shutil
 import socket
 import subprocess
 import tempfile
@@ -30,10 +33,12 @@ from collections.abc import Collection
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
+from urllib.parse import urlparse
+from urllib.request import url2pathname
 
 from filelock import FileLock
 
-from hdbench.paths import project_root
+from hdbench.paths import contained, project_root
 from hdbench.suites import Cell
 
 _TAG = "hdbench."
@@ -57,6 +62,17 @@ def artifact_root_for(uri: str) -> str | None:
     # sqlite:////abs/db is absolute, sqlite:///rel.db is relative to the working directory.
     db = Path(uri.removeprefix("sqlite:///")).resolve()
     return (db.parent / "mlruns").as_uri()
+
+
+def _artifact_location(uri: str, experiment: str) -> str | None:
+    """An experiment's artifact folder, `mlruns/<experiment>` beside a sqlite store (None: the
+    server decides). The suite name must not climb out of mlruns/: `..` would put every run's
+    artifacts into the project root."""
+    root = artifact_root_for(uri)
+    if root is None:
+        return None
+    folder = Path(url2pathname(urlparse(root).path))
+    return contained(folder, experiment, what="suite name", flat=True).as_uri()
 
 
 def _process_start(pid: int) -> str:
@@ -229,6 +245,18 @@ class NullRun(CellRun):
         pass
 
 
+# MLflow 3's UI opens an experiment of unknown kind on its GenAI view ("Send your first
+# trace"); this tag (the UI's own) makes it open on the runs table.
+EXPERIMENT_KIND_TAG = "mlflow.experimentKind"
+EXPERIMENT_KIND = "custom_model_development"
+
+
+def runs_url(experiment_id: str, host: str = "127.0.0.1", port: int = 5000) -> str:
+    """The MLflow UI's runs table of one experiment (the `workflowType` parameter picks the
+    classic ML view for experiments created before they carried the kind tag)."""
+    return f"http://{host}:{port}/#/experiments/{experiment_id}?workflowType=machine_learning"
+
+
 class Tracker:
     """Creates the suite's experiment and the runs of its cells in one MLflow store."""
 
@@ -274,10 +302,11 @@ class Tracker:
         with self._locked("experiment", name):
             exp = self.client.get_experiment_by_name(name)
             if exp is None:
-                location = artifact_root_for(self.uri)
                 try:
                     exp_id = self.client.create_experiment(
-                        name, artifact_location=f"{location}/{name}" if location else None
+                        name,
+                        artifact_location=_artifact_location(self.uri, name),
+                        tags={EXPERIMENT_KIND_TAG: EXPERIMENT_KIND},
                     )
                 except MlflowException:
                     # Created meanwhile by a process this lock does not reach (another machine).
@@ -287,6 +316,8 @@ class Tracker:
                     exp_id = exp.experiment_id
             else:
                 exp_id = exp.experiment_id
+                if EXPERIMENT_KIND_TAG not in exp.tags:
+                    self.client.set_experiment_tag(exp_id, EXPERIMENT_KIND_TAG, EXPERIMENT_KIND)
         self._experiments[name] = exp_id
         return exp_id
 
@@ -363,6 +394,45 @@ class Tracker:
             self.client.set_terminated(run_id, status=status)
             closed[run_id] = status
         return closed
+
+    def log_report(
+        self, experiment: str, folder: Path, finished_run_ids: Collection[str] = ()
+    ) -> str:
+        """The rendered report `folder` as the artifacts of the suite's one `report` run; -> its
+        id ('' when disabled). Runs that dead processes left RUNNING are closed first (`reap`).
+        The new run is filled before the earlier report runs are deleted (their artifacts with
+        them, where they lie under this store's mlruns/): a kill in between leaves one more,
+        which the next report removes, never none."""
+        if not self.enabled:
+            return ""
+        self.reap(experiment, finished_run_ids)
+        exp = self.experiment(experiment)
+        with self._locked("report", exp):
+            earlier = self._search(exp, f"tags.`{_TAG}role` = 'report'")
+            run = self.start_run(experiment, run_name="report", tags={f"{_TAG}role": "report"})
+            try:
+                run.log_artifact(Path(folder), "report")
+            except BaseException:
+                run.end("FAILED")
+                raise
+            run.end("FINISHED")
+            for old in earlier:
+                self._delete_run(old)
+        return run.run_id
+
+    def _delete_run(self, run: Any) -> None:
+        """Delete a run and, when they are files under this store's mlruns/, its artifacts."""
+        self.client.delete_run(run.info.run_id)
+        root = artifact_root_for(self.uri)
+        uri = run.info.artifact_uri or ""
+        if root is None or not uri.startswith("file:"):
+            return
+        artifacts = Path(url2pathname(urlparse(uri).path))
+        mlruns = Path(url2pathname(urlparse(root).path))
+        # Only the run's own folder (<experiment>/<run id>/artifacts), never anything above it.
+        if artifacts.name == "artifacts" and artifacts.parent.name == run.info.run_id:
+            if artifacts.resolve().is_relative_to(mlruns.resolve()):
+                shutil.rmtree(artifacts.parent, ignore_errors=True)
 
     def start_cell(self, cell: Cell, tags: dict[str, Any]) -> CellRun:
         """A nested run for one cell under its (label, env) parent; tags as given plus the
