@@ -97,6 +97,10 @@ def test_the_order_does_not_follow_the_listing_and_a_rewrite_changes_nothing(pro
     # A report named to sort first alphabetically still comes after the tables.
     _suite(project, "aaa_diagnostic")
     _report(project, "aaa_diagnostic", ["reproduced"])
+    # A folder .gitignore lists (the demo's) is no committed report and has no row.
+    _suite(project, "scratch", paper_source="Table 1")
+    _report(project, "scratch", ["reproduced"])
+    (project / ".gitignore").write_text("/results/scratch/\n/reports/scratch/\n")
     names = [r.name for r in index.index_rows(project)]
     assert names == ["ablation", "kernels", "aaa_diagnostic"]
     path = index.write_index(project)
@@ -107,6 +111,7 @@ def test_the_order_does_not_follow_the_listing_and_a_rewrite_changes_nothing(pro
         "aaa_diagnostic",
         "ablation",
         "kernels",
+        "scratch",
     ]
 
 

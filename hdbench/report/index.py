@@ -78,18 +78,29 @@ def write_index(root: Path | None = None) -> Path:
 
 
 def index_rows(root: Path) -> list[IndexRow]:
-    """One row per folder under `<root>/reports/` holding a README, in paper order."""
+    """One row per folder under `<root>/reports/` holding a README, in paper order; folders the
+    project's .gitignore lists (`/reports/demo/`: the demo's numbers are not results) have none,
+    so the index of a working tree is the index of its commit."""
     reports = root / "reports"
-    folders = (
-        sorted(
-            p
-            for p in reports.iterdir()
-            if not p.name.startswith(".") and (p / "README.md").is_file()
-        )
-        if reports.is_dir()
-        else []
+    if not reports.is_dir():
+        return []
+    skip = _ignored_reports(root)
+    folders = sorted(
+        p.name
+        for p in reports.iterdir()
+        if not p.name.startswith(".") and p.name not in skip and (p / "README.md").is_file()
     )
-    return sorted((_row(root, f.name) for f in folders), key=IndexRow.sort_key)
+    return sorted((_row(root, name) for name in folders), key=IndexRow.sort_key)
+
+
+def _ignored_reports(root: Path) -> set[str]:
+    gitignore = root / ".gitignore"
+    if not gitignore.is_file():
+        return set()
+    lines = (line.strip() for line in gitignore.read_text().splitlines())
+    return {
+        line.strip("/").removeprefix("reports/") for line in lines if line.startswith("/reports/")
+    }
 
 
 def render_index(rows: list[IndexRow]) -> str:
