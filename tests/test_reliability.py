@@ -226,8 +226,9 @@ def test_kill_while_logging_the_report(tmp_path):
     assert "0 finished, 3 skipped" in out and "killed processes: 1 KILLED" in out
     setup.check_all_done()
     assert setup.records() == done_before
+    # The killed report's run was closed, then replaced: one report run per suite.
     reports = [r for r in setup.runs() if r.data.tags.get("hdbench.role") == "report"]
-    assert sorted(r.info.status for r in reports) == ["FINISHED", "KILLED"]
+    assert [r.info.status for r in reports] == ["FINISHED"]
     assert (tmp_path / "report" / "README.md").is_file()
 
 
@@ -346,7 +347,8 @@ def test_snapshots_are_written_atomically(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         t.run()
     names = sorted(p.name for p in (tmp_path / "ckpt").iterdir())
-    assert names == ["ema_00000002.pt", "latest.pt"], "no truncated snapshot, no temporary"
+    # Each file with its digest; no truncated snapshot, no temporary.
+    assert names == ["ema_00000002.pt", "ema_00000002.pt.sha256", "latest.pt", "latest.pt.sha256"]
     assert trainer_mod.completed_steps(tmp_path / "ckpt") == 2
     monkeypatch.setattr(torch, "save", real_save)
     (tmp_path / "ckpt" / "latest.pt.tmp999").write_bytes(b"left by a kill")

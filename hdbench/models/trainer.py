@@ -97,18 +97,17 @@ def digest_path(path: Path) -> Path:
     return Path(path).with_name(Path(path).name + _DIGEST_SUFFIX)
 
 
-def _write_atomic(
-    path: Path, data: bytes, before_rename: Callable[[Path], None] | None = None
-) -> None:
-    """`data` to a temporary beside `path`, flushed to disk, then renamed over `path`."""
+def _write_atomic(path: Path, write: Callable, digest: bool = False) -> None:
+    """`write(file)` into a temporary beside `path`, flushed to disk, then renamed over `path`;
+    with `digest`, the bytes on disk get their digest before the rename."""
     tmp = path.with_name(f"{path.name}{_TMP_MARK}{os.getpid()}")
     try:
         with open(tmp, "wb") as f:
-            f.write(data)
+            write(f)
             f.flush()
             os.fsync(f.fileno())
-        if before_rename is not None:
-            before_rename(tmp)
+        if digest:
+            _write_digest(path, hashlib.sha256(tmp.read_bytes()).hexdigest(), os.stat(tmp))
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
@@ -116,18 +115,14 @@ def _write_atomic(
 
 def _write_digest(path: Path, sha256: str, stat: os.stat_result) -> None:
     record = {"sha256": sha256, "size": stat.st_size, "mtime_ns": stat.st_mtime_ns}
-    _write_atomic(digest_path(path), (json.dumps(record) + "\n").encode())
+    text = (json.dumps(record) + "\n").encode()
+    _write_atomic(digest_path(path), lambda f: f.write(text))
 
 
 def _atomic_save(obj: dict, path: Path) -> None:
     """torch.save to a temporary beside `path`, flushed to disk, its digest written, then renamed
     over `path` (a kill before the rename leaves a digest of another modification time)."""
-    path = Path(path)
-    buffer = io.BytesIO()
-    torch.save(obj, buffer)
-    data = buffer.getvalue()
-    sha256 = hashlib.sha256(data).hexdigest()
-    _write_atomic(path, data, lambda tmp: _write_digest(path, sha256, os.stat(tmp)))
+    _write_atomic(Path(path), lambda f: torch.save(obj, f), digest=True)
 
 
 def _recorded_digest(path: Path, stat: os.stat_result) -> dict | None:
