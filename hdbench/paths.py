@@ -21,8 +21,10 @@ def contained(base: Path, *parts: str, what: str = "name", flat: bool = False) -
 
     Checked lexically (`..` collapsed, absolute parts refused) rather than by following links:
     a symlink the user placed under `base` (results/ on a bigger disk) is theirs to keep, and a
-    string with no way out of `base` cannot make one. Every path built from a user string goes
-    through here, so a suite named `..` can never write results/'s parent."""
+    string with no way out of `base` cannot make one. The harness's folders named by user
+    strings come from here (results/ and reports/ via `suite_folder`, a results folder's files
+    by cell key, MLflow's artifact folders), so a suite named `..` never writes results/'s
+    parent."""
     from hdbench.errors import ConfigError
 
     text = "/".join(str(p) for p in parts)
