@@ -72,8 +72,9 @@ $(DATA_ROBOTS): data-%: $(STAMP)
 data-locomotion: $(DATA_ROBOTS)
 	$(PY) -m hdbench.cli data refs --family locomotion --tier $(TIER) --csv results/datasets/locomotion-$(TIER)-s0.csv
 
-# Optuna over a suite's `sweep:` space: `make sweep SUITE=table7_k_maze TRIALS=8`.
-SUITE  ?= table7_k_maze
+# Optuna over a suite's `sweep:` space. The default (sweep_smoke) finishes in about a minute;
+# the paper's K x kernel study is `make sweep SUITE=table7_k_maze TRIALS=8` (hours).
+SUITE  ?= sweep_smoke
 sweep: $(STAMP)
 	$(PY) -m hdbench.cli sweep suites/$(SUITE).yaml $(if $(TRIALS),--trials $(TRIALS))
 
@@ -82,9 +83,10 @@ dashboard: $(STAMP)
 	test -x .venv/bin/optuna-dashboard || $(PY) -m pip install -q optuna-dashboard
 	.venv/bin/optuna-dashboard sqlite:///$(CURDIR)/optuna.db --host 127.0.0.1 --port 8080
 
+# One worker and no job runner (`hdbench ui`): 2 processes instead of 12; it prints each
+# suite's runs-table URL.
 ui: $(STAMP)
-	# One worker: the default 4 take ~40 s to start on 2 cores and the UI needs one.
-	$(PY) -m mlflow server --backend-store-uri $(MLFLOW_TRACKING_URI) --host 127.0.0.1 --port 5000 --workers 1
+	$(PY) -m hdbench.cli ui
 
 clean-venv:
 	rm -rf .venv

@@ -272,6 +272,9 @@ def _set_threads(n: int | None) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    if args.no_progress:
+        # Read by tqdm when it is first imported: every bar (cells, datasets, training) goes.
+        os.environ["TQDM_DISABLE"] = "1"
     from hdbench.suites import load_suite
 
     # A bad suite is refused before the seconds of imports that only a run needs.
@@ -412,10 +415,17 @@ def _log_report(readme: Path, suite: str, results_dir: Path | None = None) -> No
 
 
 def _cmd_ui(args: argparse.Namespace) -> int:
-    from hdbench.tracking import default_tracking_uri
+    from hdbench.tracking import Tracker, default_tracking_uri, runs_url
 
     uri = default_tracking_uri()
     print(f"MLflow UI on http://{args.host}:{args.port} over {uri} (Ctrl-C stops it)")
+    if Path(uri.removeprefix("sqlite:///")).is_file() or not uri.startswith("sqlite:///"):
+        for exp in Tracker(uri).client.search_experiments():
+            if exp.name != "Default":
+                print(f"  {exp.name}: {runs_url(exp.experiment_id, args.host, args.port)}")
+    # MLflow 3's server starts a job runner (workers for its GenAI jobs) unless told not to:
+    # 12 processes and ~3 GiB against 2 and ~0.6 GiB without it (measured 2026-12-22).
+    env = {"MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false", **os.environ}
     cmd = [
         sys.executable,
         "-m",
@@ -430,7 +440,7 @@ def _cmd_ui(args: argparse.Namespace) -> int:
         "--workers",
         "1",
     ]
-    os.execv(sys.executable, cmd)
+    os.execve(sys.executable, cmd, env)
     return 0
 
 

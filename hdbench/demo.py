@@ -9,6 +9,7 @@ the rendered report's CSVs only, so what it prints is what the report says.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import threading
@@ -18,15 +19,13 @@ from pathlib import Path
 
 import pandas as pd
 
+from hdbench.report.claims import FAR_BELOW, level_flag
 from hdbench.suites import Cell, LoadedSuite, expand
 
 # What `make demo` cost where it was last measured, for the estimate printed before the run
 # when this machine has no earlier demo records of its own (README, "Two commands").
 MEASURED = (200, "2026-12-23 on a 2-core AMD EPYC without native bf16, nothing else running")
 PAPER_UPDATES = 2_000_000
-# A score this far below the paper's, as a fraction of the paper's, is flagged beside a verdict:
-# an ordering seen where both planners sit far below the paper's level says little about it.
-FAR_BELOW = 0.5
 
 
 def planner_labels(cells: Sequence[Cell]) -> list[str]:
@@ -108,6 +107,7 @@ def run_planners_side_by_side(
                 label,
                 subprocess.Popen(
                     cmd,
+                    env={**os.environ, "TQDM_DISABLE": "1"},
                     stdout=subprocess.PIPE,
                     stderr=subprocess.STDOUT,
                     text=True,
@@ -133,16 +133,10 @@ def _verdict_line(r: pd.Series, table: pd.DataFrame) -> str:
     )
     if pd.notna(r.get("paper_difference")):
         line += f" (paper: {r['paper_difference']:+.1f})"
-    low = []
-    for label in (r["better"], r["worse"]):
-        hit = table[(table["row"] == r["row"]) & (table["column"] == label)]
-        if hit.empty or pd.isna(hit.iloc[0]["paper_mean"]):
-            continue
-        ours, paper = float(hit.iloc[0]["mean"]), float(hit.iloc[0]["paper_mean"])
-        if ours < FAR_BELOW * paper:
-            low.append(f"{label} {ours:.1f} vs the paper's {paper:.1f}")
-    if low:
-        line += f"; far below the paper's level ({'; '.join(low)}: under {FAR_BELOW:.0%} of it)"
+    # The reports' rule and words (hdbench.report.claims), the rule spelled out: no caption here.
+    flag = level_flag(table, r["row"], (r["better"], r["worse"]))
+    if flag:
+        line += f"; {flag}: under {FAR_BELOW:.0%} of it"
     return line
 
 

@@ -404,7 +404,7 @@ def test_a_claim_with_rows_is_tested_on_those_rows_only(fake_results, tmp_path):
     assert set(pd.read_csv(full / "claims.csv")["row"]) == {"maze2d-umaze", "multi2d-umaze"}
     bad = tmp_path / "bad.yaml"
     bad.write_text(narrowed.read_text().replace("rows: [multi2d-umaze]", "rows: [maze2d-huge]"))
-    with pytest.raises(ConfigError, match="rows names 'maze2d-huge', not a table row"):
+    with pytest.raises(ConfigError, match="rows names 'maze2d-huge'; allowed"):
         load_suite(bad)
 
 
