@@ -3,7 +3,10 @@ bootstrap 95% interval (scipy), and a verdict.
 
 Verdicts: `reproduced` when the interval lies above 0 (ours agrees with the paper's direction),
 `not reproduced` when it lies below 0 (the opposite ordering), `inconclusive` when it contains 0,
-`missing` when a side has no finished results.
+`missing` when a side has no finished results. A verdict is about the ordering only: the Markdown
+says `ordering reproduced`, shows the paper's difference beside ours, and flags a claim whose
+side scores far below the paper's own value (`FAR_BELOW`, `level_flag`), since an ordering seen
+at a small fraction of the paper's level says little about the paper's.
 
 Paired by episode. Every column of a row is evaluated on the same episodes (the same env seeds,
 so the same starts and goals), so the interval comes from the per-episode differences
@@ -19,18 +22,27 @@ as in the table; the unpaired interval is kept beside the paired one for compari
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from scipy import stats
 
+from hdbench.report.tables import score_table
 from hdbench.suites import LoadedSuite
 
 CONFIDENCE = 0.95
 N_RESAMPLES = 9999
 VERDICTS = ["reproduced", "not reproduced", "inconclusive", "missing"]
+# A side whose mean score is under this fraction of the paper's value for that column on that
+# row is flagged beside the verdict: an ordering seen where a planner sits far below the paper's
+# level says little about the paper's ordering. The one definition (hdbench.demo uses it too).
+FAR_BELOW = 0.5
+LEVEL_RULE = (
+    f"a side whose mean score is under {FAR_BELOW:.0%} of the paper's value for that column on "
+    "that row (where the paper has one) is flagged `far below the paper's level`"
+)
 
 
 def samples(
@@ -184,9 +196,39 @@ def verdict(low: float, high: float) -> str:
     return "inconclusive"
 
 
+def far_below(ours: float, paper: float) -> bool:
+    """Whether a mean score sits under `FAR_BELOW` of the paper's (False where either is
+    missing, or the paper's is not positive: a fraction of it would mean nothing)."""
+    if math.isnan(ours) or math.isnan(paper) or paper <= 0:
+        return False
+    return ours < FAR_BELOW * paper
+
+
+def level_flag(scores: pd.DataFrame, row: str, labels: Iterable[str]) -> str:
+    """`far below the paper's level (HD 9.5 vs the paper's 99.3; ...)` for the `labels` whose mean
+    score on `row` is far below the paper's (`far_below`), '' where none is. `scores`: a score
+    table (`tables.score_table`, or a report's table.csv): row, column, mean, paper_mean."""
+    low = []
+    for label in labels:
+        hit = scores[(scores["row"] == row) & (scores["column"] == label)]
+        if hit.empty:
+            continue
+        ours, paper = float(hit.iloc[0]["mean"]), float(hit.iloc[0]["paper_mean"])
+        if far_below(ours, paper):
+            low.append(f"{label} {ours:.1f} vs the paper's {paper:.1f}")
+    return f"far below the paper's level ({'; '.join(low)})" if low else ""
+
+
+def verdict_text(verdict: str) -> str:
+    """The Markdown's words for a verdict: the interval speaks of the ordering, not its size."""
+    return f"ordering {verdict}" if verdict in ("reproduced", "not reproduced") else verdict
+
+
 def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
-    """One row per (table row, claim): ours and the paper's difference, CI, verdict."""
+    """One row per (table row, claim): ours and the paper's difference, CI, verdict, and
+    `level` (`level_flag` of its two sides; '' where neither is far below the paper)."""
     suite = loaded.suite
+    scores = score_table(loaded, final) if "score" in final.columns else pd.DataFrame()
     out = []
     for row in suite.table_rows():
         for claim in suite.claims:
@@ -221,6 +263,9 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
                     "unpaired_ci_high": c["unpaired_high"],
                     "paper_difference": paper_diff,
                     "verdict": "missing" if missing else verdict(c["ci_low"], c["ci_high"]),
+                    "level": level_flag(scores, row.id, (claim.better, claim.worse))
+                    if not scores.empty
+                    else "",
                     "metric": claim.metric,
                 }
             )
@@ -265,7 +310,7 @@ def budget_markdown(along: pd.DataFrame) -> str:
                 cells.append(f"{num} [n/a]")
                 continue
             low, high = _num(r["ci_low"], r.get("metric")), _num(r["ci_high"], r.get("metric"))
-            cells.append(f"{num} [{low}, {high}] {r['verdict']}")
+            cells.append(f"{num} [{low}, {high}] {verdict_text(r['verdict'])}")
         lines.append(f"| {label} | {claim} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -288,13 +333,14 @@ def _num(value: float, metric: Any) -> str:
 
 
 def to_markdown(claims: pd.DataFrame) -> str:
-    """The claims as a Markdown table."""
+    """The claims as a Markdown table: our difference beside the paper's, the verdict on the
+    ordering, the level flag, then how the interval was formed."""
     if claims.empty:
         return "_No claims declared in the suite._"
     lines = [
-        "| Row | Claim | Ours: difference [95% CI] | Paired | Unpaired CI (for comparison) "
-        "| Paper: difference | Verdict |",
-        "|---|---|---|---|---|---|---|",
+        "| Row | Claim | Ours: difference [95% CI] | Paper: difference | Verdict | Level "
+        "| Paired | Unpaired CI (for comparison) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for _, r in claims.iterrows():
         unpaired = "–"
@@ -313,9 +359,12 @@ def to_markdown(claims: pd.DataFrame) -> str:
                 unpaired = f"[{num(r['unpaired_ci_low'])}, {num(r['unpaired_ci_high'])}]"
         paired = "–" if r["verdict"] == "missing" else ("yes" if r["paired"] else "no")
         paper = "–" if math.isnan(r["paper_difference"]) else num(r["paper_difference"])
+        # A table read back from claims.csv has NaN where the flag was ''.
+        level = r.get("level")
+        level = level if isinstance(level, str) else ""
         lines.append(
-            f"| {r['row_label']} | {r['claim']} | {ours} | {paired} | {unpaired} | {paper} "
-            f"| {r['verdict']} |"
+            f"| {r['row_label']} | {r['claim']} | {ours} | {paper} | {verdict_text(r['verdict'])} "
+            f"| {level} | {paired} | {unpaired} |"
         )
     return "\n".join(lines)
 

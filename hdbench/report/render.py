@@ -584,8 +584,10 @@ def _render(loaded: LoadedSuite, results_dir: Path, out_dir: Path) -> None:
         "its sampling noise, so SD's subgoals are HD's), so the interval resamples the "
         "per-episode differences within each env; `Paired: no` where episodes do not pair, which "
         "resamples each column's episodes independently, as the unpaired interval beside it "
-        "does. Verdict: reproduced if the interval lies above 0, not reproduced if below, "
-        f"inconclusive if it contains 0. Summary: {claims_mod.summary(claims)}.",
+        "does. Verdict, on the ordering only: ordering reproduced if the interval lies above 0, "
+        "ordering not reproduced if below, inconclusive if it contains 0; the paper's difference "
+        f"beside ours shows the size. Level: {claims_mod.LEVEL_RULE}. "
+        f"Summary: {claims_mod.summary(claims)}.",
         "",
         claims_mod.to_markdown(claims),
         "",
