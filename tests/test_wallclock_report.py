@@ -149,3 +149,71 @@ def test_paper_tier_cost_is_the_tiers_budget_at_the_papers_rates():
     umaze = cost[(cost.env == "U-Maze") & (cost.planner == "HD")].iloc[0]
     # Maze2D plans open loop: one plan per episode.
     assert umaze["plans per episode"] == 1 and umaze["updates"] == 2_000_000
+
+
+def _summary(text: str) -> list[str]:
+    """The README's Summary lines, up to the next section."""
+    section = text.split("## Summary", 1)[1].split("\n## ", 1)[0]
+    return [line for line in section.splitlines() if line]
+
+
+def test_summary_lists_each_env_with_ours_and_the_papers_speed_up(tmp_path) -> None:
+    _run(tmp_path, "a-cpu-parallel", parallel=True)
+    _run(tmp_path, "b-paper", parallel=True, tier="paper")
+    text = wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites").read_text()
+    lines = [line for line in _summary(text) if line.startswith("- **")]
+    # One line per env the runs timed (here Large only), training and planning both.
+    assert lines == [
+        "- **Large**: training ours 6.0x over 2 runs (6.0x with the paper's recipe), the "
+        "paper's 13.9x; planning ours 1.2x over 2 runs (1.2x with the paper's recipe), the "
+        "paper's 3.0x."
+    ]
+    speed = pd.read_csv(tmp_path / "out" / "speedup.csv")
+    assert set(speed["phase"]) == {"training", "planning"} and set(speed["env"]) == {"Large"}
+    assert (tmp_path / "out" / "speedup.png").stat().st_size > 0
+    assert "![Diffuser / HD, ours per run vs the paper's](speedup.png)" in text
+
+
+def test_summary_names_every_maze_timed(tmp_path) -> None:
+    speed = pd.DataFrame(
+        {
+            "phase": ["training", "planning", "planning", "training"],
+            "env": ["U-Maze", "U-Maze", "Medium", "Large"],
+            "run": ["r"] * 4,
+            "ours": [2.0, 0.5, 1.0, 3.0],
+            "paper": [3.3, 1.4, 3.2, 13.9],
+        }
+    )
+    runs = [{"variant": "r", "tier": "cpu"}]
+    lines = wallclock.summary_lines(speed, runs)
+    assert [line.split("**")[1] for line in lines] == ["U-Maze", "Medium", "Large"]
+    assert lines[0] == (
+        "- **U-Maze**: training ours 2.0x over 1 run, the paper's 3.3x; planning ours 0.5x over "
+        "1 run, the paper's 1.4x."
+    )
+
+
+def test_caveat_beside_the_ratios_reads_the_recorded_load(tmp_path) -> None:
+    runs = [
+        {"machine": {"cores": 2}, "load_before": 1.35, "date": "2026-12-13T18:59:00+00:00"},
+        {"machine": {"cores": 2}, "load_before": 2.09, "date": "2026-12-13T19:03:24+00:00"},
+    ]
+    caveat = wallclock.load_caveat(runs)
+    assert caveat.startswith("Caveat: measured on a 2-core machine shared with other jobs")
+    assert "load of 1.35-2.09 on 2 cores" in caveat and "within 4.4 minutes" in caveat
+    assert "likely overlapped" in caveat
+    # Far apart and idle: neither shared nor overlapping is claimed.
+    apart = [
+        {**runs[0], "load_before": 0.1},
+        {**runs[1], "load_before": 0.2, "date": "2026-12-14T19:03:24+00:00"},
+    ]
+    quiet = wallclock.load_caveat(apart)
+    assert "shared" not in quiet and "overlapped" not in quiet and "0.10-0.20" in quiet
+    # No load recorded: said so.
+    none = wallclock.load_caveat([{"machine": {"cores": 2}, "date": runs[0]["date"]}])
+    assert "no run recorded the load it began at" in none
+    # Rendered beside the ratios: in the Summary and above the training and planning tables.
+    _run(tmp_path, "a-cpu-parallel", parallel=True)
+    text = wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites").read_text()
+    line = wallclock.load_caveat(wallclock.load_runs(tmp_path / "results" / wallclock.NAME))
+    assert text.count(line) == 3 and line in "\n".join(_summary(text))

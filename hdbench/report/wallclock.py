@@ -15,18 +15,25 @@ from __future__ import annotations
 
 import json
 import math
+import textwrap
 from importlib import resources
 from pathlib import Path
 
-import pandas as pd
-import yaml
+import matplotlib
 
-from hdbench.paths import project_root
-from hdbench.planners.config import PlannerConfig
-from hdbench.report.tables import md_table
-from hdbench.results import load_cells, load_episodes
-from hdbench.stats import mean_se
-from hdbench.suites.tiers import TierFile, load_tiers
+matplotlib.use("Agg")  # headless: reports render on machines without a display
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import yaml  # noqa: E402
+from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator  # noqa: E402
+
+from hdbench.paths import project_root  # noqa: E402
+from hdbench.planners.config import PlannerConfig  # noqa: E402
+from hdbench.report.tables import md_table  # noqa: E402
+from hdbench.results import load_cells, load_episodes  # noqa: E402
+from hdbench.stats import mean_se  # noqa: E402
+from hdbench.suites.tiers import TierFile, load_tiers  # noqa: E402
 
 NAME = "table6_wallclock"
 SCORE_SUITE = "table6_latency"
@@ -318,6 +325,160 @@ def paper_tier_cost(paper: dict, tiers: TierFile) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+PHASES = {"training": "training (s per 100 updates)", "planning": "planning (s per plan, DDPM)"}
+# Runs closer together than this (by the time each finished) may have run at the same time:
+# a run's duration is not recorded, and these benchmarks take minutes.
+OVERLAP_MINUTES = 30
+# A 1-minute load from which a small machine was busy with other jobs (the Runs caption's rule).
+BUSY_LOAD = 0.5
+RATIO_TICKS = [0.25, 0.5, 1, 2, 4, 8, 16]
+
+
+def speedups(train: pd.DataFrame, plan: pd.DataFrame) -> pd.DataFrame:
+    """HD's speed-up over Diffuser (Diffuser / HD) per phase, env and run, beside the paper's:
+    training from `train_table`, planning from `plan_table`'s DDPM rows (all T steps: the
+    sampler the paper timed). Columns: phase, env, run, ours, paper."""
+    parts = []
+    if not train.empty:
+        parts.append(train.assign(phase="training"))
+    if not plan.empty:
+        parts.append(plan[plan["sampler"] == "DDPM"].assign(phase="planning"))
+    if not parts:
+        return pd.DataFrame(columns=["phase", "env", "run", "ours", "paper"])
+    rows = pd.concat(parts, ignore_index=True)
+    out = rows[["phase", "env", "run", "Diffuser / HD", "paper Diffuser / HD"]]
+    return out.rename(columns={"Diffuser / HD": "ours", "paper Diffuser / HD": "paper"})
+
+
+def _envs(speed: pd.DataFrame) -> list[str]:
+    """The envs present, in the paper's order."""
+    return [e for e in ENV_LABELS.values() if e in set(speed["env"])]
+
+
+def _span(values: pd.Series) -> str:
+    lo, hi = float(values.min()), float(values.max())
+    return f"{lo:.1f}x" if f"{lo:.1f}" == f"{hi:.1f}" else f"{lo:.1f}x-{hi:.1f}x"
+
+
+def _phase_text(sub: pd.DataFrame, runs: list[dict]) -> str:
+    """`ours 2.0x-2.7x over 3 runs (2.0x with the paper's recipe), the paper's 3.3x`."""
+    paper_tier = {r["variant"] for r in runs if r["tier"] == "paper"}
+    ours = sub["ours"].dropna()
+    text = f"ours {_span(ours)} over {len(ours)} run{'s' if len(ours) != 1 else ''}"
+    own = sub[sub["run"].isin(paper_tier)]["ours"].dropna()
+    if len(own) and len(ours) > 1:
+        text += f" ({_span(own)} with the paper's recipe)"
+    paper = sub["paper"].dropna()
+    return text + (f", the paper's {paper.iloc[0]:.1f}x" if len(paper) else ", no paper value")
+
+
+def summary_lines(speed: pd.DataFrame, runs: list[dict]) -> list[str]:
+    """One line per env: HD's training and planning speed-up over Diffuser, ours (across the
+    runs) against the paper's."""
+    lines = []
+    for env in _envs(speed):
+        parts = []
+        for phase in PHASES:
+            sub = speed[(speed["env"] == env) & (speed["phase"] == phase)]
+            if not sub.empty:
+                parts.append(f"{phase} {_phase_text(sub, runs)}")
+        lines.append(f"- **{env}**: " + "; ".join(parts) + ".")
+    return lines
+
+
+def _loads(runs: list[dict]) -> list[float]:
+    loads = [r.get("load_before") for r in runs]
+    return [float(x) for x in loads if isinstance(x, (int, float)) and math.isfinite(x)]
+
+
+def load_caveat(runs: list[dict]) -> str:
+    """The caveat beside the ratios, from what the runs recorded: the machine's cores, the load
+    each began at, and how close together they finished (a run's length is not recorded)."""
+    cores = sorted({r["machine"]["cores"] for r in runs if r["machine"].get("cores")})
+    where = f"a {'/'.join(map(str, cores))}-core machine" if cores else "a machine"
+    loads = _loads(runs)
+    n = len(runs)
+    if not loads:
+        return (
+            f"Caveat: measured on {where}; no run recorded the load it began at, so whether "
+            "other jobs shared it is not known."
+        )
+    shared = " shared with other jobs" if max(loads) >= BUSY_LOAD else ""
+    text = (
+        f"Caveat: measured on {where}{shared}: the {n} run{'s' if n != 1 else ''} "
+        f"began at a 1-minute load of {min(loads):.2f}"
+        + (f"-{max(loads):.2f}" if max(loads) != min(loads) else "")
+        + (f" on {cores[0]} cores" if len(cores) == 1 else "")
+    )
+    if len(loads) < n:
+        text += f" ({n - len(loads)} recorded none)"
+    ends = sorted(pd.Timestamp(r["date"]) for r in runs if r.get("date"))
+    minutes = (ends[-1] - ends[0]).total_seconds() / 60 if len(ends) > 1 else math.inf
+    if minutes <= OVERLAP_MINUTES:
+        text += (
+            f", and finished within {minutes:.1f} minutes of one another "
+            f"({ends[0]:%H:%M}-{ends[-1]:%H:%M} UTC on {ends[0]:%Y-%m-%d}; how long each ran is "
+            "not recorded), so they likely overlapped one another"
+        )
+    return (
+        text + ". Contention that changes during a run slows one planner's timing more than the "
+        "other's: read every ratio here as rough."
+    )
+
+
+def _from_one(values: list[float]) -> list[float]:
+    # Bars grow from 1x (no speed-up), up for HD faster and down for HD slower: on a log axis a
+    # bar from the axis' bottom would make a slow-down look like a small speed-up.
+    return [v - 1.0 for v in values]
+
+
+def ratio_chart(speed: pd.DataFrame, path: Path, caveat: str = "") -> Path | None:
+    """Bars of Diffuser / HD per env, one panel per phase: each run's ratio beside the paper's,
+    on a log axis (a 2x speed-up and a 2x slow-down sit equally far from 1x)."""
+    if speed.empty or speed["ours"].notna().sum() == 0:
+        return None
+    envs = _envs(speed)
+    runs = list(dict.fromkeys(speed["run"]))
+    fig, axes = plt.subplots(1, len(PHASES), figsize=(11, 4.4), sharey=True, squeeze=False)
+    width = 0.8 / (len(runs) + 1)
+    for ax, (phase, title) in zip(axes.flat, PHASES.items(), strict=True):
+        sub = speed[speed["phase"] == phase]
+        x = np.arange(len(envs))
+        for i, run in enumerate(runs):
+            mine = sub[sub["run"] == run].set_index("env")["ours"]
+            values = [float(mine.get(e, math.nan)) for e in envs]
+            ax.bar(x + i * width, _from_one(values), width, bottom=1.0, label=f"ours: {run}",
+                   color=f"C{i % 10}")  # fmt: skip
+        paper = sub.groupby("env")["paper"].first()
+        values = [float(paper.get(e, math.nan)) for e in envs]
+        ax.bar(x + len(runs) * width, _from_one(values), width, bottom=1.0,
+               label="the paper (GPU)", color="white", edgecolor="black", hatch="//")  # fmt: skip
+        ax.axhline(1.0, color="gray", lw=1, ls="--")
+        ax.set_yscale("log")
+        ax.yaxis.set_major_locator(FixedLocator(RATIO_TICKS))
+        ax.yaxis.set_major_formatter(FixedFormatter([f"{t:g}x" for t in RATIO_TICKS]))
+        ax.yaxis.set_minor_locator(NullLocator())
+        ax.set_xticks(x + len(runs) * width / 2, envs)
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
+    lo = min(RATIO_TICKS[0], float(speed[["ours", "paper"]].min().min()) / 1.2)
+    hi = max(RATIO_TICKS[-1], float(speed[["ours", "paper"]].max().max())) * 1.15
+    axes.flat[0].set_ylim(lo, hi)
+    axes.flat[0].set_ylabel("Diffuser / HD (above 1x: HD faster)")
+    # Outside the panels: the bars fill them, and a legend inside would hide some.
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 5), fontsize=7,
+               bbox_to_anchor=(0.5, 0.95), frameon=False)  # fmt: skip
+    fig.suptitle("Table 6: HD's speed-up over Diffuser, ours per run vs the paper's", fontsize=10)
+    bottom = 0.1 if caveat else 0.0
+    if caveat:
+        fig.text(0.01, 0.01, textwrap.fill(caveat, 190), fontsize=6.5, va="bottom")
+    fig.tight_layout(rect=(0, bottom, 1, 0.9))
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def _wallclock_number(column: str, v: float) -> str:
     # Ratio columns (named "HD/Diffuser" and the like) read as multiples.
     return f"{v:.1f}x" if "/" in column else f"{v:.3g}"
@@ -367,6 +528,10 @@ def render(
     train.to_csv(out_dir / "train.csv", index=False)
     plan.to_csv(out_dir / "plan.csv", index=False)
     cost.to_csv(out_dir / "paper_tier_cost.csv", index=False)
+    speed = speedups(train, plan)
+    speed.to_csv(out_dir / "speedup.csv", index=False)
+    caveat = load_caveat(runs)
+    chart = ratio_chart(speed, out_dir / "speedup.png", caveat)
     lines = [
         "# Table 6: wall-clock, Hierarchical Diffuser vs Diffuser",
         "",
@@ -380,6 +545,17 @@ def render(
         "the CPU named below. The comparable figures are the ratios Diffuser / HD, each measured "
         "within one run.",
         "",
+        "## Summary",
+        "",
+        "HD's speed-up over Diffuser (Diffuser / HD; above 1x HD is faster), per env: training "
+        "per 100 updates, and one plan with DDPM over all T steps (the sampler the paper timed); "
+        "ours across the runs below, against the paper's on its GPU.",
+        "",
+        *summary_lines(speed, runs),
+        "",
+        caveat,
+        "",
+        *([f"![Diffuser / HD, ours per run vs the paper's]({chart.name})", ""] if chart else []),
         "## Runs",
         "",
         "`load before`: the 1-minute load average when the run started (0.5 or more on a "
@@ -394,6 +570,8 @@ def render(
         "at once (one process each, the threads split; `hdbench run --parallel-levels`), their "
         "sum when in turn.",
         "",
+        caveat,
+        "",
         md_table(train, _wallclock_number),
         "",
         "## Planning: seconds per plan (batch 1) and the score each recipe reaches",
@@ -405,6 +583,8 @@ def render(
         "scale, mean ± s.e. over 100 episodes, from the trained models (cpu tier: 8k updates, "
         f"training seed 0, the same episodes for every column; `score 32k`: `results/"
         f"{SCORE_SUITE_32K}`, the same models trained on to 32k updates).",
+        "",
+        caveat,
         "",
         md_table(plan, _wallclock_number),
         "",
@@ -420,7 +600,8 @@ def render(
         "",
         md_table(cost, _wallclock_number),
         "",
-        "Files: `train.csv`, `plan.csv`, `paper_tier_cost.csv`.",
+        "Files: `train.csv`, `plan.csv`, `paper_tier_cost.csv`, `speedup.csv` (the Summary's "
+        "ratios" + (", drawn in `speedup.png`" if chart else "") + ").",
         "",
     ]
     readme = out_dir / "README.md"
