@@ -18,8 +18,9 @@ baselines:
   - {label: SD, planner: sd}
   - {label: HD, planner: hd}
 rows:
-  - {id: maze2d, label: Maze2D U-Maze, envs: [maze2d-umaze]}
-  - {id: multi2d, label: Multi2D U-Maze, envs: [multi2d-umaze]}
+  # Labels say what each value is: ours run U-Maze only, the paper's are its three-maze averages.
+  - {id: maze2d, label: "Maze2D (ours: U-Maze; paper: 3-maze average)", envs: [maze2d-umaze]}
+  - {id: multi2d, label: "Multi2D (ours: U-Maze; paper: 3-maze average)", envs: [multi2d-umaze]}
 paper_source: "Figure 3 (plotted coordinates: averages over U-Maze, Medium and Large; ours are U-Maze only)"
 paper:
   maze2d:

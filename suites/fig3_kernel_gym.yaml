@@ -30,7 +30,7 @@ rows:
   - {id: walker2d-medium-expert, label: Med-Expert Walker2d, envs: [walker2d-medium-expert]}
   - {id: halfcheetah-medium-expert, label: Med-Expert HalfCheetah, envs: [halfcheetah-medium-expert]}
   - id: gym
-    label: Gym-MuJoCo
+    label: Gym-MuJoCo (nine-dataset average)
     envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
            hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
            hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]

@@ -119,11 +119,66 @@ def budget_curves(loaded: LoadedSuite, sel: Selection, path: Path) -> Path | Non
     return path
 
 
+# Horizontal lines of the other columns (SD, HD): each its own dash and marker, the markers
+# staggered along x, so two lines at nearly the same score stay visible and tell apart.
+OTHER_STYLES = [("s", (0, (6, 3))), ("^", (0, (2, 2))), ("D", (0, (8, 2, 2, 2))), ("v", "-.")]
+
+
+def param_title(loaded: LoadedSuite, spec: Figure) -> str:
+    """What the figure shows and what each value averages: the suite's table or figure (its
+    description), ours over each row's episodes, the paper's as its source says (e.g. averages
+    over the three mazes)."""
+    suite = loaded.suite
+    several = any(len(row.envs) > 1 for row in suite.table_rows())
+    ours = (
+        "Ours: mean ± s.e. of the score over each row's evaluation episodes at the full budget, "
+        "training seeds pooled" + ("; a row of several envs: the mean of its envs' means" if
+        several else "")
+    )  # fmt: skip
+    paper = f"Paper: {suite.paper_source}" if suite.paper_source else "Paper: the suite's values"
+    return f"{suite.description or loaded.name}: score against {spec.field}. {ours}. {paper}."
+
+
+def _other_lines(
+    ax: plt.Axes, y: float, span: tuple[float, float], i: int, n: int, paper: bool, **kw
+) -> None:
+    """A horizontal line at `y` over `span` in the i-th of n other columns' styles (the
+    paper's dotted with hollow markers), markers staggered by i (and the paper's by half)."""
+    marker, dash = OTHER_STYLES[i % len(OTHER_STYLES)]
+    lo, hi = span
+    k = 5  # markers per line
+    step = (hi - lo) / k if hi > lo else 1.0
+    shift = (i + (0.5 if paper else 0.0)) / max(n, 1) * step / 2
+    xs = [lo, *(lo + step * (j + 0.25) + shift for j in range(k)), hi]
+    ax.plot(
+        xs,
+        [y] * len(xs),
+        ls=":" if paper else dash,
+        marker=marker,
+        markevery=list(range(1, len(xs) - 1)),
+        mfc="none" if paper else None,
+        ms=5,
+        lw=1.2,
+        **kw,
+    )
+
+
 def param_figure(loaded: LoadedSuite, spec: Figure, sel: Selection, path: Path) -> Path | None:
+    """The param figure (`param_plot`) as a PNG at `path`; None when nothing has results."""
+    fig = param_plot(loaded, spec, sel)
+    if fig is None:
+        return None
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def param_plot(loaded: LoadedSuite, spec: Figure, sel: Selection) -> plt.Figure | None:
     """Score against a config field (e.g. Figure 3's kernel size), one panel per table row.
 
     The baselines in `spec.labels` form the line (x = their resolved `spec.field`); other planner
-    columns are drawn as horizontal lines, as in the paper; paper values as hollow markers."""
+    columns are drawn as horizontal lines, as in the paper; paper values as hollow markers. The
+    title says what each value averages (`param_title`). The caller saves and closes it."""
     table = score_table(loaded, sel.final)
     if table["mean"].notna().sum() == 0:
         return None
@@ -133,8 +188,10 @@ def param_figure(loaded: LoadedSuite, spec: Figure, sel: Selection, path: Path) 
         if cell.label in labels and cell.config is not None:
             xs[cell.label] = getattr(cell.config, spec.field)
     others = [b.label for b in loaded.suite.baselines if b.label not in labels]
+    span = (min(xs.values()), max(xs.values())) if xs else (0.0, 1.0)
     rows = loaded.suite.table_rows()
     fig, axes = _grid(len(rows))
+    fig.set_figheight(fig.get_figheight() + 0.7)  # room for the title's three or four lines
     for ax, row in zip(axes, rows, strict=False):
         t = table[table["row"] == row.id].set_index("column")
         order = sorted(labels, key=lambda lab: xs.get(lab, 0))
@@ -145,28 +202,29 @@ def param_figure(loaded: LoadedSuite, spec: Figure, sel: Selection, path: Path) 
             yerr=[t.loc[lab, "se"] for lab in order if lab in xs],
             marker="o",
             capsize=3,
-            label="ours",
+            label=f"by {spec.field} (ours)",
         )
         paper = [t.loc[lab, "paper_mean"] for lab in order if lab in xs]
         if not all(math.isnan(p) for p in paper):
-            ax.plot(x, paper, ls=":", marker="o", mfc="none", color="gray", label="paper")
+            ax.plot(x, paper, ls=":", marker="o", mfc="none", color="gray",
+                    label=f"by {spec.field} (paper)")  # fmt: skip
         for i, lab in enumerate(others):
             color = f"C{i + 1}"
-            if not math.isnan(t.loc[lab, "mean"]):
-                ax.axhline(t.loc[lab, "mean"], ls="--", color=color, label=lab)
-            if not math.isnan(t.loc[lab, "paper_mean"]):
-                ax.axhline(t.loc[lab, "paper_mean"], ls=":", color=color, label=f"{lab} (paper)")
+            for is_paper, col, name in ((False, "mean", lab), (True, "paper_mean", "paper")):
+                if not math.isnan(t.loc[lab, col]):
+                    label = f"{lab} ({name})" if is_paper else f"{lab} (ours)"
+                    _other_lines(ax, t.loc[lab, col], span, i, len(others), is_paper,
+                                 color=color, label=label)  # fmt: skip
         if t["mean"].isna().all() and t["paper_mean"].isna().all():
             ax.text(0.5, 0.5, "no results yet", transform=ax.transAxes, ha="center", va="center")
-        ax.set_title(row.label or row.id)
+        ax.set_title(row.label or row.id, fontsize=9)
         ax.set_xlabel(spec.field)
         ax.set_ylabel("normalised score")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
+    fitted_suptitle(fig, param_title(loaded, spec))
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def plan_figures(

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -20,6 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
 
+from hdbench.report.plots import budget_axis
 from hdbench.report.tables import fmt, md_table
 from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE, ResultStore
 from hdbench.stats import mean_se
@@ -159,8 +161,33 @@ def summary(loaded: LoadedSuite, folder: Path) -> dict[str, object]:
     }
 
 
+STATE_WORDS = {"PRUNED": "pruned", "FAIL": "failed", "RUNNING": "running when exported"}
+
+
+def _trial_label(t: Any, space: list[str], has_curve: bool) -> str:
+    """`#7 K=5, kernel_size=5 (pruned)`; a trial with no curve says it reached no checkpoint."""
+    label = f"#{t.trial} " + ", ".join(f"{k}={getattr(t, k)}" for k in space)
+    words = [STATE_WORDS[t.state]] if t.state in STATE_WORDS else []
+    if not has_curve:
+        words.append("no checkpoint scored")
+    return label + (f" ({', '.join(words)})" if words else "")
+
+
 def curves_figure(loaded: LoadedSuite, folder: Path, path: Path) -> Path | None:
-    """Score against updates for every trial that ran; pruned trials dashed, the best bold."""
+    """The sweep's curves (`curves_plot`) as a PNG at `path`; None without curves."""
+    fig = curves_plot(loaded, folder)
+    if fig is None:
+        return None
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def curves_plot(loaded: LoadedSuite, folder: Path) -> plt.Figure | None:
+    """Score against updates (log-2 axis, as the budget curves) for every trial; pruned trials
+    dashed, the best bold. Every trial of the trials table has a legend entry, those that
+    scored no checkpoint (failed, or still running) included, so legend and table agree. The
+    caller saves and closes the figure."""
     curves_path = folder / SWEEP_CURVES_FILE
     if not curves_path.is_file():
         return None
@@ -171,28 +198,32 @@ def curves_figure(loaded: LoadedSuite, folder: Path, path: Path) -> Path | None:
     info = summary(loaded, folder)
     best = None if info["best"] is None else int(info["best"]["trial"])
     space = list(loaded.suite.sweep.space) if loaded.suite.sweep else []
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for t in trials.itertuples(index=False):
+    fig, ax = plt.subplots(figsize=(9.6, 4.6))
+    # More trials than the default cycle's 10 colours: tab20's 10 dark shades, then its 10
+    # light ones (in its own order a trial's neighbour would be its pale twin); then markers.
+    tab20 = plt.get_cmap("tab20").colors
+    colours = tab20[0::2] + tab20[1::2]
+    markers = "osD^v<>ph*"
+    budget_axis(ax, [int(u) for u in curves["updates"].unique()])
+    for i, t in enumerate(trials.itertuples(index=False)):
         mine = curves[curves["trial"] == t.trial].sort_values("updates")
-        if mine.empty:
-            continue
-        label = f"#{t.trial} " + ", ".join(f"{k}={getattr(t, k)}" for k in space)
-        ax.plot(
-            mine["updates"],
-            mine[METRIC],
-            marker="o",
-            linestyle="--" if t.state == "PRUNED" else "-",
-            linewidth=2.5 if t.trial == best else 1.2,
-            label=label + (" (pruned)" if t.state == "PRUNED" else ""),
-        )
-    ax.set_xlabel("updates")
+        style = {
+            "color": colours[i % len(colours)],
+            "marker": markers[(i // len(colours)) % len(markers)],
+            "linestyle": "--" if t.state == "PRUNED" else "-",
+            "linewidth": 2.5 if t.trial == best else 1.2,
+            "label": _trial_label(t, space, not mine.empty),
+        }
+        # A trial without a curve draws nothing but keeps its legend entry.
+        ax.plot(mine["updates"], mine[METRIC], **style)
+    ax.set_xlabel("updates (log scale)" if ax.get_xscale() == "log" else "updates")
     ax.set_ylabel("mean score")
     ax.set_title(f"{loaded.name} sweep: {loaded.suite.sweep.baseline} on {loaded.suite.sweep.env}")
-    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    # Beside the axes: one entry per trial would cover the curves inside them.
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def section(
