@@ -34,6 +34,15 @@ CONFIGS = [
 ]
 
 
+# The demo's networks (suites/demo.yaml: dim 32, dim_mults [1, 2, 4] everywhere), whose ratio
+# of step times sets its equal-time budgets: `--demo`.
+DEMO_CONFIGS = [
+    ("demo Diffuser H128", 128, 6, (1, 2, 4), 5),
+    ("demo HD high 8 points (states)", 8, 4, (1, 2, 4), 5),
+    ("demo HD low 16 steps", 16, 6, (1, 2, 4), 5),
+]
+
+
 def _median_ms(fn, repeats: int) -> float:
     fn()
     times = []
@@ -87,6 +96,9 @@ def main() -> None:
     parser.add_argument("--kernels", type=int, nargs="+", help="Diffuser kernels to time instead")
     parser.add_argument("--horizon", type=int, default=128, help="their horizon (with --kernels)")
     parser.add_argument(
+        "--demo", action="store_true", help="time the demo's networks (suites/demo.yaml) instead"
+    )
+    parser.add_argument(
         "--precisions",
         nargs="+",
         choices=("fp32", "bf16"),
@@ -95,7 +107,7 @@ def main() -> None:
     )
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    configs = CONFIGS
+    configs = DEMO_CONFIGS if args.demo else CONFIGS
     if args.kernels:
         configs = [
             (f"Diffuser H{args.horizon} k{k}", args.horizon, 6, (1, 4, 8), k) for k in args.kernels

@@ -181,9 +181,12 @@ def caveat(loaded: LoadedSuite) -> str:
 
 
 def budget_line(loaded: LoadedSuite) -> str:
-    steps = sorted({c.config.train_steps for c in expand(loaded) if c.config is not None})
-    share = ", ".join(f"{s:,} updates ({s / PAPER_UPDATES:.2%} of the paper's 2M)" for s in steps)
-    return f"Budget: {share}, one training seed."
+    steps = {c.label: c.config.train_steps for c in expand(loaded) if c.config is not None}
+    share = ", ".join(
+        f"{label} {n:,} updates ({n / PAPER_UPDATES:.3%} of the paper's 2M)"
+        for label, n in steps.items()
+    )
+    return f"Budget: {share}; one training seed."
 
 
 def final_screen(
