@@ -1,5 +1,7 @@
-# Every target builds .venv on first use, so a fresh clone needs no other step.
+# Every target builds .venv on first use, so a fresh clone needs no other step. `make demo` and
+# `make ui` need only the package (CORE); the rest also the test tools and Ray (STAMP).
 PY      := .venv/bin/python
+CORE    := .venv/.installed-core
 STAMP   := .venv/.installed
 export MLFLOW_TRACKING_URI ?= sqlite:///$(CURDIR)/mlflow.db
 
@@ -11,18 +13,22 @@ SUITES    := $(filter-out tiers,$(basename $(notdir $(wildcard suites/*.yaml))))
 REPRODUCE := $(addprefix reproduce-,$(SUITES))
 .PHONY: $(REPRODUCE)
 
-$(STAMP): pyproject.toml
+$(CORE): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
 	$(PY) -m pip install -q --upgrade pip
 	# The CPU wheel on disk; a bare `torch` requirement would pull a multi-GB CUDA build.
 	$(PY) -m pip install -q torch==2.13.0
+	$(PY) -m pip install -q -e .
+	touch $(CORE)
+
+$(STAMP): $(CORE)
 	$(PY) -m pip install -q -e '.[dev,ray]'
 	touch $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest
 
-demo: $(STAMP)
+demo: $(CORE)
 	$(PY) -m hdbench.cli demo
 
 lint: $(STAMP)
@@ -85,7 +91,7 @@ dashboard: $(STAMP)
 
 # One worker and no job runner (`hdbench ui`): 2 processes instead of 12; it prints each
 # suite's runs-table URL.
-ui: $(STAMP)
+ui: $(CORE)
 	$(PY) -m hdbench.cli ui
 
 clean-venv:
