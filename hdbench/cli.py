@@ -299,6 +299,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         parallel_components=args.parallel_levels,
         slow_bf16=args.slow_bf16,
         progress=not args.no_progress,
+        log_checkpoints=args.log_checkpoints,
     )
     summary = _executor(args).run(runner)
     print(f"{loaded.name}: {summary}; results in {runner.store.root}")
@@ -606,6 +607,12 @@ def _add_harness_commands(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="train (resumably) the models of unfinished cells and evaluate nothing; a later "
         "run without it evaluates them",
+    )
+    run.add_argument(
+        "--log-checkpoints",
+        action="store_true",
+        help="also copy each cell's model snapshots into its MLflow run (off by default: they "
+        "duplicate runs/models/, ~19 MB per maze cell)",
     )
     run.add_argument(
         "--parallel-levels",

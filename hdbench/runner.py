@@ -306,7 +306,7 @@ class Runner:
         reuse_only: bool = False,
         train_only: bool = False,
         progress: bool = True,
-        log_checkpoints: bool = True,
+        log_checkpoints: bool = False,
         echo: Callable[[str], None] = print,
         on_evaluated: EvaluatedCallback | None = None,
         parallel_components: bool = False,
