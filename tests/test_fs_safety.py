@@ -358,3 +358,16 @@ def test_a_read_only_results_folder_is_one_line(tmp_path, capsys, monkeypatch):
     assert rc == 2 and len(err.splitlines()) == 1, err
     assert err.startswith(f"hdbench: error: {results / 'cells'}") and "Permission denied" in err
     assert "permissions" in err  # the hint
+
+
+def test_a_dataset_id_cannot_name_a_folder_outside_the_datasets_folder(tmp_path, monkeypatch):
+    from hdbench.data.minari_io import local_dataset_path
+    from hdbench.errors import ConfigError
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    assert local_dataset_path("D4RL/kitchen/partial-v2") == tmp_path / "minari" / "D4RL" / (
+        "kitchen/partial-v2"
+    )
+    for bad in ("../outside-v0", "/etc/x-v0", "a/../../b-v0"):
+        with pytest.raises(ConfigError, match="dataset id"):
+            local_dataset_path(bad)

@@ -51,8 +51,11 @@ def datasets_root() -> Path:
 
 
 def local_dataset_path(dataset_id: str) -> Path:
-    """Where `dataset_id` lives (or would live) locally."""
-    return datasets_root() / dataset_id
+    """Where `dataset_id` lives (or would live) locally: inside the datasets folder whatever
+    the id says (a suite's `dataset:` is a user string)."""
+    from hdbench.paths import contained
+
+    return contained(datasets_root(), dataset_id, what="dataset id")
 
 
 def data_file_sha256(dataset_id: str) -> str:

@@ -21,7 +21,13 @@ from torch import nn
 
 from hdbench.data import windows
 from hdbench.models.normalize import Normalizer, fit_normalizer
-from hdbench.models.trainer import Trainer, extra_path, load_snapshot, snapshot_path
+from hdbench.models.trainer import (
+    Trainer,
+    extra_path,
+    load_checkpoint,
+    load_snapshot,
+    snapshot_path,
+)
 from hdbench.planners.base import data_key_of, train_settings
 from hdbench.planners.config import PlannerConfig
 from hdbench.planners.interfaces import MetricLogger, TrainReport, no_log
@@ -138,7 +144,7 @@ class BCPlanner:
         weights, step = load_snapshot(ckpt, step, train_settings(self.config).ema_tag)
         self.net.load_state_dict(weights)
         self.net.eval()
-        extra = torch.load(extra_path(ckpt), weights_only=True)
+        extra = load_checkpoint(extra_path(ckpt))
         self.obs_norm = Normalizer.from_state_dict(extra["obs_norm"])
         self.act_norm = Normalizer.from_state_dict(extra["act_norm"])
         return step
