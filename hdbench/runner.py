@@ -675,8 +675,29 @@ class Runner:
                 self.echo(f"{cell.label} {cell.env} seed {cell.seed}: copied from {src.root.name}")
                 if keeps and self.store.value_errors(cell.key) is None:
                     self._score_copied_value_errors(cell)
+                self._log_copied(cell, src.root.name)
                 return True
         return False
+
+    def _log_copied(self, cell: Cell, source: str) -> None:
+        """A copied cell's own MLflow run, tagged with the suite it came from, so the suite's
+        experiment lists every column it reports: its params and the copied scores per
+        evaluation checkpoint (no artifacts; the source's run holds them)."""
+        if not self.tracker.enabled:
+            return
+        try:
+            run = self.tracker.start_cell(
+                cell, {"hdbench.copied_from": source, "hdbench.git_commit": self._commit}
+            )
+            run.log_params(_params(cell))
+            episodes = self.store.episodes(cell.key)
+            for updates, frame in [] if episodes is None else episodes.groupby("updates"):
+                mean, se = mean_se(frame["score"])
+                run.log_metric("score_mean", mean, int(updates))
+                run.log_metric("score_se", se, int(updates))
+            run.end("FINISHED")
+        except Exception as err:  # noqa: BLE001 - bookkeeping: the copy itself has landed
+            self.echo(f"MLflow: no run for copied {self._name(cell)}: {err}")
 
     def _score_copied_value_errors(self, cell: Cell) -> None:
         """A copied cell from a suite that keeps no J errors: score them from its models, when

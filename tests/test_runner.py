@@ -601,3 +601,21 @@ def test_a_cell_is_not_copied_in_when_this_machines_dataset_has_other_contents(
     assert not summary.reused and summary.finished
     assert any("not copied from results" in line and "this machine's copy" in line for line in logs)
     assert {r["dataset_hash"] for r in load_cell_records(tmp_path / "b")} == {"def456def456def4"}
+
+
+def test_a_copied_cell_gets_its_own_mlflow_run_tagged_with_its_source(tmp_path):
+    from mlflow.tracking import MlflowClient
+
+    from hdbench.tracking import Tracker
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    make_runner(tmp_path).run()
+    other = tmp_path / "other.yaml"
+    other.write_text((FIXTURES / "fake_suite.yaml").read_text().replace("name: fake", "name: b"))
+    summary = make_runner(tmp_path, suite=other, results="b", tracker=Tracker(uri=uri)).run()
+    client = MlflowClient(tracking_uri=uri)
+    exp = client.get_experiment_by_name("b")
+    runs = client.search_runs([exp.experiment_id], "tags.`hdbench.role` = 'cell'")
+    assert len(runs) == len(summary.reused) == 12
+    assert {r.data.tags["hdbench.copied_from"] for r in runs} == {"results"}
+    assert all(r.info.status == "FINISHED" and "score_mean" in r.data.metrics for r in runs)
