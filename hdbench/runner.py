@@ -311,6 +311,7 @@ class Runner:
         on_evaluated: EvaluatedCallback | None = None,
         parallel_components: bool = False,
         slow_bf16: bool = False,
+        mlflow_parent: str | None = None,
     ) -> None:
         if force and reeval:
             raise ConfigError(
@@ -346,6 +347,8 @@ class Runner:
         self.parallel_components = parallel_components
         # Train a bf16 recipe on a CPU that emulates bf16 (see _check_precision) all the same.
         self.slow_bf16 = slow_bf16
+        # A sweep trial's run: its cells' runs nest under it (no (label, env) group runs).
+        self.mlflow_parent = mlflow_parent
         self._datasets: dict[tuple[str, DatasetSpec], DatasetInfo] = {}
         # Model folders this runner retrained under `force` (never removed twice in one run).
         self._retrained: set[str] = set()
@@ -790,7 +793,7 @@ class Runner:
             }
             if not train:
                 tags["hdbench.reeval"] = "true"
-            run = self.tracker.start_cell(cell, tags)
+            run = self.tracker.start_cell(cell, tags, parent=self.mlflow_parent)
             record["mlflow_run_id"] = run.run_id
             info = self._dataset(cell)
             record.update(dataset_id=info.dataset_id, dataset_hash=info.data_hash)
@@ -1157,7 +1160,7 @@ class Runner:
         if tags:
             run.set_tags(tags)
         run.end("FINISHED")
-        if not self.tracker.enabled:
+        if not self.tracker.enabled or self.mlflow_parent is not None:
             return
         finals = []
         for other in expand(self.loaded):

@@ -260,6 +260,7 @@ def run_sweep(
             slow_bf16=slow_bf16,
             # Without a pruner the cell runs as a plain cell, in one fit to its budget.
             on_evaluated=None if spec.pruner == "none" else on_evaluated,
+            mlflow_parent=child.run_id or None,
         )
         runner.run()  # the trial suite is this one cell: skipped if finished, else run
         record = store.record(cell.key)

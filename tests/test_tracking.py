@@ -130,6 +130,11 @@ def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
     assert len(trials) == sum("pruned_because" not in t.user_attrs for t in new) == 2
     assert set(trials["tags.mlflow.parentRunId"]) == {sweep_id}
     assert trials["metrics.score_mean"].notna().all()
+    # One tree per trial: its cell's run is its child, and no (label, env) group run is made.
+    cells = runs[runs["tags.hdbench.role"] == "cell"]
+    assert len(cells) == len(trials)
+    assert set(cells["tags.mlflow.parentRunId"]) == set(trials["run_id"])
+    assert set(runs["tags.hdbench.role"]) == {"sweep", "trial", "cell"}
     # Each holds its params, its score curve (one point per evaluation checkpoint) and, once
     # complete, the final score Optuna got.
     client = mlflow.MlflowClient(uri)
