@@ -18,7 +18,7 @@ paper:
   maze2d-large: {HD-K7: "153.2 ± 3.0", HD-K15: "155.8 ± 2.5", HD-K21: "158.9 ± 2.0"}
 claims:
   - {better: HD-K15, worse: HD-K7}
-  - {better: HD-K15, worse: HD-K21}
+  - {better: HD-K21, worse: HD-K15}
 figures:
   - {kind: budget, claims: true}
   - {kind: param, field: K, labels: [HD-K7, HD-K15, HD-K21]}
