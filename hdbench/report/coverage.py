@@ -33,6 +33,8 @@ from scipy import stats
 from hdbench import families
 from hdbench.report import claims as claims_mod
 from hdbench.report.plots import fitted_suptitle
+from hdbench.report.section import Section
+from hdbench.report.summary import counts_line
 from hdbench.report.tables import Selection
 from hdbench.results import ResultStore
 from hdbench.suites import LoadedSuite, expand
@@ -276,17 +278,16 @@ def closer_markdown(table: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def section(
-    loaded: LoadedSuite, sel: Selection, results_dir: Path, out_dir: Path
-) -> tuple[list[str], list[tuple[str, pd.DataFrame]], list[tuple[str, Path]], pd.DataFrame]:
-    """The `Figure 4` section: (lines, CSV tables by file stem, figures, the closer verdicts)."""
+def section(loaded: LoadedSuite, sel: Selection, results_dir: Path, out_dir: Path) -> Section:
+    """The `Figure 4` section, its CSV tables and figures, and the count of its closer verdicts
+    for the Summary; empty without a coverage figure."""
     spec = figure_spec(loaded)
     if spec is None:
-        return [], [], [], pd.DataFrame()
+        return Section()
     lines = ["## Figure 4: coverage of the data's routes", ""]
     envs = coverage_envs(loaded, sel.final)
     if not envs:
-        return lines + ["_No finished cell with routes yet._", ""], [], [], pd.DataFrame()
+        return Section(lines=lines + ["_No finished cell with routes yet._", ""])
     csvs, figures, verdicts = [], [], []
     planners = [b.label for b in loaded.suite.baselines]
     for env in envs:
@@ -298,7 +299,10 @@ def section(
         routes = list(data)
         shares = share_table(loaded, sel.final, env, data)
         closer = closer_table(sel.final, env, data, spec.closer or [])
-        csvs += [(f"table_coverage_{env}", shares), (f"table_coverage_claims_{env}", closer)]
+        csvs += [
+            (f"table_coverage_{env}.csv", shares),
+            (f"table_coverage_claims_{env}.csv", closer),
+        ]
         lines += [
             f"**{title}** (`{env}`), final budget: each route's share of episodes (route: the "
             f"via cell the executed trajectory passes first; `{NONE}`: none before the goal), "
@@ -325,5 +329,8 @@ def section(
             lines += ["Retraced for the figure: " + "; ".join(notes) + ".", ""]
         if path is not None:
             figures.append(("Figure 4: executed trajectories", path))
-    table = pd.concat(verdicts, ignore_index=True) if verdicts else pd.DataFrame()
-    return lines, csvs, figures, table
+    summary = []
+    if verdicts:
+        table = pd.concat(verdicts, ignore_index=True)
+        summary.append(("coverage", counts_line("Coverage verdicts", table, claims_mod.VERDICTS)))
+    return Section(lines=lines, files=csvs, figures=figures, summary=summary)

@@ -18,8 +18,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hdbench.report.claims import mean_of_means_ci
+from hdbench.report.claims import VERDICTS, mean_of_means_ci
 from hdbench.report.claims import verdict as claims_verdict
+from hdbench.report.section import Section
+from hdbench.report.summary import counts_line
 from hdbench.report.tables import Selection, md_table
 from hdbench.results import ResultStore
 from hdbench.suites import LoadedSuite
@@ -177,15 +179,13 @@ def lower_table(
     return pd.DataFrame(out)
 
 
-def section(
-    loaded: LoadedSuite, sel: Selection, results_dir: Path | None = None
-) -> tuple[list[str], list[tuple[str, pd.DataFrame]], pd.DataFrame]:
-    """The report's Table 4 lines, its CSV tables (stem, frame), and the J-loss claims (one
-    `verdict` per `lower` pair and row, for the summary); all empty for suites without a
+def section(loaded: LoadedSuite, sel: Selection, results_dir: Path | None = None) -> Section:
+    """The report's Table 4 lines, its CSV tables, and the count of the J-loss claims (one
+    `verdict` per `lower` pair and row) for the Summary; empty for suites without a
     `guidance` figure."""
     spec = figure_spec(loaded)
     if spec is None:
-        return [], [], pd.DataFrame()
+        return Section()
     labels = spec.labels or [b.label for b in loaded.suite.baselines]
     pairs = spec.lower or []
     losses = loss_table(loaded, sel, labels)
@@ -221,4 +221,11 @@ def section(
             md_table(lower),
             "",
         ]
-    return lines, [("guidance_loss", losses), ("guidance_lower", lower)], lower
+    summary = []
+    if not lower.empty:
+        summary.append(("guidance", counts_line("J-loss claims", lower, VERDICTS)))
+    return Section(
+        lines=lines,
+        files=[("guidance_loss.csv", losses), ("guidance_lower.csv", lower)],
+        summary=summary,
+    )

@@ -23,6 +23,7 @@ import pandas as pd
 
 from hdbench import families
 from hdbench.report.plots import fitted_suptitle
+from hdbench.report.section import Section
 from hdbench.report.tables import Selection, fmt, md_table
 from hdbench.results import ResultStore
 from hdbench.stats import mean_se
@@ -178,23 +179,21 @@ def plans_figure(
     return path
 
 
-def section(
-    loaded: LoadedSuite, sel: Selection, results_dir: Path, out_dir: Path
-) -> tuple[list[str], list[tuple[str, pd.DataFrame]], list[tuple[str, Path]]]:
-    """The `Table 5` section: (lines, CSV tables by file stem, figures (title, path))."""
+def section(loaded: LoadedSuite, sel: Selection, results_dir: Path, out_dir: Path) -> Section:
+    """The `Table 5` section, its CSV tables and its Figure 6; empty without an ood figure."""
     spec = figure_spec(loaded)
     if spec is None:
-        return [], [], []
+        return Section()
     envs = ood_envs(loaded, sel.final)
     lines = ["## Table 5: compositional OOD task", ""]
     if not envs:
-        return lines + ["_No finished cell with plan scores yet._", ""], [], []
+        return Section(lines=lines + ["_No finished cell with plan scores yet._", ""])
     csvs: list[tuple[str, pd.DataFrame]] = []
     figures: list[tuple[str, Path]] = []
     for env in envs:
         table = metric_table(loaded, sel.final, env)
         tasks = task_table(loaded, sel.final, env)
-        csvs += [(f"table_ood_{env}", table), (f"table_ood_tasks_{env}", tasks)]
+        csvs += [(f"table_ood_{env}.csv", table), (f"table_ood_tasks_{env}.csv", tasks)]
         lines += [
             f"**{families.env_spec(env).title}** (`{env}`), final budget, pooled over test tasks "
             "and training seeds: mean ± s.e. over episodes (n). Success: the goal reached "
@@ -221,7 +220,7 @@ def section(
         path = plans_figure(loaded, sel, results_dir, out_dir, env, spec.plans or DEFAULT_PLANS)
         if path is not None:
             figures.append(("Figure 6: sampled plans", path))
-    return lines, csvs, figures
+    return Section(lines=lines, files=csvs, figures=figures)
 
 
 def _ood_number(column: str, v: float) -> str:

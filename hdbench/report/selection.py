@@ -15,6 +15,7 @@ from __future__ import annotations
 import pandas as pd
 import yaml
 
+from hdbench.report.section import Section
 from hdbench.report.tables import Selection, fmt, md_table
 from hdbench.stats import mean_se
 from hdbench.suites import LoadedSuite, expand
@@ -119,13 +120,11 @@ def mismatches(loaded: LoadedSuite, table: pd.DataFrame, users: list[LoadedSuite
     return out
 
 
-def section(
-    loaded: LoadedSuite, sel: Selection
-) -> tuple[list[str], list[tuple[str, pd.DataFrame]]]:
+def section(loaded: LoadedSuite, sel: Selection) -> Section:
     """The report's `Selection` lines and its CSV (`choices`); empty without a select figure."""
     spec = figure_spec(loaded)
     if spec is None:
-        return [], []
+        return Section()
     table = choices_table(loaded, sel)
     chosen = int((table["chosen"] != "").sum())
     snippet = yaml.safe_dump(overrides_by_group(loaded, table), sort_keys=False, width=100)
@@ -148,4 +147,4 @@ def section(
         "```",
         "",
     ]
-    return lines, [("choices", table)]
+    return Section(lines=lines, files=[("choices.csv", table)])

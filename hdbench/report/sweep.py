@@ -22,6 +22,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from hdbench.report.plots import budget_axis
+from hdbench.report.section import Section
 from hdbench.report.tables import fmt, md_table
 from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE, ResultStore
 from hdbench.stats import mean_se
@@ -226,17 +227,14 @@ def curves_plot(loaded: LoadedSuite, folder: Path) -> plt.Figure | None:
     return fig
 
 
-def section(
-    loaded: LoadedSuite, results_root: Path, out_dir: Path, rel: str
-) -> tuple[list[str], list[tuple[str, pd.DataFrame]], list[tuple[str, Path]]]:
-    """The report's `Sweep` lines, its CSV tables (stem, frame) and figures (title, path); all
-    empty for a suite without a sweep or whose study has not run. `rel`: the sweep folder as
-    the report names it."""
+def section(loaded: LoadedSuite, results_root: Path, out_dir: Path, rel: str) -> Section:
+    """The report's `Sweep` lines, its CSV table and figure; empty for a suite without a
+    sweep or whose study has not run. `rel`: the sweep folder as the report names it."""
     spec = loaded.suite.sweep
     folder = sweep_dir(loaded, results_root)
     table = trials_table(loaded, folder)
     if spec is None or table.empty:
-        return [], [], []
+        return Section()
     info = summary(loaded, folder)
     space = ", ".join(f"{k} ∈ {{{', '.join(map(str, v))}}}" for k, v in spec.space.items())
     pruner = (
@@ -292,4 +290,4 @@ def section(
     path = curves_figure(loaded, folder, out_dir / "sweep_curves.png")
     if path is not None:
         figures.append(("Sweep: score along the budget, per trial", path))
-    return lines, [("sweep_trials", table)], figures
+    return Section(lines=lines, files=[("sweep_trials.csv", table)], figures=figures)

@@ -16,10 +16,13 @@ import math
 import pandas as pd
 
 from hdbench import families
+from hdbench.report.section import Section
 from hdbench.report.tables import Selection, fmt
 from hdbench.stats import mean_se
 from hdbench.suites import LoadedSuite
 
+# The long table beside the README, one row per threshold, env and planner.
+CSV = "time_to_score.csv"
 COLUMNS = [
     "threshold",
     "env",
@@ -253,22 +256,21 @@ def _method_text(table: pd.DataFrame, steps: list[int], scale_title: str, suite_
     return text
 
 
-def section(
-    loaded: LoadedSuite, sel: Selection, scale_title: str, suite_path: str
-) -> tuple[list[str], pd.DataFrame]:
-    """The README's `Time to score` lines and the long table behind them (for the CSV)."""
+def section(loaded: LoadedSuite, sel: Selection, scale_title: str, suite_path: str) -> Section:
+    """The README's `Time to score` lines and the long table behind them (`time_to_score.csv`,
+    named on the Files line); empty for suites without a time_to_score figure."""
     levels = thresholds(loaded)
+    if not levels:
+        return Section()
     table = time_to_score_table(loaded, sel, levels)
+    files = [(CSV, table)]
     if table.empty:
         stated = ", ".join(f"{t:g}" for t in levels)
-        return [
-            "## Time to score",
-            "",
-            f"_No finished planner cell yet (score ≥ {stated})._",
-            "",
-        ], table
+        lines = ["## Time to score", "", f"_No finished planner cell yet (score ≥ {stated})._", ""]
+        return Section(lines=lines, files=files, listed=(CSV,))
     # The planners' checkpoints only: reference rows are recorded at 0 updates.
     planners = sel.episodes[sel.episodes["label"].isin(set(table["planner"]))]
     steps = sorted(int(u) for u in planners["updates"].unique())
     text = _method_text(table, steps, scale_title, suite_path)
-    return ["## Time to score", "", text, "", to_markdown(loaded, table), ""], table
+    lines = ["## Time to score", "", text, "", to_markdown(loaded, table), ""]
+    return Section(lines=lines, files=files, listed=(CSV,))
