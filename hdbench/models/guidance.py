@@ -7,15 +7,15 @@ whose J predicts raw returns. Keeping all of it here keeps that convention in a 
 and keeps the U-Net (`unet`) and the sampler (`diffusion`) free of it.
 
 Shapes: trajectories x: (batch, horizon, transition_dim), normalised; diffusion steps t: (batch,).
-Import order: `diffusion` imports this module; this module needs `GaussianDiffusion` only as a
-type, so it imports it under TYPE_CHECKING and there is no cycle.
+Import order: `diffusion` imports this module; J's loss needs only the forward-noising half of
+a sampler (`NoiseSchedule`), declared here, so this module never imports `diffusion`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import torch
 from torch import nn
@@ -23,8 +23,14 @@ from torch import nn
 from hdbench.models.conditioning import Conditioning
 from hdbench.models.unet import ResidualTemporalBlock, _Encoder
 
-if TYPE_CHECKING:
-    from hdbench.models.diffusion import GaussianDiffusion
+
+class NoiseSchedule(Protocol):
+    """What J's loss reads of a sampler (`GaussianDiffusion` is one): its number of diffusion
+    steps and its forward noising x0 -> x_t (all (batch, horizon, dim); t: (batch,))."""
+
+    n_timesteps: int
+
+    def q_sample(self, x0: torch.Tensor, t: torch.Tensor, noise: torch.Tensor) -> torch.Tensor: ...
 
 
 class ValueNet(_Encoder):
@@ -53,7 +59,7 @@ class ValueNet(_Encoder):
 
 def value_loss(
     value_net: Callable[[torch.Tensor, torch.Tensor], torch.Tensor],
-    diffusion: GaussianDiffusion,
+    diffusion: NoiseSchedule,
     x0: torch.Tensor,
     target: torch.Tensor,
     cond: Conditioning | None = None,
