@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from hdbench.families.base import EvalSpec
-from hdbench.families.locomotion.rollout import rollout
+from hdbench.families.common.rollout import rollout
 from tests.fixtures.fakes import quiet_runner
 
 
@@ -281,7 +281,7 @@ def test_a_killed_rollout_resumes_where_it_saved(tmp_path) -> None:
     queues (4 actions per plan, so the kill falls inside one) and the policy's random state."""
     from hdbench.families.base import EvalCheckpoint
     from hdbench.families.locomotion.envs import D4RL_REFS, make_env
-    from hdbench.families.locomotion.family import UniformRandomPolicy
+    from hdbench.families.common.random_policy import UniformRandomPolicy
 
     spec = EvalSpec(mode="closed", replan_every=4, max_steps=30)
 

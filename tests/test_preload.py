@@ -33,7 +33,7 @@ def test_every_module_is_imported_but_rays_executor():
     expected = _module_names() - {"hdbench.executors.ray_executor"}
     assert expected - set(out.split()) == set()
     # A family's internals, which its family module imports only when first needed:
-    assert "hdbench.families.locomotion.rollout" in expected
+    assert "hdbench.families.common.rollout" in expected
 
 
 @pytest.mark.parametrize(
@@ -45,7 +45,7 @@ def test_long_commands_import_everything_before_they_start(argv):
     script = (
         "import sys; from hdbench import cli; "
         f"code = cli.main({argv!r}); "
-        "print(code, 'hdbench.families.locomotion.rollout' in sys.modules)"
+        "print(code, 'hdbench.families.common.rollout' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert out.stdout.split() == ["2", "True"], out.stderr

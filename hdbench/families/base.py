@@ -12,12 +12,15 @@ import json
 import os
 import pickle
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Protocol
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
+
+from hdbench.data.minari_io import dataset_digest, read_local_metadata
 
 
 class _Frozen(BaseModel):
@@ -201,11 +204,27 @@ class EnvFamily(Protocol):
     references: dict[str, str]
     # per-episode columns beyond `return`, `score` (and `episode`, `length`).
     extra_columns: tuple[ExtraColumn, ...]
-    # Optional (read with getattr): `scales`, the scores an episode row carries (default
-    # DEFAULT_SCALES); `scoring`, a version string in every cell key (default "": none);
-    # `task`, "goal" or "reward" (hdbench.planners: which planners serve it; default: any);
-    # `min_dataset_steps(dataset, span)`, the fewest generated steps whose data holds one
-    # training window of `span` steps (default: `span`).
+    # The members below have defaults (`hdbench.families.minari_family.MinariFamily` holds
+    # them); callers also read them with getattr, so a family that is no MinariFamily may leave
+    # them out.
+    # The scores an episode row carries, primary first (default DEFAULT_SCALES).
+    scales: tuple[ScoreScale, ...]
+    # A version string in every cell key (default "": none).
+    scoring: str
+    # "goal" or "reward" (hdbench.planners: which planners serve it; default None: any).
+    task: str | None
+    # Episode columns only some envs' rows have, which claims may name (default ()).
+    optional_columns: tuple[str, ...]
+    # `hdbench data refs --csv`: (tier, seed) -> one row per dataset; None: no such table.
+    level_rows: Callable[[str, int], list[dict[str, Any]]] | None
+    # Retrace saved open-loop plans: (env, plans, seed, EvalSpec) -> (executed positions,
+    # episode rows); None: plans cannot be replayed (Figure 4 is drawn only where they can).
+    replay_plans: Callable[..., tuple[Any, list[dict[str, Any]]]] | None
+
+    def min_dataset_steps(self, dataset: str, span: int) -> int:
+        """The fewest generated steps whose data holds one training window of `span` steps
+        (default: `span`)."""
+        ...
 
     def envs(self) -> dict[str, EnvSpec]:
         """The env catalogue (cheap: no simulator is built)."""
@@ -295,8 +314,6 @@ def locate_or_generate(
     """A family's dataset for `spec`: the real Minari id it names (checked by the family), or
     the one `generate(name, tier=, seed=, steps=, progress=)` makes once. -> (dataset id, its
     metadata, a 16-character content digest for model keys)."""
-    from hdbench.data.minari_io import dataset_digest, read_local_metadata
-
     if spec.minari_id is not None:
         family.check_dataset(spec)
         dataset_id = spec.minari_id

@@ -1,7 +1,7 @@
 """A gymnasium env's state in the middle of an episode, to save and put back.
 
 A killed SAC run (`hdbench.families.locomotion.sac`) and a killed closed-loop evaluation
-(`hdbench.families.locomotion.rollout`) resume from it bit for bit: a fresh env of the same
+(`hdbench.families.common.rollout`) resume from it bit for bit: a fresh env of the same
 kind, reset once, then `restore_env_state` makes it the env that was saved, so the next step
 returns what the old env would have. Envs need not cooperate: every layer's plain attributes are
 taken (a TimeLimit's step count, a Monitor's rewards, an env's goal and random generator),
@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 EnvState = dict[str, tuple[str, Any]]
@@ -37,9 +38,8 @@ def env_state(env: Any) -> EnvState:
     quantities a step reads before it integrates) and, recursively, the envs it holds (a
     wrapper's inner env, or an env composed of another). -> {attribute: (kind, value)}, copies
     that later steps do not change, and picklable."""
-    import gymnasium as gym
-
     try:
+        # lazy: mujoco (+1.4 s measured) is optional here (an env without MuJoCo)
         from mujoco import MjData
 
         mujoco_data: tuple[type, ...] = (MjData,)
@@ -62,7 +62,7 @@ def restore_env_state(env: Any, state: EnvState) -> None:
         if kind == "env":
             restore_env_state(getattr(env, name), value)
         elif kind == "mjdata" and getattr(env, "model", None) is not None:
-            import mujoco
+            import mujoco  # lazy: only where a MuJoCo env was saved, as in env_state
 
             # Into the env's own MjData: its renderer and sensors keep pointing at it.
             mujoco.mj_copyData(getattr(env, name), env.model, value)

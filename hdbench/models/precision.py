@@ -33,7 +33,7 @@ def cpu_flags(cpuinfo: Path = Path("/proc/cpuinfo")) -> set[str] | None:
 def native_bf16(device: str = "cpu", cpuinfo: Path = Path("/proc/cpuinfo")) -> bool | None:
     """True / False where known; None where the CPU's flags cannot be read."""
     if device.startswith("cuda"):
-        import torch
+        import torch  # lazy: +3 s measured, and only a CUDA device needs it
 
         return bool(torch.cuda.is_bf16_supported())
     if device != "cpu":

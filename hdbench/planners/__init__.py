@@ -7,6 +7,7 @@ torch.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from typing import Literal
 
@@ -88,8 +89,6 @@ def check(config: PlannerConfig) -> None:
 
 def planner_class(name: str) -> Callable:
     """The class registered under `name`; an unknown name lists the known ones."""
-    import importlib
-
     module_name, class_name = _entry(name)[0].split(":")
     return getattr(importlib.import_module(module_name), class_name)
 

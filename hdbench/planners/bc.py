@@ -28,6 +28,7 @@ from hdbench.models.trainer import (
     load_snapshot,
     snapshot_path,
 )
+from hdbench.planners import check
 from hdbench.planners.base import data_key_of, train_settings
 from hdbench.planners.config import PlannerConfig
 from hdbench.planners.interfaces import MetricLogger, TrainReport, no_log
@@ -53,8 +54,6 @@ class BCPlanner:
     name = "bc"
 
     def __init__(self, config: PlannerConfig, obs_dim: int, act_dim: int, device: str = "cpu"):
-        from hdbench.planners import check
-
         check(config)
         self.config = config
         self.obs_dim = obs_dim

@@ -191,7 +191,7 @@ def trajectories_figure(
     store = ResultStore(results_dir)
     rec = sel.records
     family = families.create(families.env_spec(env).family)
-    if rec.empty or not hasattr(family, "replay_plans"):
+    if rec.empty or getattr(family, "replay_plans", None) is None:
         return None, []
     cells = {c.key: c for c in expand(loaded)}
     panels, notes = [], []

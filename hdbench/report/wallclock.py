@@ -286,7 +286,7 @@ def paper_tier_cost(paper: dict, tiers: TierFile) -> pd.DataFrame:
     the GPU-hours to evaluate one cell (every episode planning until its time limit, one
     episode after another; episodes that end early or run batched cost less). J's training
     (closed-loop tasks) is not timed by the paper and is left out."""
-    from hdbench.families.locomotion.envs import MAX_STEPS
+    from hdbench.families.episode_limits import LOCOMOTION_MAX_STEPS as MAX_STEPS
 
     time_limits = {"locomotion": MAX_STEPS}
     spec = tiers.paper

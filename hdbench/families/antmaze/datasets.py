@@ -45,6 +45,9 @@ from hdbench.data.minari_io import (
 from hdbench.data.publish import Built, EpisodeArrays, generate_once, say, write_minari
 from hdbench.errors import ConfigError, DatasetNotFoundError, HdbenchError
 from hdbench.families.antmaze import envs, goal_policy
+from hdbench.families.locomotion import sac
+from hdbench.families.maze.controllers import WaypointExpert
+from hdbench.families.maze.datasets import recorded_grid
 
 GENERATOR_VERSION = "0"
 # dataset name -> (env, goal variant).
@@ -133,8 +136,6 @@ def collect(
 ) -> tuple[list[EpisodeArrays], dict[str, int]]:
     """`n_steps` transitions of `name`'s data policy (`policy`: a goal-reaching SacPolicy) ->
     (episodes with dict observations of (T+1, ...) arrays, {goals_commanded, goals_reached})."""
-    from hdbench.families.maze.controllers import WaypointExpert
-
     env, variant = split_name(name)
     maze = envs.maze_of(env)
     env_ss, draw_ss = np.random.SeedSequence([seed, _VARIANT_CODE[variant]]).spawn(2)
@@ -319,8 +320,6 @@ def generate_hint(dataset_id: str) -> str:
 def require_real(dataset_id: str, env: str) -> dict:
     """Metadata of a local Minari antmaze dataset recorded in `env`'s maze; DatasetNotFoundError
     saying how to get a missing one (a real id: download it; it cannot be generated offline)."""
-    from hdbench.families.maze.datasets import recorded_grid
-
     if dataset_id.startswith(f"{NAMESPACE}/"):
         meta = require_local(dataset_id, generate_hint(dataset_id))
     elif read_local_metadata(dataset_id) is None:
@@ -352,8 +351,6 @@ def describe(tier: str, seed: int) -> str:
     dataset (default size), the policy's success and the data's goal-reach rate."""
     if tier not in TIER_STEPS:
         raise ConfigError(f"unknown tier {tier!r}; expected one of {', '.join(TIER_STEPS)}")
-    from hdbench.families.locomotion import sac
-
     path = goal_policy.run_path(tier, seed)
     if (path / "done.json").exists():
         run = sac.load_run(path)

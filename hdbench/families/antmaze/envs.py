@@ -102,6 +102,8 @@ def goal_observation(goals: np.ndarray) -> np.ndarray:
 
 
 def _register() -> None:
+    # lazy: gymnasium_robotics imports mujoco and registers every env (+2.1 s measured); the
+    # catalogue needs neither
     import gymnasium_robotics
 
     gym.register_envs(gymnasium_robotics)

@@ -11,7 +11,7 @@ Minari's real `D4RL/antmaze/*-v1`) by naming its id in `dataset:`.
 Planners see the 29-d state [x, y, the ant's other 27] (`envs`), obs_dim 29, act_dim 8; their
 goal is a goal observation (the goal's xy, the ant standing at rest), pinned as the plan's last
 state like a maze goal. Evaluation is closed loop, as the paper's appendix says of AntMaze,
-every episode in lockstep (`hdbench.families.locomotion.rollout`): the planner is asked every
+every episode in lockstep (`hdbench.families.common.rollout`): the planner is asked every
 `replan_every` steps (1, per step, is the paper's) and the ant executes the planned actions
 (HD: its first low-level segment, K actions; Diffuser: its plan's) until the next call. The
 planned actions are executed, not the planned states followed by a controller: the paper
@@ -22,8 +22,20 @@ reached (within 0.5 m of the goal before the 700 / 1000-step limit).
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any
 
+from hdbench.families.antmaze.envs import (
+    ACT_DIM,
+    D4RL_REFS,
+    ENVS,
+    EVAL_GOAL_CELL,
+    OBS_DIM,
+    flat_obs,
+    goal_observation,
+    make_eval_env,
+    max_steps,
+)
 from hdbench.families.base import (
     DatasetInfo,
     DatasetSpec,
@@ -32,8 +44,19 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
-    dataset_info,
 )
+from hdbench.families.common.rollout import rollout
+from hdbench.families.minari_family import MinariFamily
+
+
+def _datasets() -> ModuleType:
+    # lazy: the data module (with `hdbench.data.publish`, +0.1-0.2 s measured under
+    # `python -X importtime`) only makes or reads data; the catalogue, which every suite is
+    # validated against, does without it
+    from hdbench.families.antmaze import datasets
+
+    return datasets
+
 
 _TITLES = {"umaze": "U-Maze", "medium": "Medium", "large": "Large"}
 
@@ -58,11 +81,10 @@ def _data_summary(meta: dict) -> dict[str, Any]:
     }
 
 
-class AntMazeFamily:
+class AntMazeFamily(MinariFamily):
     """See the module docstring."""
 
     name = "antmaze"
-    references = {"random": "Random"}
     extra_columns = (
         ExtraColumn("reached", "goal reached (% of episodes)", rate=True),
         ExtraColumn("plan_calls", "policy calls per episode"),
@@ -85,8 +107,6 @@ class AntMazeFamily:
 
     # ---- catalogue ---------------------------------------------------------------------------
     def envs(self) -> dict[str, EnvSpec]:
-        from hdbench.families.antmaze.envs import ENVS, EVAL_GOAL_CELL
-
         return {
             env: EnvSpec(
                 name=env,
@@ -104,62 +124,39 @@ class AntMazeFamily:
             for env, (maze, gym_id, steps) in ENVS.items()
         }
 
-    def default_eval(self) -> EvalSpec:
-        return EvalSpec(mode="closed", replan_every=1)
-
     # ---- data ----------------------------------------------------------------------------------
     def dataset_names(self) -> tuple[str, ...]:
-        from hdbench.families.antmaze.datasets import NAMES
-
-        return NAMES
+        return _datasets().NAMES
 
     def check_dataset(self, spec: DatasetSpec) -> None:
-        from hdbench.families.antmaze.datasets import require_real, split_name, tier_steps
-
         if spec.minari_id is None:
-            tier_steps(spec.name, spec.tier)  # ConfigError for an unknown name or tier
+            _datasets().tier_steps(spec.name, spec.tier)  # ConfigError for an unknown name or tier
         else:
-            require_real(spec.minari_id, split_name(spec.name)[0])
+            _datasets().require_real(spec.minari_id, _datasets().split_name(spec.name)[0])
 
-    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.families.antmaze.datasets import generate_dataset
-        from hdbench.families.antmaze.envs import ACT_DIM, OBS_DIM
+    # Planners see the flat 29-d state (`envs.flat_obs`), not Minari's observation dict.
+    episode_options = {"observe": flat_obs}
 
-        return dataset_info(
-            self,
-            spec,
-            generate_dataset,
-            progress,
-            obs_dim=OBS_DIM,
-            act_dim=ACT_DIM,
-            summarize=_data_summary,
+    def generate_dataset(
+        self, name: str, *, tier: str, seed: int, steps: int | None, progress: bool = True
+    ) -> str:
+        return _datasets().generate_dataset(
+            name, tier=tier, seed=seed, steps=steps, progress=progress
         )
 
-    def episodes(self, info: DatasetInfo) -> list:
-        from hdbench.data.minari_io import load_episodes
-        from hdbench.families.antmaze.envs import flat_obs
+    def dims(self, dataset: str) -> tuple[int, int]:
+        return OBS_DIM, ACT_DIM
 
-        return load_episodes(info.dataset_id, observe=flat_obs)
+    def action_dim(self, env: str) -> int:
+        return ACT_DIM
 
-    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
-        from hdbench.families.antmaze.datasets import generate_dataset
-
-        return generate_dataset(name, tier=tier, seed=seed, steps=steps)
+    def summarize(self, spec: DatasetSpec, meta: dict[str, Any]) -> dict[str, Any]:
+        return _data_summary(meta)
 
     def describe_references(self, tier: str, seed: int) -> str:
-        from hdbench.families.antmaze.datasets import describe
-
-        return describe(tier, seed)
+        return _datasets().describe(tier, seed)
 
     # ---- evaluation ----------------------------------------------------------------------------
-    def reference_policy(self, name: str, env: str, seed: int) -> Any:
-        from hdbench.families.antmaze.envs import ACT_DIM
-        from hdbench.families.locomotion.family import UniformRandomPolicy
-
-        if name == "random":
-            return UniformRandomPolicy(ACT_DIM, seed=seed)
-        raise ValueError(f"unknown antmaze reference {name!r}; known: {', '.join(self.references)}")
-
     def evaluate(
         self,
         policy: Any,
@@ -170,15 +167,6 @@ class AntMazeFamily:
         spec: EvalSpec,
         checkpoint: EvalCheckpoint | None = None,
     ) -> list[dict[str, Any]]:
-        from hdbench.families.antmaze.envs import (
-            D4RL_REFS,
-            flat_obs,
-            goal_observation,
-            make_eval_env,
-            max_steps,
-        )
-        from hdbench.families.locomotion.rollout import rollout
-
         if spec.mode != "closed":
             raise ValueError(
                 f"{env} is evaluated in closed loop (the paper's AntMaze protocol); got mode "
@@ -197,12 +185,6 @@ class AntMazeFamily:
             goal_of=lambda obs: goal_observation(obs["desired_goal"]),
         )
         return [_antmaze_row(r) for r in rows]
-
-    def draw(self, ax: Any, env: str) -> None:
-        """Closed-loop AntMaze evaluation saves no plans to draw."""
-
-    def close(self) -> None:
-        """Envs live only for one evaluation; nothing is kept."""
 
 
 def _antmaze_row(row: dict[str, Any]) -> dict[str, Any]:

@@ -56,6 +56,7 @@ class GoalReachAnt(gym.Env):
     float64, action (8,) in [-1, 1]; `info["reached"]` counts the goals reached so far."""
 
     def __init__(self) -> None:
+        # lazy: gymnasium's MuJoCo envs import mujoco (+1.5 s measured), only to train or roll out
         from gymnasium.envs.mujoco.ant_v5 import AntEnv
 
         self.ant = AntEnv(

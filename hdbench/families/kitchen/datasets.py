@@ -17,9 +17,16 @@ import re
 import time
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
-from hdbench.data.minari_io import NAMESPACE, env_id, local_dataset_path, read_local_metadata
+from hdbench.data.minari_io import (
+    NAMESPACE,
+    env_id,
+    local_dataset_path,
+    read_local_metadata,
+    require_local,
+)
 from hdbench.data.publish import Built, EpisodeArrays, generate_once, write_minari
 from hdbench.errors import ConfigError, DatasetNotFoundError, HdbenchError
 from hdbench.families.kitchen.envs import (
@@ -76,8 +83,6 @@ def generate_hint(dataset_id: str) -> str:
 def require_real(dataset_id: str) -> dict:
     """Metadata of a local copy of a Minari kitchen id; DatasetNotFoundError saying how to get it
     when there is none (a real id: download, it cannot be generated)."""
-    from hdbench.data.minari_io import require_local
-
     if dataset_id.startswith(f"{NAMESPACE}/"):
         return require_local(dataset_id, generate_hint(dataset_id))
     if read_local_metadata(dataset_id) is None:
@@ -116,8 +121,6 @@ def _stack(items: list[Any]) -> Any:
 def collect(name: str, n_steps: int, seed: int) -> list[EpisodeArrays]:
     """Scripted episodes of EPISODE_STEPS steps (the last cut to fit), `n_steps` transitions in
     all, in the recording env of `name`; reset seeds and scripts from SeedSequence(seed)."""
-    import gymnasium as gym
-
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     env = gym.make(data_spec(name))
     out: list[EpisodeArrays] = []

@@ -58,6 +58,8 @@ def check_env(env: str) -> str:
 
 
 def _register() -> None:
+    # lazy: gymnasium_robotics imports mujoco and registers every env (+2.1 s measured); the
+    # catalogue needs neither
     import gymnasium_robotics
 
     gym.register_envs(gymnasium_robotics)

@@ -4,13 +4,14 @@ seam.
 An env is a D4RL kitchen dataset name: the Minari data it trains on (`D4RL/kitchen/partial-v2`,
 `mixed-v2`, named in the suite's `dataset:`; hdbench generates only a synthetic smoke-tier
 stand-in) and FrankaKitchen-v1 with its four tasks, where it is evaluated in closed loop like
-locomotion (`hdbench.families.locomotion.rollout`), 280 steps or until all four tasks are done.
+locomotion (`hdbench.families.common.rollout`), 280 steps or until all four tasks are done.
 Planners see the 59-d `observation` (obs_dim 59, act_dim 9; see `envs`). Score: D4RL's,
 25 x tasks completed (100: all four).
 """
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -23,8 +24,29 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
-    dataset_info,
 )
+from hdbench.families.common.rollout import rollout
+from hdbench.families.kitchen.envs import (
+    ACT_DIM,
+    D4RL_REFS,
+    MAX_STEPS,
+    MINARI_IDS,
+    NAMES,
+    OBS_DIM,
+    TASKS,
+    flat_obs,
+    make_env,
+)
+from hdbench.families.minari_family import MinariFamily
+
+
+def _datasets() -> ModuleType:
+    # lazy: the data module (with `hdbench.data.publish`, +0.1-0.2 s measured under
+    # `python -X importtime`) only makes or reads data; the catalogue, which every suite is
+    # validated against, does without it
+    from hdbench.families.kitchen import datasets
+
+    return datasets
 
 
 def _data_summary(meta: dict) -> dict[str, Any]:
@@ -45,11 +67,10 @@ def _data_summary(meta: dict) -> dict[str, Any]:
     }
 
 
-class KitchenFamily:
+class KitchenFamily(MinariFamily):
     """See the module docstring."""
 
     name = "kitchen"
-    references = {"random": "Random"}
     extra_columns = (
         ExtraColumn("tasks", "tasks completed per episode (of 4)"),
         ExtraColumn("all_tasks", "all four tasks completed (% of episodes)", rate=True),
@@ -72,8 +93,6 @@ class KitchenFamily:
 
     # ---- catalogue ---------------------------------------------------------------------------
     def envs(self) -> dict[str, EnvSpec]:
-        from hdbench.families.kitchen.envs import MINARI_IDS, TASKS
-
         return {
             name: EnvSpec(
                 name=name,
@@ -86,64 +105,42 @@ class KitchenFamily:
             for name, tasks in TASKS.items()
         }
 
-    def default_eval(self) -> EvalSpec:
-        return EvalSpec(mode="closed", replan_every=1)
-
     # ---- data ----------------------------------------------------------------------------------
-    def dataset_names(self) -> tuple[str, ...]:
-        from hdbench.families.kitchen.envs import NAMES
+    # Every kitchen episode starts from a reset: nothing to stitch.
+    episode_options = {"stitched": False}
 
+    def dataset_names(self) -> tuple[str, ...]:
         return NAMES
 
     def check_dataset(self, spec: DatasetSpec) -> None:
-        from hdbench.families.kitchen.datasets import require_real, tier_steps
-
         if spec.minari_id is None:
-            tier_steps(spec.name, spec.tier)  # ConfigError: unknown name, or a real-data tier
+            # ConfigError: an unknown name, or a real-data tier
+            _datasets().tier_steps(spec.name, spec.tier)
         else:
-            require_real(spec.minari_id)
+            _datasets().require_real(spec.minari_id)
 
-    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.families.kitchen.datasets import generate_dataset
-        from hdbench.families.kitchen.envs import ACT_DIM, OBS_DIM
-
-        return dataset_info(
-            self,
-            spec,
-            generate_dataset,
-            progress,
-            obs_dim=OBS_DIM,
-            act_dim=ACT_DIM,
-            summarize=_data_summary,
+    def generate_dataset(
+        self, name: str, *, tier: str, seed: int, steps: int | None, progress: bool = True
+    ) -> str:
+        return _datasets().generate_dataset(
+            name, tier=tier, seed=seed, steps=steps, progress=progress
         )
 
-    def episodes(self, info: DatasetInfo) -> list:
-        from hdbench.data.minari_io import load_episodes
+    def dims(self, dataset: str) -> tuple[int, int]:
+        return OBS_DIM, ACT_DIM
 
-        # Every kitchen episode starts from a reset: nothing to stitch.
-        return load_episodes(info.dataset_id, stitched=False)
+    def action_dim(self, env: str) -> int:
+        return ACT_DIM
 
-    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
-        from hdbench.families.kitchen.datasets import generate_dataset
-
-        return generate_dataset(name, tier=tier, seed=seed, steps=steps)
+    def summarize(self, spec: DatasetSpec, meta: dict[str, Any]) -> dict[str, Any]:
+        return _data_summary(meta)
 
     def describe_references(self, tier: str, seed: int) -> str:
-        from hdbench.families.kitchen.envs import D4RL_REFS, MINARI_IDS
-
         lines = [f"kitchen references (D4RL): {D4RL_REFS[0]:g} / {D4RL_REFS[1]:g} tasks"]
         lines += [f"{name:<16} data: {mid}" for name, mid in MINARI_IDS.items()]
         return "\n".join(lines)
 
     # ---- evaluation ----------------------------------------------------------------------------
-    def reference_policy(self, name: str, env: str, seed: int) -> Any:
-        from hdbench.families.kitchen.envs import ACT_DIM
-        from hdbench.families.locomotion.family import UniformRandomPolicy
-
-        if name == "random":
-            return UniformRandomPolicy(ACT_DIM, seed=seed)
-        raise ValueError(f"unknown kitchen reference {name!r}; known: {', '.join(self.references)}")
-
     def evaluate(
         self,
         policy: Any,
@@ -154,9 +151,6 @@ class KitchenFamily:
         spec: EvalSpec,
         checkpoint: EvalCheckpoint | None = None,
     ) -> list[dict[str, Any]]:
-        from hdbench.families.kitchen.envs import D4RL_REFS, MAX_STEPS, flat_obs, make_env
-        from hdbench.families.locomotion.rollout import rollout
-
         rows = rollout(
             policy,
             lambda: make_env(env),
@@ -169,12 +163,6 @@ class KitchenFamily:
             observe=flat_obs,
         )
         return [_kitchen_row(r) for r in rows]
-
-    def draw(self, ax: Any, env: str) -> None:
-        """Kitchen plans have no map to draw under them."""
-
-    def close(self) -> None:
-        """Envs live only for one evaluation; nothing is kept."""
 
 
 def _kitchen_row(row: dict[str, Any]) -> dict[str, Any]:

@@ -31,6 +31,7 @@ import re
 import time
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from hdbench.data.minari_io import (
@@ -230,8 +231,6 @@ def content_hash(trajs: list[Trajectory]) -> str:
 
 
 def _write(dataset_id: str, env: str, level: str, trajs: list[Trajectory], run) -> None:
-    import gymnasium as gym
-
     spec = dataclasses.replace(gym.spec(ENVS[env]), max_episode_steps=MAX_STEPS)
     episodes = [
         EpisodeArrays(t.seed, t.observations, t.actions, t.rewards, *_flags(t)) for t in trajs

@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from hdbench.errors import ConfigError
+from hdbench.families.episode_limits import LOCOMOTION_MAX_STEPS
 
 # D4RL env name -> gymnasium id.
 ENVS: dict[str, str] = {
@@ -28,7 +29,7 @@ D4RL_REFS: dict[str, tuple[float, float]] = {
 }
 LEVELS = ("random", "medium", "medium-replay", "expert", "medium-expert")
 NAMES = tuple(f"{env}-{level}" for env in ENVS for level in LEVELS)
-MAX_STEPS = 1000
+MAX_STEPS = LOCOMOTION_MAX_STEPS
 _DIMS = {"hopper": (11, 3), "walker2d": (17, 6), "halfcheetah": (17, 6)}
 
 

@@ -10,10 +10,11 @@ policy that made the data) as a second scale.
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any
 
-import numpy as np
-
+from hdbench.data.minari_io import require_local
+from hdbench.errors import ConfigError
 from hdbench.families.base import (
     DatasetInfo,
     DatasetSpec,
@@ -22,8 +23,30 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
-    dataset_info,
+    normalized_score,
 )
+from hdbench.families.common.rollout import rollout
+from hdbench.families.locomotion.envs import (
+    D4RL_REFS,
+    ENVS,
+    LEVELS,
+    MAX_STEPS,
+    NAMES,
+    dims,
+    make_env,
+    split_name,
+)
+from hdbench.families.minari_family import MinariFamily
+
+
+def _datasets() -> ModuleType:
+    # lazy: the data module (with `hdbench.data.publish`, +0.1-0.2 s measured under
+    # `python -X importtime`) only makes or reads data; the catalogue, which every suite is
+    # validated against, does without it
+    from hdbench.families.locomotion import datasets
+
+    return datasets
+
 
 _TITLES = {"hopper": "Hopper", "walker2d": "Walker2d", "halfcheetah": "HalfCheetah"}
 
@@ -31,9 +54,6 @@ _TITLES = {"hopper": "Hopper", "walker2d": "Walker2d", "halfcheetah": "HalfCheet
 def _data_summary(meta: dict, robot: str) -> dict[str, Any]:
     """What the report says about a dataset: size, behaviour policy, its return on D4RL's scale
     (hdbench's provenance block), or Minari's counts for a real id."""
-    from hdbench.families.base import normalized_score
-    from hdbench.families.locomotion.envs import D4RL_REFS
-
     block = meta.get("hdbench")
     if not block:
         return {"transitions": meta.get("total_steps"), "episodes": meta.get("total_episodes")}
@@ -59,34 +79,10 @@ def _data_summary(meta: dict, robot: str) -> dict[str, Any]:
     }
 
 
-class UniformRandomPolicy:
-    """Uniform random actions in [-1, 1] (D4RL's random reference)."""
-
-    def __init__(self, act_dim: int, seed: int = 0) -> None:
-        self.act_dim = act_dim
-        self._rng = np.random.default_rng(seed)
-
-    def act(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
-        """obs: (N, obs_dim) -> (N, act_dim)."""
-        return self._rng.uniform(-1.0, 1.0, size=(len(obs), self.act_dim))
-
-    def plan_actions(self, obs: np.ndarray, goals: np.ndarray | None) -> np.ndarray:
-        """obs: (N, obs_dim) -> (N, 1, act_dim)."""
-        return self.act(obs, goals)[:, None]
-
-    def get_state(self) -> dict[str, Any]:
-        """The random state (a rollout saves it to resume from)."""
-        return self._rng.bit_generator.state
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        self._rng.bit_generator.state = state
-
-
-class LocomotionFamily:
+class LocomotionFamily(MinariFamily):
     """See the module docstring."""
 
     name = "locomotion"
-    references = {"random": "Random"}
     extra_columns = (
         ExtraColumn("terminated", "fell before the time limit (% of episodes)", rate=True),
         ExtraColumn("plan_calls", "policy calls per episode"),
@@ -115,13 +111,14 @@ class LocomotionFamily:
         ),
     )
 
+    # Locomotion episodes are separate resets: nothing to stitch.
+    episode_options = {"stitched": False}
+
     def __init__(self) -> None:
         self._own_refs: dict[str, tuple[float, float]] = {}
 
     # ---- catalogue ---------------------------------------------------------------------------
     def envs(self) -> dict[str, EnvSpec]:
-        from hdbench.families.locomotion.envs import ENVS, LEVELS
-
         out = {}
         for env in ENVS:
             for level in LEVELS:
@@ -144,29 +141,16 @@ class LocomotionFamily:
         medium-expert's are split into a medium and an expert half, and each must hold one."""
         return span * (2 if dataset.endswith("medium-expert") else 1)
 
-    def default_eval(self) -> EvalSpec:
-        return EvalSpec(mode="closed", replan_every=1)
-
-    def _env(self, env: str) -> EnvSpec:
-        return self.envs()[env]
-
     # ---- data ----------------------------------------------------------------------------------
     def dataset_names(self) -> tuple[str, ...]:
-        from hdbench.families.locomotion.envs import NAMES
-
         return NAMES
 
     def check_dataset(self, spec: DatasetSpec) -> None:
-        from hdbench.data.minari_io import require_local
-        from hdbench.errors import ConfigError
-        from hdbench.families.locomotion.datasets import env_of, generate_hint, tier_steps
-        from hdbench.families.locomotion.envs import split_name
-
         if spec.minari_id is None:
-            tier_steps(spec.name, spec.tier)  # ConfigError for an unknown name or tier
+            _datasets().tier_steps(spec.name, spec.tier)  # ConfigError for an unknown name or tier
             return
-        meta = require_local(spec.minari_id, generate_hint(spec.minari_id))
-        recorded = env_of(spec.minari_id, meta)
+        meta = require_local(spec.minari_id, _datasets().generate_hint(spec.minari_id))
+        recorded = _datasets().env_of(spec.minari_id, meta)
         wanted = split_name(spec.name)[0]
         if recorded != wanted:
             raise ConfigError(
@@ -174,54 +158,30 @@ class LocomotionFamily:
                 f"{wanted} data ({spec.name})"
             )
 
-    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.families.locomotion.datasets import generate_dataset
-        from hdbench.families.locomotion.envs import dims, split_name
-
-        robot = split_name(spec.name)[0]
-        obs_dim, act_dim = dims(robot)
-        return dataset_info(
-            self,
-            spec,
-            generate_dataset,
-            progress,
-            obs_dim=obs_dim,
-            act_dim=act_dim,
-            summarize=lambda meta: _data_summary(meta, robot),
+    def generate_dataset(
+        self, name: str, *, tier: str, seed: int, steps: int | None, progress: bool = True
+    ) -> str:
+        return _datasets().generate_dataset(
+            name, tier=tier, seed=seed, steps=steps, progress=progress
         )
 
-    def episodes(self, info: DatasetInfo) -> list:
-        from hdbench.data.minari_io import load_episodes
+    def dims(self, dataset: str) -> tuple[int, int]:
+        return dims(split_name(dataset)[0])
 
-        # Locomotion episodes are separate resets: nothing to stitch.
-        return load_episodes(info.dataset_id, stitched=False)
+    def action_dim(self, env: str) -> int:
+        return dims(self._env(env).options["env"])[1]
 
-    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
-        from hdbench.families.locomotion.datasets import generate_dataset
-
-        return generate_dataset(name, tier=tier, seed=seed, steps=steps)
+    def summarize(self, spec: DatasetSpec, meta: dict[str, Any]) -> dict[str, Any]:
+        return _data_summary(meta, split_name(spec.name)[0])
 
     def describe_references(self, tier: str, seed: int) -> str:
-        from hdbench.families.locomotion.datasets import describe
-
-        return describe(tier, seed)
+        return _datasets().describe(tier, seed)
 
     def level_rows(self, tier: str, seed: int) -> list[dict[str, Any]]:
-        """`hdbench data refs --csv`: one row per generated dataset (see datasets.level_rows)."""
-        from hdbench.families.locomotion.datasets import level_rows
-
-        return level_rows(tier, seed)
+        """`hdbench data refs --csv`: one row per generated dataset (see _datasets().level_rows)."""
+        return _datasets().level_rows(tier, seed)
 
     # ---- evaluation ----------------------------------------------------------------------------
-    def reference_policy(self, name: str, env: str, seed: int) -> Any:
-        from hdbench.families.locomotion.envs import dims
-
-        if name == "random":
-            return UniformRandomPolicy(dims(self._env(env).options["env"])[1], seed=seed)
-        raise ValueError(
-            f"unknown locomotion reference {name!r}; known: {', '.join(self.references)}"
-        )
-
     def evaluate(
         self,
         policy: Any,
@@ -232,13 +192,9 @@ class LocomotionFamily:
         spec: EvalSpec,
         checkpoint: EvalCheckpoint | None = None,
     ) -> list[dict[str, Any]]:
-        from hdbench.families.locomotion.datasets import own_references
-        from hdbench.families.locomotion.envs import D4RL_REFS, MAX_STEPS, make_env
-        from hdbench.families.locomotion.rollout import rollout
-
         robot = self._env(env).options["env"]
         if info.dataset_id not in self._own_refs:
-            self._own_refs[info.dataset_id] = own_references(info.dataset_id)
+            self._own_refs[info.dataset_id] = _datasets().own_references(info.dataset_id)
         return rollout(
             policy,
             lambda: make_env(robot),
@@ -250,9 +206,3 @@ class LocomotionFamily:
             own_ref=self._own_refs[info.dataset_id],
             max_steps=MAX_STEPS,
         )
-
-    def draw(self, ax: Any, env: str) -> None:
-        """Locomotion plans have no map to draw under them."""
-
-    def close(self) -> None:
-        """Envs live only for one evaluation; nothing is kept."""

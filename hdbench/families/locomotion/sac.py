@@ -34,7 +34,6 @@ import csv
 import json
 import os
 import pickle
-import random
 import shutil
 import sys
 import time
@@ -47,7 +46,6 @@ import numpy as np
 from filelock import FileLock, Timeout
 
 from hdbench.errors import ConfigError, HdbenchError
-from hdbench.families.env_state import env_state, restore_env_state
 from hdbench.families.locomotion.envs import (
     ENVS,
     Trajectory,
@@ -220,6 +218,9 @@ class SacRun:
         """The first `step` transitions SAC collected, as episodes (see `replay_episodes`)."""
         if not 0 < step <= self.steps:
             raise HdbenchError(f"replay step must be in 1..{self.steps}, got {step}")
+        # lazy: torch and SB3 (+3.9 s measured) load only where a run's model is touched
+        from hdbench.families.locomotion.sac_state import replay_episodes
+
         return replay_episodes(self.path / _read_json(self.path / "state.json")["checkpoint"], step)
 
 
@@ -417,6 +418,7 @@ def load_snapshot(path: Path, steps: int) -> SacPolicy:
 
 
 def _new_model(config: dict[str, Any]):
+    # lazy: SB3 imports torch (+3.9 s measured); reading a finished run needs neither
     from stable_baselines3 import SAC
 
     return SAC(
@@ -431,45 +433,13 @@ def _new_model(config: dict[str, Any]):
     )
 
 
-def resume_state(model) -> dict[str, Any]:
-    """Everything beyond model.zip and the replay buffer that SAC's next steps depend on: the
-    random states (torch: the actor's samples; numpy: the buffer's batches; python; the action
-    space: actions before `learning_starts`), the last observation and the training env."""
-    import torch
-
-    vec = model.get_env()
-    return {
-        "torch": torch.get_rng_state(),
-        "numpy": np.random.get_state(),
-        "python": random.getstate(),
-        "action_space": copy.deepcopy(model.action_space.np_random),
-        "last_obs": copy.deepcopy(model._last_obs),
-        "last_original_obs": copy.deepcopy(model._last_original_obs),
-        "vec_seeds": list(vec._seeds),
-        "vec_options": copy.deepcopy(vec._options),
-        "envs": [env_state(e) for e in vec.envs],
-    }
-
-
-def _restore(model, saved: dict[str, Any]) -> None:
-    import torch
-
-    vec = model.get_env()
-    vec.reset()  # the wrappers refuse a step before a reset; the state below overwrites it
-    for env, state in zip(vec.envs, saved["envs"], strict=True):
-        restore_env_state(env, state)
-    vec._seeds, vec._options = list(saved["vec_seeds"]), saved["vec_options"]
-    model._last_obs, model._last_original_obs = saved["last_obs"], saved["last_original_obs"]
-    model.action_space._np_random = saved["action_space"]
-    torch.set_rng_state(saved["torch"])
-    np.random.set_state(saved["numpy"])
-    random.setstate(saved["python"])
-
-
 def _resume_model(path: Path, state: dict[str, Any], config: dict[str, Any]):
     """The model of checkpoint `state`, and whether it resumes exactly (False: an old checkpoint
     without resume.pkl, so the env is reset)."""
+    # lazy: SB3 and torch (+3.9 s measured), only to resume a run
     from stable_baselines3 import SAC
+
+    from hdbench.families.locomotion.sac_state import restore
 
     ckpt = path / state["checkpoint"]
     model = SAC.load(ckpt / "model.zip", env=_make_env(config["env"]), device="cpu")
@@ -478,7 +448,7 @@ def _resume_model(path: Path, state: dict[str, Any], config: dict[str, Any]):
         raise HdbenchError(f"{ckpt}: model at {model.num_timesteps} steps, state says {state}")
     if (ckpt / "resume.pkl").exists():
         with open(ckpt / "resume.pkl", "rb") as f:
-            _restore(model, pickle.load(f))
+            restore(model, pickle.load(f))
         return model, True
     # Seeds torch, numpy and the env's next reset: a resume from a given step is reproducible.
     model.set_random_seed(config["seed"] * 1_000_003 + state["steps"])
@@ -544,6 +514,8 @@ def _train(path: Path, config: dict[str, Any], progress: bool) -> None:
 def _checkpoint(path: Path, model, state: dict[str, Any], curve: list[CurveRow]) -> None:
     """Write checkpoint `model.num_timesteps`; state.json, written last, makes it the one a
     resume starts from."""
+    from hdbench.families.locomotion.sac_state import resume_state  # lazy: as in _resume_model
+
     n = model.num_timesteps
     name = f"ckpt-{n}"
     tmp = path / f".{name}.tmp"
@@ -574,7 +546,7 @@ def _finish(path: Path, config: dict[str, Any], state: dict[str, Any], model, en
     e = _make_env(env)
     rand = evaluate(env, uniform_actor(e, rng), seeds)
     e.close()
-    from stable_baselines3 import __version__ as sb3_version
+    from stable_baselines3 import __version__ as sb3_version  # lazy: as in _new_model
 
     _write_json(
         path / "done.json",
@@ -594,45 +566,3 @@ def _finish(path: Path, config: dict[str, Any], state: dict[str, Any], model, en
             "stable_baselines3": sb3_version,
         },
     )
-
-
-def replay_episodes(ckpt: Path, step: int) -> list[Trajectory]:
-    """The first `step` transitions of the replay buffer saved in checkpoint folder `ckpt`, cut
-    into episodes. An episode ends at SB3's `done`: terminated unless SB3 marked it a timeout;
-    or where the next transition does not continue it (the env was reset by an old resume), or at
-    `step`: both truncated. Actions are mapped from SAC's [-1, 1] back to the env's bounds."""
-    from stable_baselines3.common.save_util import load_from_pkl
-
-    buf = load_from_pkl(ckpt / "replay.pkl")
-    held = buf.buffer_size if buf.full else buf.pos
-    if step > held:
-        raise HdbenchError(f"{ckpt}: the replay buffer holds {held} transitions, not {step}")
-    obs = buf.observations[:step, 0]
-    nxt = buf.next_observations[:step, 0]
-    scaled = buf.actions[:step, 0]
-    rew = buf.rewards[:step, 0].astype(np.float64)
-    done = buf.dones[:step, 0] > 0
-    timeout = buf.timeouts[:step, 0] > 0
-    # SB3 stores next_obs as the very array that becomes the next obs, so equality is exact.
-    breaks = np.zeros(step, dtype=bool)
-    breaks[:-1] = np.any(nxt[:-1] != obs[1:], axis=1)
-    ends = done | breaks
-    ends[-1] = True
-    low, high = buf.action_space.low, buf.action_space.high
-    actions = (low + 0.5 * (scaled + 1.0) * (high - low)).astype(np.float32)
-    out, start = [], 0
-    for t in np.flatnonzero(ends):
-        terminated = bool(done[t] and not timeout[t])
-        out.append(
-            Trajectory(
-                observations=np.concatenate([obs[start : t + 1], nxt[t : t + 1]]).astype(
-                    np.float64
-                ),
-                actions=actions[start : t + 1],
-                rewards=rew[start : t + 1],
-                terminated=terminated,
-                truncated=not terminated,
-            )
-        )
-        start = t + 1
-    return out

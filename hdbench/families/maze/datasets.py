@@ -17,6 +17,7 @@ import json
 import re
 import time
 
+import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
@@ -214,8 +215,6 @@ def generate_dataset(
 
 
 def _write(dataset_id: str, spec: MazeSpec, streams: list[dict], refs) -> None:
-    import gymnasium as gym
-
     make_env(spec)  # registers the gymnasium-robotics ids
     base = gym.spec(spec.env_id)
     # The map itself (a user map differs from the id's default; D4RL's equal it), so Minari's

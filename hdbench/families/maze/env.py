@@ -12,8 +12,10 @@ D4RL's raw (row, col) ones. The maps themselves are data: `maps.py` and `maps.ya
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 
+from hdbench.errors import ConfigError
 from hdbench.families.maze.maps import ENV_VAR, MazeSpec, mazes, shipped_mazes
 
 __all__ = ["MAZES", "MazeBatch", "MazeSpec", "get_maze", "make_env", "mazes", "reset_options"]
@@ -37,8 +39,6 @@ def get_maze(name: str) -> MazeSpec:
     key = name.split("-", 1)[1] if "-" in name else name
     known = mazes()
     if key not in known:
-        from hdbench.errors import ConfigError
-
         raise ConfigError(
             f"unknown maze {name!r}; expected one of {sorted(known)} (user mazes: a maps file "
             f"named by {ENV_VAR})"
@@ -87,7 +87,8 @@ def make_env(
     cells: a data stream bound to a map's goal set); none: every free cell. The caller counts
     steps, so no TimeLimit / order-enforcing wrappers (they cost ~40% of a step).
     """
-    import gymnasium as gym
+    # lazy: gymnasium_robotics imports mujoco and registers every env (+2.1 s measured); the
+    # catalogue needs neither
     import gymnasium_robotics
 
     gym.register_envs(gymnasium_robotics)

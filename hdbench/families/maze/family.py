@@ -13,8 +13,13 @@ describes its data's legs in the dataset summary; D4RL's mazes evaluate as they 
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any
 
+import numpy as np
+
+from hdbench.data.minari_io import read_local_metadata, require_local
+from hdbench.errors import ConfigError
 from hdbench.families.base import (
     DatasetInfo,
     DatasetSpec,
@@ -22,14 +27,30 @@ from hdbench.families.base import (
     EvalSpec,
     ExtraColumn,
     ScoreScale,
-    dataset_info,
 )
+from hdbench.families.maze.controllers import ExpertPolicy, RandomPolicy, StraightToGoalPolicy
+from hdbench.families.maze.env import MazeBatch, get_maze
+from hdbench.families.maze.episode_extras import FirstPlan, add_plan_scores, add_routes
+from hdbench.families.maze.maps import mazes
+from hdbench.families.maze.references import reference_table
+from hdbench.families.maze.rollout import rollout
+from hdbench.families.minari_family import MinariFamily
+
+
+def _datasets() -> ModuleType:
+    # lazy: the data module (with `hdbench.data.publish`, +0.1-0.2 s measured under
+    # `python -X importtime`) only makes or reads data; the catalogue, which every suite is
+    # validated against, does without it
+    from hdbench.families.maze import datasets
+
+    return datasets
+
 
 # task (the env name's prefix) -> how goals are drawn
 _TASKS = {"maze2d": "fixed", "multi2d": "random"}
 
 
-class MazeFamily:
+class MazeFamily(MinariFamily):
     """See the module docstring. Env batches and reference scores are cached between
     evaluations (building a MuJoCo env costs ~0.1 s); `close` releases them."""
 
@@ -79,8 +100,6 @@ class MazeFamily:
 
     # ---- catalogue ---------------------------------------------------------------------------
     def envs(self) -> dict[str, EnvSpec]:
-        from hdbench.families.maze.maps import mazes
-
         envs = {}
         for maze, spec in mazes().items():
             title = spec.title
@@ -99,96 +118,62 @@ class MazeFamily:
     def min_dataset_steps(self, dataset: str, span: int) -> int:
         """The fewest generated steps whose data holds a training window of `span` steps: they
         are split over N_STREAMS long episodes, and each must hold one."""
-        from hdbench.families.maze.datasets import N_STREAMS
-
-        return N_STREAMS * span
+        return _datasets().N_STREAMS * span
 
     def default_eval(self) -> EvalSpec:
         return EvalSpec(mode="open")
 
-    def _env(self, env: str) -> EnvSpec:
-        return self.envs()[env]
-
     # ---- data ----------------------------------------------------------------------------------
     def dataset_names(self) -> tuple[str, ...]:
-        from hdbench.families.maze.datasets import names
-
-        return names()
+        return _datasets().names()
 
     def check_dataset(self, spec: DatasetSpec) -> None:
-        from hdbench.data.minari_io import require_local
-        from hdbench.families.maze.datasets import generate_hint, maze_of, recorded_grid, tier_steps
-        from hdbench.families.maze.env import get_maze
-
         if spec.minari_id is None:
-            tier_steps(spec.name, spec.tier)  # raises ConfigError for an unknown name or tier
+            _datasets().tier_steps(
+                spec.name, spec.tier
+            )  # raises ConfigError for an unknown name or tier
             return
-        meta = require_local(spec.minari_id, generate_hint(spec.minari_id))
-        maze = maze_of(spec.minari_id, meta)
+        meta = require_local(spec.minari_id, _datasets().generate_hint(spec.minari_id))
+        maze = _datasets().maze_of(spec.minari_id, meta)
         # The map decides, not the maze's name: a user maze may share a D4RL maze's map.
-        if recorded_grid(meta) != get_maze(spec.name).maze_map:
-            from hdbench.errors import ConfigError
-
+        if _datasets().recorded_grid(meta) != get_maze(spec.name).maze_map:
             raise ConfigError(
                 f"dataset {spec.minari_id!r} was recorded in {maze.env_id} (the map of maze "
                 f"{maze.name!r}), but the env needs {spec.name} data"
             )
 
-    def dataset(self, spec: DatasetSpec, progress: bool = True) -> DatasetInfo:
-        from hdbench.families.maze.datasets import generate_dataset
-
-        def summarize(meta: dict) -> dict | None:
-            # A map that shapes its data's legs (data_goals / data_via) says what its data holds
-            # of the test tasks (`legs.route_legs`); D4RL's mazes report nothing, as before.
-            legs = (meta.get("hdbench") or {}).get("legs")
-            return _legs_summary(legs) if legs else None
-
-        return dataset_info(
-            self,
-            spec,
-            generate_dataset,
-            progress,
-            obs_dim=self.obs_dim,
-            act_dim=self.act_dim,
-            summarize=summarize,
+    def generate_dataset(
+        self, name: str, *, tier: str, seed: int, steps: int | None, progress: bool = True
+    ) -> str:
+        return _datasets().generate_dataset(
+            name, tier=tier, seed=seed, steps=steps, progress=progress
         )
 
-    def episodes(self, info: DatasetInfo) -> list:
-        from hdbench.data.minari_io import load_episodes
+    def dims(self, dataset: str) -> tuple[int, int]:
+        return self.obs_dim, self.act_dim
 
-        return load_episodes(info.dataset_id)
-
-    def generate(self, name: str, tier: str, seed: int, steps: int | None) -> str:
-        """`hdbench data generate NAME`: the dataset's Minari id."""
-        from hdbench.families.maze.datasets import generate_dataset
-
-        return generate_dataset(name, tier=tier, seed=seed, steps=steps)
+    def summarize(self, spec: DatasetSpec, meta: dict[str, Any]) -> dict[str, Any] | None:
+        # A map that shapes its data's legs (data_goals / data_via) says what its data holds
+        # of the test tasks (`legs.route_legs`); D4RL's mazes report nothing, as before.
+        legs = (meta.get("hdbench") or {}).get("legs")
+        return _legs_summary(legs) if legs else None
 
     def describe_references(self, tier: str, seed: int) -> str:
         """`hdbench data refs`: each maze's reference returns beside D4RL's."""
-        from hdbench.data.minari_io import read_local_metadata
-        from hdbench.families.maze.datasets import dataset_id_for, names, reference_scores
-        from hdbench.families.maze.env import get_maze
-        from hdbench.families.maze.references import reference_table
-
         # D4RL's mazes must all be there; an experiment maze (Table 5's, Figure 4's) only
         # where its data were generated.
         refs = {
-            name.split("-", 1)[1]: reference_scores(dataset_id_for(name, tier, seed))
-            for name in names()
-            if get_maze(name).d4rl or read_local_metadata(dataset_id_for(name, tier, seed))
+            name.split("-", 1)[1]: _datasets().reference_scores(
+                _datasets().dataset_id_for(name, tier, seed)
+            )
+            for name in _datasets().names()
+            if get_maze(name).d4rl
+            or read_local_metadata(_datasets().dataset_id_for(name, tier, seed))
         }
         return reference_table(refs)
 
     # ---- evaluation ----------------------------------------------------------------------------
     def reference_policy(self, name: str, env: str, seed: int) -> Any:
-        from hdbench.families.maze.controllers import (
-            ExpertPolicy,
-            RandomPolicy,
-            StraightToGoalPolicy,
-        )
-        from hdbench.families.maze.env import get_maze
-
         if name == "expert":
             return ExpertPolicy(get_maze(self._env(env).options["maze"]))
         if name == "random":
@@ -200,16 +185,13 @@ class MazeFamily:
     def evaluate(
         self, policy: Any, env: str, info: DatasetInfo, episodes: int, seed: int, spec: EvalSpec
     ) -> list[dict[str, Any]]:
-        from hdbench.families.maze.datasets import reference_scores
-        from hdbench.families.maze.env import MazeBatch, get_maze
-        from hdbench.families.maze.episode_extras import FirstPlan, add_plan_scores, add_routes
-        from hdbench.families.maze.rollout import rollout
-
         options = self._env(env).options
         maze = get_maze(options["maze"])
         multi = options["goals"] == "random"
         if (info.dataset_id, maze.name) not in self._refs:
-            self._refs[(info.dataset_id, maze.name)] = reference_scores(info.dataset_id, maze)
+            self._refs[(info.dataset_id, maze.name)] = _datasets().reference_scores(
+                info.dataset_id, maze
+            )
         own_ref = self._refs[(info.dataset_id, maze.name)].for_task(options["task"])
         if (maze.name, multi) not in self._batches:
             self._batches[(maze.name, multi)] = MazeBatch(maze, min(episodes, 50), multi_goal=multi)
@@ -241,12 +223,6 @@ class MazeFamily:
         `seed`, `seed + 1`, ... -> (executed positions (N, T + 1, 2), their episode rows, with
         `route` on maps with via cells). Resets and MuJoCo are deterministic in the seed, so
         this retraces the evaluated episodes exactly (Figure 4 draws them)."""
-        import numpy as np
-
-        from hdbench.families.maze.env import get_maze
-        from hdbench.families.maze.episode_extras import add_routes
-        from hdbench.families.maze.rollout import rollout
-
         options = self._env(env).options
         maze = get_maze(options["maze"])
         saved = np.asarray(plans, dtype=np.float64)
@@ -266,10 +242,8 @@ class MazeFamily:
 
     def draw(self, ax: Any, env: str) -> None:
         """The maze's walls in env coordinates."""
+        # lazy: matplotlib.pyplot (+1.9 s measured) only for a figure
         import matplotlib.pyplot as plt
-        import numpy as np
-
-        from hdbench.families.maze.env import get_maze
 
         spec = get_maze(self._env(env).options["maze"])
         for r, line in enumerate(spec.maze_map):

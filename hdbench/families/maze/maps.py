@@ -74,6 +74,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from hdbench.errors import ConfigError
 
@@ -295,8 +296,6 @@ def load_maps(path: str | Path) -> dict[str, MazeSpec]:
 
 def parse_maps(text: str, source: str) -> dict[str, MazeSpec]:
     """A maps file's text -> its mazes by name; `source` names it in errors."""
-    import yaml
-
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:

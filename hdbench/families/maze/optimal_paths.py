@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hdbench.families.maze.controllers import WaypointExpert
+from hdbench.families.maze.env import make_env
 from hdbench.families.maze.maps import Cell, MazeSpec
 
 # Reference paths use env seeds REF_PATH_SEED + j: apart from evaluation (0...) and reference
@@ -83,8 +84,6 @@ def reference_paths(
 ) -> ReferencePaths:
     """`n` noise-free expert paths of `length` states from `start_cell` to `goal_cell` (see the
     module docstring); each run lasts max(length, the maze's episode length) steps."""
-    from hdbench.families.maze.env import make_env
-
     env = make_env(spec)
     expert = WaypointExpert(spec)
     steps = max(length, spec.max_steps)
