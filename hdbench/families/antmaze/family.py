@@ -25,17 +25,7 @@ from __future__ import annotations
 from types import ModuleType
 from typing import Any
 
-from hdbench.families.antmaze.envs import (
-    ACT_DIM,
-    D4RL_REFS,
-    ENVS,
-    EVAL_GOAL_CELL,
-    OBS_DIM,
-    flat_obs,
-    goal_observation,
-    make_eval_env,
-    max_steps,
-)
+from hdbench.families.antmaze import envs
 from hdbench.families.base import (
     DatasetInfo,
     DatasetSpec,
@@ -105,6 +95,10 @@ class AntMazeFamily(MinariFamily):
         ),
     )
 
+    # Planners see the flat 29-d state (`envs.flat_obs`), not Minari's observation dict.
+    # (Set before the `envs` method, which the class body's name `envs` means after it.)
+    episode_options = {"observe": envs.flat_obs}
+
     # ---- catalogue ---------------------------------------------------------------------------
     def envs(self) -> dict[str, EnvSpec]:
         return {
@@ -118,10 +112,10 @@ class AntMazeFamily(MinariFamily):
                     "maze": maze,
                     "gym_id": gym_id,
                     "max_steps": steps,
-                    "goal_cell": list(EVAL_GOAL_CELL[maze]),
+                    "goal_cell": list(envs.EVAL_GOAL_CELL[maze]),
                 },
             )
-            for env, (maze, gym_id, steps) in ENVS.items()
+            for env, (maze, gym_id, steps) in envs.ENVS.items()
         }
 
     # ---- data ----------------------------------------------------------------------------------
@@ -134,9 +128,6 @@ class AntMazeFamily(MinariFamily):
         else:
             _datasets().require_real(spec.minari_id, _datasets().split_name(spec.name)[0])
 
-    # Planners see the flat 29-d state (`envs.flat_obs`), not Minari's observation dict.
-    episode_options = {"observe": flat_obs}
-
     def generate_dataset(
         self, name: str, *, tier: str, seed: int, steps: int | None, progress: bool = True
     ) -> str:
@@ -145,10 +136,10 @@ class AntMazeFamily(MinariFamily):
         )
 
     def dims(self, dataset: str) -> tuple[int, int]:
-        return OBS_DIM, ACT_DIM
+        return envs.OBS_DIM, envs.ACT_DIM
 
     def action_dim(self, env: str) -> int:
-        return ACT_DIM
+        return envs.ACT_DIM
 
     def summarize(self, spec: DatasetSpec, meta: dict[str, Any]) -> dict[str, Any]:
         return _data_summary(meta)
@@ -174,15 +165,15 @@ class AntMazeFamily(MinariFamily):
             )
         rows = rollout(
             policy,
-            lambda: make_eval_env(env),
+            lambda: envs.make_eval_env(env),
             episodes,
             seed=seed,
             protocol=spec,
             checkpoint=checkpoint,
-            ref=D4RL_REFS,
-            max_steps=max_steps(env),
-            observe=flat_obs,
-            goal_of=lambda obs: goal_observation(obs["desired_goal"]),
+            ref=envs.D4RL_REFS,
+            max_steps=envs.max_steps(env),
+            observe=envs.flat_obs,
+            goal_of=lambda obs: envs.goal_observation(obs["desired_goal"]),
         )
         return [_antmaze_row(r) for r in rows]
 

@@ -26,17 +26,7 @@ from hdbench.families.base import (
     ScoreScale,
 )
 from hdbench.families.common.rollout import rollout
-from hdbench.families.kitchen.envs import (
-    ACT_DIM,
-    D4RL_REFS,
-    MAX_STEPS,
-    MINARI_IDS,
-    NAMES,
-    OBS_DIM,
-    TASKS,
-    flat_obs,
-    make_env,
-)
+from hdbench.families.kitchen import envs
 from hdbench.families.minari_family import MinariFamily
 
 
@@ -100,9 +90,9 @@ class KitchenFamily(MinariFamily):
                 group=name,
                 dataset=name,
                 title=" ".join(w.capitalize() for w in name.split("-")),
-                options={"tasks": list(tasks), "minari_id": MINARI_IDS[name]},
+                options={"tasks": list(tasks), "minari_id": envs.MINARI_IDS[name]},
             )
-            for name, tasks in TASKS.items()
+            for name, tasks in envs.TASKS.items()
         }
 
     # ---- data ----------------------------------------------------------------------------------
@@ -110,7 +100,7 @@ class KitchenFamily(MinariFamily):
     episode_options = {"stitched": False}
 
     def dataset_names(self) -> tuple[str, ...]:
-        return NAMES
+        return envs.NAMES
 
     def check_dataset(self, spec: DatasetSpec) -> None:
         if spec.minari_id is None:
@@ -127,17 +117,17 @@ class KitchenFamily(MinariFamily):
         )
 
     def dims(self, dataset: str) -> tuple[int, int]:
-        return OBS_DIM, ACT_DIM
+        return envs.OBS_DIM, envs.ACT_DIM
 
     def action_dim(self, env: str) -> int:
-        return ACT_DIM
+        return envs.ACT_DIM
 
     def summarize(self, spec: DatasetSpec, meta: dict[str, Any]) -> dict[str, Any]:
         return _data_summary(meta)
 
     def describe_references(self, tier: str, seed: int) -> str:
-        lines = [f"kitchen references (D4RL): {D4RL_REFS[0]:g} / {D4RL_REFS[1]:g} tasks"]
-        lines += [f"{name:<16} data: {mid}" for name, mid in MINARI_IDS.items()]
+        lines = [f"kitchen references (D4RL): {envs.D4RL_REFS[0]:g} / {envs.D4RL_REFS[1]:g} tasks"]
+        lines += [f"{name:<16} data: {mid}" for name, mid in envs.MINARI_IDS.items()]
         return "\n".join(lines)
 
     # ---- evaluation ----------------------------------------------------------------------------
@@ -153,14 +143,14 @@ class KitchenFamily(MinariFamily):
     ) -> list[dict[str, Any]]:
         rows = rollout(
             policy,
-            lambda: make_env(env),
+            lambda: envs.make_env(env),
             episodes,
             seed=seed,
             protocol=spec,
             checkpoint=checkpoint,
-            ref=D4RL_REFS,
-            max_steps=MAX_STEPS,
-            observe=flat_obs,
+            ref=envs.D4RL_REFS,
+            max_steps=envs.MAX_STEPS,
+            observe=envs.flat_obs,
         )
         return [_kitchen_row(r) for r in rows]
 
