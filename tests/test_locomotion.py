@@ -280,8 +280,8 @@ def test_a_killed_rollout_resumes_where_it_saved(tmp_path) -> None:
     result of an unbroken rollout: the hopper envs mid-episode, the returns so far, the action
     queues (4 actions per plan, so the kill falls inside one) and the policy's random state."""
     from hdbench.families.base import EvalCheckpoint
-    from hdbench.families.locomotion.envs import D4RL_REFS, make_env
     from hdbench.families.common.random_policy import UniformRandomPolicy
+    from hdbench.families.locomotion.envs import D4RL_REFS, make_env
 
     spec = EvalSpec(mode="closed", replan_every=4, max_steps=30)
 

@@ -18,7 +18,7 @@ from hdbench.data.minari_io import (
 )
 from hdbench.errors import DatasetNotFoundError, HdbenchError
 from hdbench.families.base import DatasetSpec
-from hdbench.families.maze.controllers import WaypointExpert, bfs_distances, next_cell_table
+from hdbench.families.common.waypoints import WaypointExpert, bfs_distances, next_cell_table
 from hdbench.families.maze.datasets import (
     collect,
     content_hash,

@@ -13,10 +13,10 @@ import pytest
 
 from hdbench.errors import ConfigError
 from hdbench.families.base import DatasetSpec
+from hdbench.families.common.maze_maps import ENV_VAR, SHIPPED, load_maps
 from hdbench.families.maze import datasets
 from hdbench.families.maze.env import MAZES, get_maze, mazes
 from hdbench.families.maze.family import MazeFamily
-from hdbench.families.maze.maps import ENV_VAR, SHIPPED, load_maps
 from tests.fixtures.fakes import quiet_runner
 
 # sha256 of repr((name, env_id, max_steps, goal_cell, maze_map, d4rl_ref)), recorded from the

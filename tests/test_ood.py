@@ -17,11 +17,11 @@ import yaml
 from hdbench.data import windows
 from hdbench.data.minari_io import load_episodes
 from hdbench.errors import ConfigError
+from hdbench.families.common.maze_maps import ENV_VAR
+from hdbench.families.common.waypoints import next_cell_table
 from hdbench.families.maze import datasets
-from hdbench.families.maze.controllers import next_cell_table
 from hdbench.families.maze.env import MAZES, get_maze
 from hdbench.families.maze.legs import leg_bounds, route_legs
-from hdbench.families.maze.maps import ENV_VAR
 from hdbench.families.maze.optimal_paths import resample, stop_at_length
 from hdbench.families.maze.plan_metrics import cosine, d4rl_frame, score_plans, squared_deviation
 from hdbench.families.maze.routes import NO_ROUTE, first_via

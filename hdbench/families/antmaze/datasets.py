@@ -5,7 +5,7 @@ The recipe is D4RL's (`scripts/generation/generate_ant_maze_datasets.py`) with M
 continuing goals: each episode starts in cell (1, 1) (D4RL's `R`, +-1 m noise) and runs the
 maze's episode length (700 / 1000 steps; the last one cut to the budget). Every step the
 waypoint is the next cell centre on a BFS shortest path to the goal (the goal itself in its
-cell; `hdbench.families.maze.controllers`, on the grid scaled by 4), the goal-reaching SAC
+cell; `hdbench.families.common.waypoints`, on the grid scaled by 4), the goal-reaching SAC
 policy (`goal_policy`) is sampled towards it, and N(0, NOISE_STD^2) is added to the action,
 clipped to [-1, 1] (D4RL's `--noisy`: 0.2). The goal variants, D4RL's datasets:
 
@@ -45,9 +45,9 @@ from hdbench.data.minari_io import (
 from hdbench.data.publish import Built, EpisodeArrays, generate_once, say, write_minari
 from hdbench.errors import ConfigError, DatasetNotFoundError, HdbenchError
 from hdbench.families.antmaze import envs, goal_policy
+from hdbench.families.common.maze_maps import recorded_grid
+from hdbench.families.common.waypoints import WaypointExpert
 from hdbench.families.locomotion import sac
-from hdbench.families.maze.controllers import WaypointExpert
-from hdbench.families.maze.datasets import recorded_grid
 
 GENERATOR_VERSION = "0"
 # dataset name -> (env, goal variant).

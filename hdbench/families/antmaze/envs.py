@@ -1,7 +1,7 @@
 """AntMaze (gymnasium-robotics `AntMaze_{UMaze,Medium,Large}-v5`) as D4RL scores it, and the
 flat state planners see.
 
-The mazes are Maze2D's grids (`hdbench.families.maze.maps`: the same U-Maze, Medium and Large
+The mazes are Maze2D's grids (`hdbench.families.common.maze_maps`: the same U-Maze, Medium and Large
 layouts, which gymnasium-robotics' ant and point mazes share) scaled by 4: a cell is 4 m wide,
 so ant xy = 4 x PointMaze xy (both centred, y up). The ant is gymnasium's Ant-v5 body (8
 torques in [-1, 1], 20 Hz).
@@ -33,7 +33,7 @@ import gymnasium as gym
 import numpy as np
 
 from hdbench.errors import ConfigError
-from hdbench.families.maze.maps import MazeSpec, shipped_mazes
+from hdbench.families.common.maze_maps import MazeSpec, shipped_mazes
 
 # env name -> (maze in maps.yaml, gymnasium id, episode steps).
 ENVS: dict[str, tuple[str, str, int]] = {

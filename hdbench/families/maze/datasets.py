@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import json
 import re
 import time
 
@@ -24,10 +23,10 @@ from tqdm import tqdm
 from hdbench.data.minari_io import NAMESPACE, env_id, require_local
 from hdbench.data.publish import Built, EpisodeArrays, generate_once, write_minari
 from hdbench.errors import ConfigError, HdbenchError
-from hdbench.families.maze.controllers import D_GAIN, DATA_NOISE_STD, P_GAIN, WaypointExpert
+from hdbench.families.common.maze_maps import DATASET_TIERS, env_prefix, recorded_grid
+from hdbench.families.common.waypoints import D_GAIN, DATA_NOISE_STD, P_GAIN, WaypointExpert
 from hdbench.families.maze.env import MAZES, MazeSpec, get_maze, make_env, mazes
 from hdbench.families.maze.legs import LegTargets, route_legs, stream_goal_cells
-from hdbench.families.maze.maps import DATASET_TIERS
 from hdbench.families.maze.references import (
     REF_EPISODES,
     ReferenceScores,
@@ -294,26 +293,6 @@ def reference_scores(dataset_id: str, spec: MazeSpec | None = None) -> Reference
     return compute_reference_scores(spec or maze_of(dataset_id, meta))
 
 
-def _env_prefix(env: str) -> str:
-    return env.rsplit("-", 1)[0] + "-"
-
-
-def recorded_grid(meta: dict) -> tuple[tuple[int, ...], ...] | None:
-    """The wall grid (1 wall, 0 free) a local dataset was recorded in: its env spec's `maze_map`
-    (goal / reset markers count as free), else its env id's shipped maze; None if neither."""
-    spec = meta.get("env_spec")
-    if isinstance(spec, str):
-        spec = json.loads(spec)
-    maze_map = ((spec or {}).get("kwargs") or {}).get("maze_map")
-    if maze_map:
-        return tuple(tuple(1 if cell in (1, "1") else 0 for cell in row) for row in maze_map)
-    env = env_id(meta) or ""
-    for maze in MAZES.values():
-        if env.startswith(_env_prefix(maze.env_id)):
-            return maze.maze_map
-    return None
-
-
 def maze_of(dataset_id: str, meta: dict) -> MazeSpec:
     """The maze a local dataset was recorded in: the one with its map (`recorded_grid`), a maze
     whose env id it also has first (so a D4RL maze wins over a user copy of its map)."""
@@ -321,7 +300,7 @@ def maze_of(dataset_id: str, meta: dict) -> MazeSpec:
     grid = recorded_grid(meta)
     known = list(mazes().values())
     same_map = [s for s in known if s.maze_map == grid]
-    for spec in sorted(same_map, key=lambda s: not env.startswith(_env_prefix(s.env_id))):
+    for spec in sorted(same_map, key=lambda s: not env.startswith(env_prefix(s.env_id))):
         return spec
     raise HdbenchError(
         f"dataset {dataset_id!r} was recorded in env {env!r}, which is no maze hdbench knows "

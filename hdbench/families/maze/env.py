@@ -7,7 +7,7 @@ reset_target=False`), so a sparse return counts the steps spent near the goal: w
 D4RL's reward (the primary score), within the env's own 0.45 for hdbench's own scale. Maze2D
 fixes the goal cell to the map's evaluation cell (D4RL's, for its mazes) and draws the start
 cell; Multi2D draws both (`reset_options`). Coordinates are the env's (centred, y up), not
-D4RL's raw (row, col) ones. The maps themselves are data: `maps.py` and `maps.yaml`.
+D4RL's raw (row, col) ones. The maps themselves are data: `common/maze_maps.py` and `maps.yaml`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 
 from hdbench.errors import ConfigError
-from hdbench.families.maze.maps import ENV_VAR, MazeSpec, mazes, shipped_mazes
+from hdbench.families.common.maze_maps import ENV_VAR, MazeSpec, mazes, shipped_mazes
 
 __all__ = ["MAZES", "MazeBatch", "MazeSpec", "get_maze", "make_env", "mazes", "reset_options"]
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from hdbench.families.maze.maps import Cell, MazeSpec
+from hdbench.families.common.maze_maps import Cell, MazeSpec
 from hdbench.families.maze.optimal_paths import ReferencePaths, reference_paths
 from hdbench.families.maze.plan_metrics import score_plans
 from hdbench.families.maze.routes import NO_ROUTE, first_via, route_names

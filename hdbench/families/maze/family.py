@@ -4,11 +4,12 @@ the maze evaluation protocol, behind the `EnvFamily` seam.
 Multi2D is Maze2D with a random goal per episode: same dataset, same trained models. Planners are
 evaluated open loop by default (Diffuser's maze2d protocol); a suite may ask for closed loop.
 
-The catalogue is read from the maps (`maps.py`): the shipped mazes (D4RL's three, then the
-experiment mazes of Table 5 and Figure 4), then every maze of the user maps files
-`HDBENCH_MAZES` names, each giving `maze2d-<name>` and `multi2d-<name>`. A map with experiment
-keys adds episode columns (`episode_extras.py`: plan scores against optimal paths, routes) and
-describes its data's legs in the dataset summary; D4RL's mazes evaluate as they always did.
+The catalogue is read from the maps (`hdbench.families.common.maze_maps`): the shipped mazes
+(D4RL's three, then the experiment mazes of Table 5 and Figure 4), then every maze of the user maps
+files `HDBENCH_MAZES` names, each giving `maze2d-<name>` and `multi2d-<name>`. A map with
+experiment keys adds episode columns (`episode_extras.py`: plan scores against optimal paths,
+routes) and describes its data's legs in the dataset summary; D4RL's mazes evaluate as they always
+did.
 """
 
 from __future__ import annotations
@@ -28,10 +29,10 @@ from hdbench.families.base import (
     ExtraColumn,
     ScoreScale,
 )
+from hdbench.families.common.maze_maps import mazes
 from hdbench.families.maze.controllers import ExpertPolicy, RandomPolicy, StraightToGoalPolicy
 from hdbench.families.maze.env import MazeBatch, get_maze
 from hdbench.families.maze.episode_extras import FirstPlan, add_plan_scores, add_routes
-from hdbench.families.maze.maps import mazes
 from hdbench.families.maze.references import reference_table
 from hdbench.families.maze.rollout import rollout
 from hdbench.families.minari_family import MinariFamily

@@ -2,7 +2,7 @@
 
 D4RL's recipe (every map without `data_goals` / `data_via`): the expert heads for the env's
 goal, which the env re-draws among every free cell on arrival. A map may restrict that
-(`maps.py`, "Experiments"):
+(`common/maze_maps.py`, "Experiments"):
 
 - `data_goals`: stream i is bound to goal set i mod (number of sets): its env draws goals among
   that set's cells only (PointMaze's `g` cells) and it starts in one of them, so no stream
@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from hdbench.families.maze.maps import Cell, MazeSpec
+from hdbench.families.common.maze_maps import Cell, MazeSpec
 from hdbench.families.maze.routes import NO_ROUTE, first_via, route_names
 
 # Seeds the start-cell and via draws of data collection, apart from the expert's noise.

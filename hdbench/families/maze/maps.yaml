@@ -1,7 +1,7 @@
 # The mazes hdbench ships: D4RL's maze2d U-Maze, Medium and Large (gymnasium-robotics PointMaze
 # v3 maps), their evaluation goal cell and episode length, D4RL maze2d-v1's published reference
 # returns and the dataset size per tier. The format is the one a user maps file uses
-# (hdbench/families/maze/maps.py has the full description; HDBENCH_MAZES names user files).
+# (hdbench/families/common/maze_maps.py has the full description; HDBENCH_MAZES names user files).
 #
 #   grid       one string per row, `#` wall, `.` free; the outer ring must be walls
 #   goals      Maze2D's evaluation goal cells, [row, col] (row 0 is the top row)

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hdbench.families.maze.controllers import WaypointExpert
+from hdbench.families.common.maze_maps import Cell, MazeSpec
+from hdbench.families.common.waypoints import WaypointExpert
 from hdbench.families.maze.env import make_env
-from hdbench.families.maze.maps import Cell, MazeSpec
 
 # Reference paths use env seeds REF_PATH_SEED + j: apart from evaluation (0...) and reference
 # scores (1,000,000...).

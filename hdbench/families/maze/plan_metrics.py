@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hdbench.families.maze.maps import MazeSpec
+from hdbench.families.common.maze_maps import MazeSpec
 
 
 def d4rl_frame(spec: MazeSpec, xy: np.ndarray) -> np.ndarray:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hdbench.families.maze.maps import MazeSpec
+from hdbench.families.common.maze_maps import MazeSpec
 
 # The label of a trajectory that passes none of the via cells.
 NO_ROUTE = -1

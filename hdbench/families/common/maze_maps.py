@@ -76,6 +76,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from hdbench.data.minari_io import env_id
 from hdbench.errors import ConfigError
 
 ENV_VAR = "HDBENCH_MAZES"
@@ -248,6 +249,7 @@ class MazeSpec:
 @functools.cache
 def shipped_mazes() -> dict[str, MazeSpec]:
     """The package's own mazes (D4RL's U-Maze, Medium, Large), by name."""
+    # The shipped maps file stays in the maze package (SHIPPED): suites and reports cite its path.
     text = resources.files("hdbench.families.maze").joinpath("maps.yaml").read_text()
     return parse_maps(text, SHIPPED)
 
@@ -524,3 +526,24 @@ def _parse_steps(value: Any, fail) -> tuple[tuple[str, int], ...]:
             raise fail(f"dataset_steps.{tier} must be an integer >= {MIN_DATASET_STEPS}, got {n!r}")
     # The shipped files' order (paper, cpu, smoke), whatever order the file gave.
     return tuple((tier, int(steps[tier])) for tier in DATASET_TIERS)
+
+
+def env_prefix(env: str) -> str:
+    """`D4RL/pointmaze/umaze-v2` -> `D4RL/pointmaze/umaze-`: an env id without its version."""
+    return env.rsplit("-", 1)[0] + "-"
+
+
+def recorded_grid(meta: dict) -> tuple[tuple[int, ...], ...] | None:
+    """The wall grid (1 wall, 0 free) a local dataset was recorded in: its env spec's `maze_map`
+    (goal / reset markers count as free), else its env id's shipped maze; None if neither."""
+    spec = meta.get("env_spec")
+    if isinstance(spec, str):
+        spec = json.loads(spec)
+    maze_map = ((spec or {}).get("kwargs") or {}).get("maze_map")
+    if maze_map:
+        return tuple(tuple(1 if cell in (1, "1") else 0 for cell in row) for row in maze_map)
+    env = env_id(meta) or ""
+    for maze in shipped_mazes().values():
+        if env.startswith(env_prefix(maze.env_id)):
+            return maze.maze_map
+    return None
