@@ -7,14 +7,16 @@ reset_target=False`), so a sparse return counts the steps spent near the goal: w
 D4RL's reward (the primary score), within the env's own 0.45 for hdbench's own scale. Maze2D
 fixes the goal cell to the map's evaluation cell (D4RL's, for its mazes) and draws the start
 cell; Multi2D draws both (`reset_options`). Coordinates are the env's (centred, y up), not
-D4RL's raw (row, col) ones. The maps themselves are data: `maps.py` and `maps.yaml`.
+D4RL's raw (row, col) ones. The maps themselves are data: `common/maze_maps.py` and `maps.yaml`.
 """
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 
-from hdbench.families.maze.maps import ENV_VAR, MazeSpec, mazes, shipped_mazes
+from hdbench.errors import ConfigError
+from hdbench.families.common.maze_maps import ENV_VAR, MazeSpec, mazes, shipped_mazes
 
 __all__ = ["MAZES", "MazeBatch", "MazeSpec", "get_maze", "make_env", "mazes", "reset_options"]
 
@@ -37,8 +39,6 @@ def get_maze(name: str) -> MazeSpec:
     key = name.split("-", 1)[1] if "-" in name else name
     known = mazes()
     if key not in known:
-        from hdbench.errors import ConfigError
-
         raise ConfigError(
             f"unknown maze {name!r}; expected one of {sorted(known)} (user mazes: a maps file "
             f"named by {ENV_VAR})"
@@ -87,7 +87,8 @@ def make_env(
     cells: a data stream bound to a map's goal set); none: every free cell. The caller counts
     steps, so no TimeLimit / order-enforcing wrappers (they cost ~40% of a step).
     """
-    import gymnasium as gym
+    # lazy: gymnasium_robotics imports mujoco and registers every env (+2.1 s measured); the
+    # catalogue needs neither
     import gymnasium_robotics
 
     gym.register_envs(gymnasium_robotics)
