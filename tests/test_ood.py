@@ -6,6 +6,7 @@ runner (fake planners, real maze data and evaluation) and its report."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -381,7 +382,7 @@ def test_suite_keys_for_the_new_figures_and_claims_fail_clearly(tmp_path):
         ),
         (
             {"claims": [{"better": "HD", "worse": "Diffuser-KS5", "paper_row": "nope"}]},
-            "paper_row 'nope' is not a row of `paper:`",
+            "paper_row (a row of `paper:`) 'nope'; allowed: ['cosine', 'mse', 'success']",
         ),
         ({"figures": [{"kind": "budget", "plans": 3}]}, "`plans` is a key of ood figures only"),
         (
@@ -393,5 +394,5 @@ def test_suite_keys_for_the_new_figures_and_claims_fail_clearly(tmp_path):
     for change, expected in cases:
         path = tmp_path / "s.yaml"
         path.write_text(yaml.safe_dump({**raw, **change}))
-        with pytest.raises(ConfigError, match=expected.replace("(", r"\(").replace("[", r"\[")):
+        with pytest.raises(ConfigError, match=re.escape(expected)):
             load_suite(path)
