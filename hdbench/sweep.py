@@ -42,7 +42,7 @@ from hdbench.errors import ConfigError
 from hdbench.families.base import EnvFamily
 from hdbench.paths import project_root
 from hdbench.results import SWEEP_TRIALS_FILE, ResultStore
-from hdbench.runner import PlannerFactory, Runner, default_results_dir
+from hdbench.runner import PlanFigure, PlannerFactory, Runner, RunOptions, default_results_dir
 from hdbench.stats import mean_se
 from hdbench.study_tables import METRIC, check_matches, export_trials, restore_study
 from hdbench.suites import Baseline, Cell, LoadedSuite, expand
@@ -167,17 +167,16 @@ def _trial_suite(loaded: LoadedSuite, overrides: dict[str, Any]) -> LoadedSuite:
 def run_sweep(
     loaded: LoadedSuite,
     *,
+    options: RunOptions | None = None,
     trials: int | None = None,
     storage: str | None = None,
     tracker: Tracker | None = None,
     families: Mapping[str, EnvFamily] | None = None,
     planner_factory: PlannerFactory | None = None,
+    plan_figure: PlanFigure | None = None,
     results_dir: Path | None = None,
     model_root: Path | None = None,
     progress: bool = True,
-    force: bool = False,
-    reeval: bool = False,
-    slow_bf16: bool = False,
     sampler_seed: int | None = None,
     echo: Callable[[str], None] = print,
 ) -> optuna.Study:
@@ -185,15 +184,20 @@ def run_sweep(
     mean normalised score at the full budget over the cell's evaluation episodes (maximised);
     the score at every evaluation checkpoint is reported on the way, for the suite's pruner
     (module docstring). `trials` counts new choices: a proposal that repeats a tried one reuses
-    its result (`repeat_of`) and the sweep asks again (see MAX_REPEATS). `force` retrains and
-    re-evaluates each trial's cell, `reeval` re-evaluates it, `slow_bf16` trains a bf16 recipe
-    on a CPU that emulates bf16 (the runner's meanings)."""
+    its result (`repeat_of`) and the sweep asks again (see MAX_REPEATS). `options` go to each
+    trial's runner (e.g. `force` retrains and re-evaluates each trial's cell, `reeval`
+    re-evaluates it); a trial is one cell, so the options' cell selection does not apply."""
     import optuna
 
     spec = loaded.suite.sweep
     if spec is None:
         raise ConfigError(f"{loaded.path}: no `sweep:` section; add baseline, env, space, trials")
     check_validation_seeds(loaded)
+    options = options or RunOptions()
+    if options.reuse_only or options.train_only:
+        raise ConfigError("a sweep trial needs a result: reuse_only and train_only do not apply")
+    # Each trial suite is one cell: the suite's cell selection would only drop it.
+    trial_options = options.replace(only=None, seeds=None, envs=None)
     tracker = tracker or Tracker()
     # One family instance for every trial, so its simulators are built once and closed at the end.
     family = family_registry.env_spec(spec.env).family
@@ -249,15 +253,14 @@ def run_sweep(
 
         runner = Runner(
             trial_loaded,
+            trial_options,
             results_dir=results_dir,
             model_root=model_root,
             tracker=tracker,
             families=shared,
             planner_factory=planner_factory,
+            plan_figure=plan_figure,
             progress=progress,
-            force=force,
-            reeval=reeval,
-            slow_bf16=slow_bf16,
             # Without a pruner the cell runs as a plain cell, in one fit to its budget.
             on_evaluated=None if spec.pruner == "none" else on_evaluated,
             mlflow_parent=child.run_id or None,

@@ -64,7 +64,7 @@ def project(tmp_path, monkeypatch) -> Path:
     (root / "precious.txt").write_text("keep me\n")
     shutil.copy(FAKE_SUITE, root / "suites" / "fake.yaml")
     monkeypatch.setattr(paths, "project_root", lambda: root)
-    monkeypatch.setattr("hdbench.runner.project_root", lambda: root)
+    monkeypatch.setattr("hdbench.runner.model_store.project_root", lambda: root)
     return root
 
 

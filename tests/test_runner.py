@@ -512,10 +512,10 @@ def test_a_cell_on_finished_models_holds_them_shared_once_through_evaluation(tmp
 def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monkeypatch):
     # On an AVX2-only CPU torch emulates bf16 (~10x slower than fp32): a bf16 cell fails before
     # it trains, saying how to go on; --slow-bf16 trains it as the recipe says.
-    import hdbench.runner
+    import hdbench.runner.training
 
     suite = _with_diffuser_overrides(tmp_path / "bf16.yaml", "bf16: true")
-    monkeypatch.setattr(hdbench.runner, "native_bf16", lambda device: False)
+    monkeypatch.setattr(hdbench.runner.training, "native_bf16", lambda device: False)
     summary = make_runner(tmp_path, suite=suite).run()
     cells = load_cells(tmp_path / "results")
     failed = cells[cells.status == "failed"]
@@ -529,7 +529,7 @@ def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monke
     again = make_runner(tmp_path, suite=suite, slow_bf16=True).run()
     assert len(again.finished) == 4 and len(again.skipped) == 8
     # Where the CPU has it (or its flags cannot be read), the recipe trains as it is.
-    monkeypatch.setattr(hdbench.runner, "native_bf16", lambda device: None)
+    monkeypatch.setattr(hdbench.runner.training, "native_bf16", lambda device: None)
     assert len(make_runner(tmp_path / "unknown", suite=suite).run().finished) == 12
 
 

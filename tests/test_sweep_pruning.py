@@ -17,7 +17,7 @@ import pytest
 
 from hdbench.errors import ConfigError
 from hdbench.results import load_cell_records, load_episodes
-from hdbench.runner import Runner
+from hdbench.runner import Runner, RunOptions
 from hdbench.suites import Cell, expand, load_suite
 from hdbench.sweep import _trial_suite, repeated_trial, run_sweep, study_name, untried
 from hdbench.tracking import Tracker
@@ -78,7 +78,7 @@ def _sweep(
         results_dir=results or tmp_path / "results",
         model_root=tmp_path / "models",
         progress=False,
-        reeval=reeval,
+        options=RunOptions(reeval=reeval),
     )
 
 

@@ -8,6 +8,7 @@ import mlflow
 import pandas as pd
 import pytest
 
+from hdbench.report.plots import plans_panel
 from hdbench.suites import load_suite
 from hdbench.tracking import Tracker, artifact_root_for, default_tracking_uri
 from tests.fixtures.fakes import FakeBackend, fake_factory, quiet_runner
@@ -23,7 +24,10 @@ def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
         .read_text()
         .replace("envs: [maze2d-umaze, multi2d-umaze]", "envs: [maze2d-umaze]")
     )
-    runner = quiet_runner(load_suite(suite), tmp_path, fake=True, tracker=Tracker(uri))
+    # The plan figure is drawn by the function the command line passes in (the runner draws none).
+    runner = quiet_runner(
+        load_suite(suite), tmp_path, fake=True, tracker=Tracker(uri), plan_figure=plans_panel
+    )
     summary = runner.run()
     assert len(summary.finished) == 6
 
@@ -77,8 +81,7 @@ def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
     assert parent["metrics.score_mean"] == pytest.approx(hd_final.mean())
 
     # A second run of the same suite finds the same parents (no duplicate groups).
-    runner.force = True
-    runner.only = ["HD"]
+    runner.options = runner.options.replace(force=True, only=["HD"])
     runner.run()
     runs = mlflow.search_runs([exp.experiment_id])
     assert (runs["tags.hdbench.role"] == "group").sum() == 4

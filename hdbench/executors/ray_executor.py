@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 from hdbench.errors import ConfigError
 
 if TYPE_CHECKING:
-    from hdbench.runner import Runner, RunSummary
+    from hdbench.runner import PlanFigure, Runner, RunOptions, RunSummary
     from hdbench.suites import Cell, LoadedSuite
 
 INSTALL_HINT = "pip install 'hdbench[ray]' (in a checkout: .venv/bin/pip install -e '.[ray]')"
@@ -52,21 +52,15 @@ class CellTask:
     model_root: str
     tracking_uri: str
     tracking: bool
-    force: bool
-    reeval: bool
-    reuse_only: bool
-    train_only: bool
-    parallel_components: bool
-    log_checkpoints: bool
+    options: RunOptions  # the driver's, with `threads` the task's CPUs
     planner_factory: Callable[..., Any]
     families: Mapping[str, Any]
-    threads: int
-    slow_bf16: bool
+    plan_figure: PlanFigure | None
     force_token: str  # names the folder of this run's --force markers (see _RetrainedMarks)
 
 
 class _RetrainedMarks:
-    """`Runner._retrained` shared by every task of one run: under --force, a model folder
+    """`ModelStore.retrained` shared by every task of one run: under --force, a model folder
     is removed once per run, not once per cell that shares it. Marker files in the model
     root, read and written under the folder's model lock (so without a race)."""
 
@@ -93,34 +87,27 @@ def _marks_folder(model_root: str, token: str) -> Path:
 
 def run_cell_task(loaded: LoadedSuite, cell: Cell, task: CellTask) -> RunSummary:
     """In a Ray worker: run one cell with the same Runner code as a local run."""
-    import torch
-
     from hdbench.preload import import_all
-    from hdbench.runner import Runner
+    from hdbench.runner import Runner, set_threads
     from hdbench.tracking import Tracker
 
     import_all()  # the worker computes with one version of the code (hdbench.preload)
 
-    torch.set_num_threads(max(1, task.threads))
+    set_threads(task.options.threads)
     runner = Runner(
         loaded,
+        task.options,
         results_dir=Path(task.results_dir),
         model_root=Path(task.model_root),
         tracker=Tracker(uri=task.tracking_uri, enabled=task.tracking),
         families=dict(task.families),
         planner_factory=task.planner_factory,
-        force=task.force,
-        reeval=task.reeval,
-        reuse_only=task.reuse_only,
-        train_only=task.train_only,
-        parallel_components=task.parallel_components,
-        slow_bf16=task.slow_bf16,
+        plan_figure=task.plan_figure,
         progress=False,
-        log_checkpoints=task.log_checkpoints,
         echo=lambda msg: print(msg, flush=True),
     )
-    if task.force:
-        runner._retrained = _RetrainedMarks(_marks_folder(task.model_root, task.force_token))
+    if task.options.force:
+        runner.models.retrained = _RetrainedMarks(_marks_folder(task.model_root, task.force_token))
     return runner.run([cell])
 
 
@@ -176,28 +163,22 @@ class RayExecutor:
         self.echo = echo
 
     def _task(self, runner: Runner, token: str) -> CellTask:
-        from hdbench import runner as runner_module
+        from hdbench.runner import build_planner
 
         factory = runner.planner_factory
-        if self.gpus_per_cell > 0 and factory is runner_module._build_planner:
+        if self.gpus_per_cell > 0 and factory is build_planner:
             factory = build_planner_cuda
         return CellTask(
             results_dir=str(Path(runner.store.root).resolve()),
             model_root=str(Path(runner.model_root).resolve()),
             tracking_uri=_absolute_uri(runner.tracker.uri),
             tracking=runner.tracker.enabled,
-            force=runner.force,
-            reeval=runner.reeval,
-            reuse_only=runner.reuse_only,
-            train_only=runner.train_only,
-            parallel_components=runner.parallel_components,
-            log_checkpoints=runner.log_checkpoints,
+            options=runner.options.replace(threads=max(1, int(self.cpus_per_cell))),
             planner_factory=factory,
             # The families the driver's Runner was given (tests: fakes); empty: the registry's,
             # created in the worker.
-            families=dict(runner._families),
-            threads=max(1, int(self.cpus_per_cell)),
-            slow_bf16=runner.slow_bf16,
+            families=runner.data.given(),
+            plan_figure=runner.plan_figure,
             force_token=token,
         )
 
@@ -257,7 +238,8 @@ class RayExecutor:
         cells = runner.cells()
         todo = []
         for cell in cells:
-            if not (runner.force or runner.reeval) and runner.store.status(cell.key) == "finished":
+            redo = runner.options.force or runner.options.reeval
+            if not redo and runner.store.status(cell.key) == "finished":
                 summary.skipped.append(cell.key)
             else:
                 todo.append(cell)
@@ -326,28 +308,26 @@ def run_sweep_task(
     """In a Ray worker: `trials` trials of the suite's sweep against the shared Optuna storage
     (Optuna's own parallel mode: every worker asks the same study for its next trial); each
     trial's cell is computed and recorded by the same runner code as locally. -> trials run."""
-    import torch
-
     from hdbench.preload import import_all
+    from hdbench.runner import set_threads
     from hdbench.sweep import run_sweep, worker_seed
     from hdbench.tracking import Tracker
 
     import_all()
 
-    torch.set_num_threads(max(1, task.threads))
+    set_threads(task.options.threads)
     study = run_sweep(
         loaded,
+        task.options,
         trials=trials,
         storage=storage,
         tracker=Tracker(uri=task.tracking_uri, enabled=task.tracking),
         families=dict(task.families),
         planner_factory=task.planner_factory,
+        plan_figure=task.plan_figure,
         results_dir=Path(task.results_dir),
         model_root=Path(task.model_root),
         progress=False,
-        force=task.force,
-        reeval=task.reeval,
-        slow_bf16=task.slow_bf16,
         sampler_seed=worker_seed(loaded, worker),
     )
     return len(study.trials)

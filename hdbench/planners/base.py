@@ -10,6 +10,7 @@ import hashlib
 import json
 import math
 import time
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
@@ -87,7 +88,36 @@ def data_key_of(flat: windows.FlatData) -> str:
     return digest.hexdigest()[:16]
 
 
-class DiffusionPlanner:
+class PlannerDefaults:
+    """The defaults of the runner's planner contract (`TrainablePlanner`): a planner without
+    separate models to check, no sampling noise to restart and no value model J inherits
+    these and implements `fit`, `load`, `component_keys` (and `plan` / `act`)."""
+
+    device: str = "cpu"
+
+    def checkpoint_files(self, model_root: Path, data_key: str, step: int) -> dict[str, list[Path]]:
+        """No files to archive."""
+        return {}
+
+    def needs_training(self, model_root: Path, data_key: str) -> bool:
+        """Unknown, so assumed: its models are locked for training, never only read."""
+        return True
+
+    def snapshot_problem(self, model_root: Path, data_key: str, steps: Iterable[int]) -> str:
+        """Nothing is known to be missing."""
+        return ""
+
+    def reseed(self, seed: int | None = None) -> None:
+        """No sampling noise to restart."""
+
+    def value_errors(
+        self, model_root: Path, data_key: str
+    ) -> dict[str, tuple[np.ndarray, np.ndarray]] | None:
+        """None: no value model J to score (nothing is stored for Table 4)."""
+        return None
+
+
+class DiffusionPlanner(PlannerDefaults):
     """Base of every diffusion planner. Subclasses build `self.components` and implement
     `plan` and `plan_actions` (`act` is the first of those actions). Checkpoints live under
     `model_root/<component key>/`."""
@@ -147,6 +177,20 @@ class DiffusionPlanner:
 
     def component_keys(self, data_key: str) -> dict[str, str]:
         return {name: spec.key(data_key) for name, spec in self.specs().items()}
+
+    def needs_training(self, model_root: Path, data_key: str) -> bool:
+        """Whether `fit` would train any component (each asks its own folder)."""
+        keys = self.component_keys(data_key)
+        return any(c.needs_training(Path(model_root) / keys[n]) for n, c in self.components.items())
+
+    def snapshot_problem(self, model_root: Path, data_key: str, steps: Iterable[int]) -> str:
+        """The first component folder that lacks a snapshot at one of `steps` ('' if none)."""
+        keys = self.component_keys(data_key)
+        for name, component in self.components.items():
+            problem = component.snapshot_problem(Path(model_root) / keys[name], tuple(steps))
+            if problem:
+                return problem
+        return ""
 
     @property
     def terminal_pad(self) -> int:

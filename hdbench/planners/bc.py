@@ -28,7 +28,7 @@ from hdbench.models.trainer import (
     load_snapshot,
     snapshot_path,
 )
-from hdbench.planners.base import data_key_of, train_settings
+from hdbench.planners.base import PlannerDefaults, data_key_of, train_settings
 from hdbench.planners.config import PlannerConfig
 from hdbench.planners.interfaces import MetricLogger, TrainReport, no_log
 
@@ -47,7 +47,7 @@ def _mlp(obs_dim: int, act_dim: int) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
-class BCPlanner:
+class BCPlanner(PlannerDefaults):
     """See the module docstring. One component, `policy`, under `model_root/<its key>/`."""
 
     name = "bc"

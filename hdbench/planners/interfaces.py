@@ -6,7 +6,7 @@ actions and steer-straight-at-goal rows run through the same rollout code as the
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol, runtime_checkable
@@ -57,7 +57,13 @@ class PlanTiming:
 
 
 class TrainablePlanner(Policy, Protocol):
-    """A diffusion planner: trains from episodes, checkpoints under `model_root`, resumes."""
+    """A planner the runner trains and evaluates: it trains from episodes, checkpoints under
+    `model_root/<component key>/`, resumes, and answers the runner's questions about its models.
+    `PlannerDefaults` (hdbench.planners.base) gives every method but `fit`, `load` and
+    `component_keys` a default, so a planner implements only what it has."""
+
+    # Where it computes ("cpu", "cuda"): the bf16 guard asks whether that device has native bf16.
+    device: str
 
     def fit(
         self,
@@ -82,4 +88,25 @@ class TrainablePlanner(Policy, Protocol):
 
     def checkpoint_files(self, model_root: Path, data_key: str, step: int) -> dict[str, list[Path]]:
         """Component name -> the files holding its weights at `step` (archived in MLflow)."""
+        ...
+
+    def needs_training(self, model_root: Path, data_key: str) -> bool:
+        """Whether `fit` would train any component (False: it would only load them)."""
+        ...
+
+    def snapshot_problem(self, model_root: Path, data_key: str, steps: Iterable[int]) -> str:
+        """Why a component's folder, trained past its budget by another run, lacks a snapshot at
+        one of `steps` ('' when none is missing): said before anything trains."""
+        ...
+
+    def reseed(self, seed: int | None = None) -> None:
+        """Restart the sampling noise (before every evaluation: paired evaluations)."""
+        ...
+
+    def value_errors(
+        self, model_root: Path, data_key: str
+    ) -> dict[str, tuple[np.ndarray, np.ndarray]] | None:
+        """Per component with a scored value model J: (held-out window starts (n,), J's squared
+        errors (n,)), as its last fit scored them (Table 4); None for a planner that has no
+        value models at all."""
         ...
