@@ -268,16 +268,14 @@ def test_a_misspelt_suite_name_gets_the_closest_one_offered(capsys):
 
 
 def test_only_matches_labels_whatever_their_case(tmp_path):
-    from types import SimpleNamespace
-
-    from hdbench.runner import Runner
+    from hdbench.runner import RunOptions, select_cells
 
     base = BASE + "  - {label: HD, planner: hd}\n"
     loaded = load_suite(_suite(tmp_path, "safe-only", base=base))
 
     def cells(only: list[str]) -> list:
-        runner = SimpleNamespace(loaded=loaded, only=only, seeds=None, envs=None)
-        return Runner.cells(runner)  # the filter alone: no runner, store or tracker is made
+        # The filter alone: no runner, store or tracker is made.
+        return select_cells(loaded, RunOptions(only=only))
 
     assert {c.label for c in cells(["hd"])} == {"HD"}
     with pytest.raises(ConfigError, match="no such baseline.*did you mean 'HD'"):

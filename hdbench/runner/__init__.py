@@ -42,6 +42,7 @@ _HOMES = {
     "Runner": "suite",
     "default_results_dir": "suite",
     "build_planner": "suite",
+    "select_cells": "suite",
     "RunOptions": "options",
     "add_option_flags": "options",
     "set_threads": "options",
@@ -80,6 +81,7 @@ __all__ = [
     "Runner",
     "add_option_flags",
     "build_planner",
+    "select_cells",
     "copy_conflict",
     "data_conflict",
     "default_model_root",
@@ -102,7 +104,7 @@ if TYPE_CHECKING:
     from hdbench.runner.options import RunOptions, add_option_flags, set_threads
     from hdbench.runner.outcomes import CellFailed, CellPruned, RunSummary
     from hdbench.runner.provenance import copy_conflict, data_conflict, other_contents
-    from hdbench.runner.suite import Runner, build_planner, default_results_dir
+    from hdbench.runner.suite import Runner, build_planner, default_results_dir, select_cells
     from hdbench.runner.training import CellContext, PlannerFactory
 
 

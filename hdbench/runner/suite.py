@@ -42,6 +42,42 @@ def build_planner(config: PlannerConfig, obs_dim: int, act_dim: int) -> Trainabl
     return build(config, obs_dim=obs_dim, act_dim=act_dim)
 
 
+def select_cells(loaded: LoadedSuite, options: RunOptions) -> list[Cell]:
+    """The suite's cells, filtered by the options' `only` (labels), `seeds` and `envs`;
+    ConfigError for a label, seed or env the suite lacks."""
+    cells = expand(loaded)
+    only, seeds, envs = options.only, options.seeds, options.envs
+    if only:
+        # Labels match whatever their case (`--only hd` is HD); a misspelt one gets the
+        # closest label offered.
+        labels = {c.label.casefold(): c.label for c in cells}
+        unknown = [x for x in only if x.casefold() not in labels]
+        if unknown:
+            raise ConfigError(
+                f"--only {unknown}: no such baseline; allowed: {sorted(labels.values())}"
+                f"{suggest(unknown[0], labels.values())}"
+            )
+        wanted = {x.casefold() for x in only}
+        cells = [c for c in cells if c.label.casefold() in wanted]
+    if seeds is not None:
+        allowed = sorted(set(loaded.suite.seeds))
+        unknown_seeds = [x for x in seeds if x not in allowed]
+        if unknown_seeds:
+            raise ConfigError(
+                f"--seeds {unknown_seeds}: not among the suite's seeds; allowed: {allowed}"
+            )
+        cells = [c for c in cells if c.seed in seeds]
+    if envs is not None:
+        allowed_envs = list(loaded.suite.envs)
+        unknown_envs = [x for x in envs if x not in allowed_envs]
+        if unknown_envs:
+            raise ConfigError(
+                f"--envs {unknown_envs}: not among the suite's envs; allowed: {allowed_envs}"
+            )
+        cells = [c for c in cells if c.env in envs]
+    return cells
+
+
 def _try_lock(lock: FileLock) -> bool:
     try:
         lock.acquire(timeout=0)
@@ -161,38 +197,8 @@ class Runner:
 
     # ---- the suite loop -----------------------------------------------------------------------
     def cells(self) -> list[Cell]:
-        """The suite's cells, filtered by the options' `only` (labels), `seeds` and `envs`."""
-        cells = expand(self.loaded)
-        only, seeds, envs = self.options.only, self.options.seeds, self.options.envs
-        if only:
-            # Labels match whatever their case (`--only hd` is HD); a misspelt one gets the
-            # closest label offered.
-            labels = {c.label.casefold(): c.label for c in cells}
-            unknown = [x for x in only if x.casefold() not in labels]
-            if unknown:
-                raise ConfigError(
-                    f"--only {unknown}: no such baseline; allowed: {sorted(labels.values())}"
-                    f"{suggest(unknown[0], labels.values())}"
-                )
-            wanted = {x.casefold() for x in only}
-            cells = [c for c in cells if c.label.casefold() in wanted]
-        if seeds is not None:
-            allowed = sorted(set(self.loaded.suite.seeds))
-            unknown_seeds = [x for x in seeds if x not in allowed]
-            if unknown_seeds:
-                raise ConfigError(
-                    f"--seeds {unknown_seeds}: not among the suite's seeds; allowed: {allowed}"
-                )
-            cells = [c for c in cells if c.seed in seeds]
-        if envs is not None:
-            allowed_envs = list(self.loaded.suite.envs)
-            unknown_envs = [x for x in envs if x not in allowed_envs]
-            if unknown_envs:
-                raise ConfigError(
-                    f"--envs {unknown_envs}: not among the suite's envs; allowed: {allowed_envs}"
-                )
-            cells = [c for c in cells if c.env in envs]
-        return cells
+        """The suite's cells that the options select (`select_cells`)."""
+        return select_cells(self.loaded, self.options)
 
     def run(self, cells: Iterable[Cell] | None = None) -> RunSummary:
         """Run (or skip) every cell; failures are recorded and do not stop the suite. Cells
