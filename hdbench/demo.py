@@ -222,7 +222,7 @@ def run_demo(
     from hdbench import families
     from hdbench.paths import project_root, suite_folder
     from hdbench.report.render import render_report
-    from hdbench.runner import Runner
+    from hdbench.runner import Runner, RunOptions
     from hdbench.tracking import Tracker, runs_url
 
     t0 = time.perf_counter()
@@ -235,7 +235,8 @@ def run_demo(
     codes = run_planners_side_by_side(loaded, planner_labels(cells), flags)
     tracker = Tracker(enabled=tracker_enabled)
     refs = [c.label for c in cells if c.kind == "reference"]
-    summary = Runner(loaded, tracker=tracker, progress=False, only=refs, force=force).run()
+    options = RunOptions(only=refs, force=force)
+    summary = Runner(loaded, options, tracker=tracker, progress=False).run()
     readme = render_report(loaded.path)
     url = None
     if tracker.enabled:

@@ -318,7 +318,7 @@ def run_sweep_task(
     set_threads(task.options.threads)
     study = run_sweep(
         loaded,
-        task.options,
+        options=task.options,
         trials=trials,
         storage=storage,
         tracker=Tracker(uri=task.tracking_uri, enabled=task.tracking),
