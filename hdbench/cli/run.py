@@ -6,11 +6,15 @@ from __future__ import annotations
 
 import argparse
 import os
+from typing import TYPE_CHECKING
 
 from hdbench.runner.options import RunOptions, add_option_flags, set_threads
 
+if TYPE_CHECKING:
+    from hdbench.runner.evaluation import PlanFigure
 
-def _plan_figure():  # -> hdbench.runner.PlanFigure
+
+def _plan_figure() -> PlanFigure:
     """The plan figure a cell's MLflow run gets (drawn by the report layer, not the runner)."""
     from hdbench.report.plots import plans_panel
 
