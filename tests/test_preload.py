@@ -38,14 +38,31 @@ def test_every_module_is_imported_but_rays_executor():
 
 @pytest.mark.parametrize(
     "argv",
-    [["run", "no-such-suite"], ["sweep", "no-such-suite"], ["data", "generate", "no-such-data"]],
+    [
+        # A valid suite, then a flag refused once the run is set up (Ray's flags without Ray).
+        ["run", "suites/demo.yaml", "--no-mlflow", "--gpus-per-cell", "1"],
+        ["sweep", "suites/sweep_smoke.yaml", "--no-mlflow", "--gpus-per-cell", "1"],
+        ["data", "generate", "no-such-data"],
+    ],
 )
 def test_long_commands_import_everything_before_they_start(argv):
-    # Each fails at once on its bad argument, after the imports.
     script = (
         "import sys; from hdbench import cli; "
         f"code = cli.main({argv!r}); "
         "print(code, 'hdbench.families.common.rollout' in sys.modules)"
     )
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, cwd=PACKAGE.parent
+    )
+    assert out.stdout.split()[-2:] == ["2", "True"], out.stderr
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_a_bad_suite_is_refused_before_the_imports(command):
+    script = (
+        "import sys; from hdbench import cli; "
+        f"code = cli.main([{command!r}, 'no-such-suite']); "
+        "print(code, 'torch' in sys.modules, 'hdbench.families.common.rollout' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
-    assert out.stdout.split() == ["2", "True"], out.stderr
+    assert out.stdout.split() == ["2", "False", "False"], out.stderr
