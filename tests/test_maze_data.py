@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-import time
+import sys
 import warnings
 
 import numpy as np
@@ -178,21 +178,28 @@ def test_minari_cut_stream_is_stitched_on_load() -> None:
     np.testing.assert_allclose(ep.actions, s["actions"])
 
 
-def test_missing_id_fails_fast_with_one_message(capsys) -> None:
+def test_missing_id_fails_fast_with_one_message(capsys, monkeypatch, tmp_path) -> None:
     from hdbench.cli import main
+    from hdbench.families.maze import datasets
 
-    t0 = time.perf_counter()
+    # Fast means: the local path is checked first and nothing else happens. With minari
+    # unimportable (a download or a load would need it) and generation refused, the missing
+    # id must still come back as the one-message DatasetNotFoundError, and leave no folder.
+    monkeypatch.setitem(sys.modules, "minari", None)
+
+    def no_generation(*args, **kwargs):
+        raise AssertionError("a missing id must not generate data")
+
+    monkeypatch.setattr(datasets, "generate_dataset", no_generation)
     with pytest.raises(DatasetNotFoundError) as err:
         MazeFamily().check_dataset(
             DatasetSpec(name="maze2d-umaze", tier="cpu", minari_id="D4RL/pointmaze/umaze-v2")
         )
-    assert time.perf_counter() - t0 < 1.0
     msg = str(err.value)
     assert "minari download D4RL/pointmaze/umaze-v2" in msg
     assert "hdbench data generate maze2d-umaze" in msg
-    t0 = time.perf_counter()
     assert main(["data", "info", "D4RL/pointmaze/large-v2"]) == 2
-    assert time.perf_counter() - t0 < 1.0
+    assert not (tmp_path / "minari").exists()
     captured = capsys.readouterr()
     assert captured.err.count("\n") == 1 and "minari download" in captured.err
     with pytest.raises(DatasetNotFoundError, match="--tier cpu --seed 2") as err:

@@ -261,7 +261,9 @@ def test_an_evaluation_resumes_from_the_progress_it_saved(tmp_path):
     assert any("updates resumed at env step 7" in line for line in said)
     assert backend.checkpoints[1].seconds_before >= 1234.5
     record = json.loads((tmp_path / "results" / "cells" / f"{cell.key}.json").read_text())
-    assert 1234.5 <= record["eval_seconds"] < 1234.5 + 60
+    # Counted once: the saved seconds plus this run's own, never the saved seconds twice (no
+    # bound on how long this run took: the cores are shared).
+    assert 1234.5 <= record["eval_seconds"] < 2 * 1234.5
     assert not list((tmp_path / "evals").glob("*.pkl")), "cleared once the episodes are stored"
     # --force retrains the same model keys: saved progress of the old weights is dropped.
     saved.save({"t": 7})
