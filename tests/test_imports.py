@@ -6,16 +6,18 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 PACKAGE = Path(__file__).resolve().parent.parent / "hdbench"
 
 
-def _module_name(path: Path) -> str:
-    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+def _module_name(path: Path, package: Path) -> str:
+    parts = path.relative_to(package.parent).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def _modules() -> dict[str, Path]:
-    return {_module_name(p): p for p in PACKAGE.rglob("*.py")}
+def _modules(package: Path) -> dict[str, Path]:
+    return {_module_name(p, package): p for p in package.rglob("*.py")}
 
 
 def _type_checking_only(node: ast.AST, parents: dict[ast.AST, ast.AST]) -> bool:
@@ -26,18 +28,19 @@ def _type_checking_only(node: ast.AST, parents: dict[ast.AST, ast.AST]) -> bool:
     return False
 
 
-def import_graph() -> dict[str, set[str]]:
+def import_graph(type_only: bool = False, package: Path = PACKAGE) -> dict[str, set[str]]:
     """module -> hdbench modules it imports anywhere (function-level imports included: a lazy
-    import that closes a loop is still a loop), except under `if TYPE_CHECKING:`. `from pkg
-    import name` points at `pkg.name` when that is a module, else at `pkg`."""
-    modules = _modules()
+    import that closes a loop is still a loop), except under `if TYPE_CHECKING:` unless
+    `type_only`. `from pkg import name` points at `pkg.name` when that is a module, else at
+    `pkg`."""
+    modules = _modules(package)
     graph: dict[str, set[str]] = {}
     for name, path in modules.items():
         tree = ast.parse(path.read_text())
         parents = {child: node for node in ast.walk(tree) for child in ast.iter_child_nodes(node)}
         edges: set[str] = set()
         for node in ast.walk(tree):
-            if _type_checking_only(node, parents):
+            if not type_only and _type_checking_only(node, parents):
                 continue
             targets: list[str] = []
             if isinstance(node, ast.Import):
@@ -93,8 +96,31 @@ def test_no_import_cycles() -> None:
     assert _cycles(import_graph()) == []
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="known type-only cycle: hdbench.models.diffusion <-> hdbench.models.guidance "
+    "(guidance imports diffusion under TYPE_CHECKING); being removed on another branch",
+)
+def test_no_import_cycles_including_type_only() -> None:
+    # A type-only import still ties two modules together (a reader, a type checker and any
+    # later runtime use of the name see the loop), so the issue wants none of them either.
+    assert _cycles(import_graph(type_only=True)) == []
+
+
 def test_the_cycle_check_finds_a_cycle() -> None:
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_type_only_imports_count_only_when_asked(tmp_path) -> None:
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from pkg import b\n")
+    (pkg / "b.py").write_text(
+        "from typing import TYPE_CHECKING\n\nif TYPE_CHECKING:\n    from pkg.a import A\n"
+    )
+    assert _cycles(import_graph(package=pkg)) == []
+    assert _cycles(import_graph(type_only=True, package=pkg)) == [["pkg.a", "pkg.b"]]
 
 
 # Layers, lowest first: a module may import only its own layer or lower ones.
