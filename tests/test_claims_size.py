@@ -124,8 +124,22 @@ def test_verdict_words():
     assert claims_mod.verdict_text("missing") == "missing"
 
 
-def test_demo_uses_the_reports_rule():
+@pytest.mark.parametrize(
+    ("hd", "diffuser", "flagged"), [(128.0, 110.0, False), (120.0, 40.0, True), (60.0, 40.0, True)]
+)
+def test_demo_flags_the_sides_the_report_flags(hd, diffuser, flagged):
+    # The demo's verdict line, fed what a report writes (table.csv's scores, claims.csv's row),
+    # carries the report's level flag word for word, and the rule beside it; nothing else.
     from hdbench import demo
+    from hdbench.report.tables import score_table
 
-    assert demo.FAR_BELOW is claims_mod.FAR_BELOW
-    assert demo.level_flag is claims_mod.level_flag
+    loaded = load_suite(FIXTURES / "fake_suite.yaml")
+    final = _final(hd, diffuser)
+    row = _row(claims_mod.claims_table(loaded, final), "maze2d-umaze")
+    line = demo._verdict_line(row, score_table(loaded, final))
+    assert bool(row["level"]) == flagged
+    assert line.startswith("HD > Diffuser: +") and "(paper: +14.5)" in line
+    if row["level"]:
+        assert line.endswith(f"; {row['level']}: under 50% of it")
+    else:
+        assert "far below" not in line and line.endswith("(paper: +14.5)")
