@@ -161,8 +161,6 @@ def _summary(text: str) -> str:
 
 
 def test_summary_block_comes_first_and_counts_from_results(fake_results, tmp_path):
-    from hdbench.report.claims import VERDICTS
-
     suite, results = fake_results
     text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
     # Before every long table, right after the title lines.
@@ -173,17 +171,14 @@ def test_summary_block_comes_first_and_counts_from_results(fake_results, tmp_pat
     assert "6 evaluation episodes per cell" in summary and "12 of 12 cells finished" in summary
     # The verdict counts are the claims table's, every verdict named, zeros included.
     claims = pd.read_csv(tmp_path / "r" / "claims.csv")
-    counts = claims.verdict.value_counts()
-    expected = ", ".join(f"{int(counts.get(v, 0))} {v}" for v in VERDICTS)
-    assert f"**Claims** ({len(claims)}): {expected}." in summary
+    assert list(claims.verdict) == ["reproduced", "reproduced"]
+    assert "- **Claims** (2): 2 reproduced, 0 not reproduced, 0 inconclusive, 0 missing." in summary
     assert "**Sanity floors**" not in summary  # the fake suite declares none
     # No note starts with "Caveat:": the summary points at the notes.
     assert "**Caveat**: none marked in the suite" in summary and "notes below" in summary
 
 
 def test_summary_takes_the_first_caveat_note_and_counts_floors(fake_results, tmp_path):
-    from hdbench.report.floors import VERDICTS
-
     suite, results = fake_results
     noted = tmp_path / "fake.yaml"
     noted.write_text(
@@ -201,9 +196,8 @@ def test_summary_takes_the_first_caveat_note_and_counts_floors(fake_results, tmp
     assert "- **Caveat**: the first caveat, from the suite file." in summary
     assert "a second one" not in summary and "- Caveat: a second one" in text  # Notes: all
     floors = pd.read_csv(tmp_path / "r" / "floors.csv")
-    counts = floors.verdict.value_counts()
-    expected = ", ".join(f"{int(counts.get(v, 0))} {v}" for v in VERDICTS)
-    assert f"**Sanity floors** ({len(floors)}): {expected}." in summary
+    assert list(floors.verdict) == ["pass"]
+    assert "- **Sanity floors** (1): 1 pass, 0 below, 0 inconclusive, 0 missing." in summary
 
 
 def test_cost_totals_sum_each_cell_once(fake_results, tmp_path):
