@@ -119,10 +119,14 @@ class _CountingPlanner:
         raise AssertionError
 
 
-def test_replan_every_n_steps() -> None:
+# U-Maze episodes are 300 steps: plans at steps 0, 50, ..., 250; 0, 70, ..., 280 (the last
+# interval cut short still plans); once, at step 0, when the interval outlasts the episode.
+@pytest.mark.parametrize(("every", "calls"), [(50, 6), (70, 5), (1000, 1)])
+def test_replan_every_n_steps(every: int, calls: int) -> None:
+    assert UMAZE.max_steps == 300
     planner = _CountingPlanner()
-    rollout(planner, UMAZE, 3, seed=0, protocol=EvalSpec(mode="closed", replan_every=50))
-    assert planner.calls == UMAZE.max_steps // 50
+    rollout(planner, UMAZE, 3, seed=0, protocol=EvalSpec(mode="closed", replan_every=every))
+    assert planner.calls == calls
 
 
 def test_follow_plan_is_diffusers_controller() -> None:
