@@ -5,7 +5,7 @@ CORE    := .venv/.installed-core
 STAMP   := .venv/.installed
 export MLFLOW_TRACKING_URI ?= sqlite:///$(CURDIR)/mlflow.db
 
-.PHONY: test demo lint format ui sweep dashboard bench reproduce-table6_wallclock clean-venv \
+.PHONY: test test-fast demo lint format ui sweep dashboard bench reproduce-table6_wallclock clean-venv \
 	data-locomotion
 
 # One `reproduce-<suite>` target per suite file (tiers.yaml holds defaults, not a suite).
@@ -25,8 +25,14 @@ $(STAMP): $(CORE)
 	$(PY) -m pip install -q -e '.[dev,ray]'
 	touch $(STAMP)
 
+# `make test` runs every test (CI and the README run it); `make test-fast` leaves out those marked
+# `slow` (end-to-end runs, subprocesses, Ray, sweeps, report renders; pyproject's markers), for
+# the edit loop. Run `make test` before pushing.
 test: $(STAMP)
 	$(PY) -m pytest
+
+test-fast: $(STAMP)
+	$(PY) -m pytest -m "not slow"
 
 demo: $(CORE)
 	$(PY) -m hdbench.cli demo

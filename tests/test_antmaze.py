@@ -134,6 +134,7 @@ def tiny(tmp_path_factory):
         yield {"root": root, "run_dir": run_dir, "before": before, "dataset_id": dataset_id}
 
 
+@pytest.mark.slow
 def test_the_killed_goal_sac_run_resumes_from_its_last_checkpoint(tiny) -> None:
     from hdbench.families.antmaze import goal_policy
     from hdbench.families.locomotion import sac
@@ -239,6 +240,7 @@ def test_names_ids_and_the_catalogue() -> None:
         family.evaluate(None, "antmaze-umaze", None, 1, 0, EvalSpec(mode="open"))
 
 
+@pytest.mark.slow
 def test_the_smoke_suite_trains_and_scores_closed_loop(tiny, tmp_path) -> None:
     """Smoke data -> Diffuser and HD (a few updates) -> closed-loop episodes in AntMaze-v5 ->
     rows scored 0 or 100 -> report."""

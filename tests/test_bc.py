@@ -41,6 +41,7 @@ def _config(steps: int) -> PlannerConfig:
     )
 
 
+@pytest.mark.slow
 def test_bc_learns_the_datas_actions_and_resumes(tmp_path) -> None:
     episodes = _episodes()
     short = planners.build(_config(200), OBS, ACT)

@@ -15,6 +15,10 @@ from hdbench.results import ResultStore, load_cell_records
 from hdbench.suites import expand, load_suite
 from tests.fixtures.fakes import FakeBackend, quiet_runner
 
+# Re-renders every committed report and re-reads every committed cell: `make test-fast` leaves
+# these out.
+pytestmark = pytest.mark.slow
+
 ROOT = project_root()
 # Results a run writes but git ignores (the demo's) are not committed results.
 IGNORED = {

@@ -15,6 +15,7 @@ from hdbench.suites import expand, load_suite
 FAKE = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
 
 
+@pytest.mark.slow
 def test_the_printed_mlflow_url_opens_the_runs_table_of_the_demos_experiment(tmp_path):
     from mlflow.tracking import MlflowClient
 

@@ -31,6 +31,7 @@ def _make(name: str):
     return make_env("kitchen-partial")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["hopper", "antmaze-umaze", "kitchen-partial"])
 def test_a_restored_env_steps_as_the_saved_one(name: str) -> None:
     env = _make(name)

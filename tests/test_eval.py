@@ -33,6 +33,7 @@ def refs() -> ReferenceScores:
     return compute_reference_scores(UMAZE, n_episodes=N)
 
 
+@pytest.mark.slow
 def test_expert_reaches_goal_and_scores_100_by_construction(refs: ReferenceScores) -> None:
     recs = rollout(
         ExpertPolicy(UMAZE),
@@ -51,6 +52,7 @@ def test_expert_reaches_goal_and_scores_100_by_construction(refs: ReferenceScore
     assert len({(round(r["goal_x"]), round(r["goal_y"])) for r in multi}) > 1
 
 
+@pytest.mark.slow
 def test_random_scores_near_zero(refs: ReferenceScores) -> None:
     recs = rollout(
         RandomPolicy(seed=5), UMAZE, N, seed=123, protocol=CLOSED, own_ref=refs.for_task("maze2d")
@@ -97,6 +99,7 @@ class _PlanFromExpert:
         raise AssertionError("open loop must not call act")
 
 
+@pytest.mark.slow
 def test_open_loop_plans_once_and_follows_the_plan() -> None:
     planner = _PlanFromExpert(seed=40, n=10)
     assert isinstance(planner, Policy)
@@ -136,6 +139,7 @@ def test_follow_plan_is_diffusers_controller() -> None:
     np.testing.assert_allclose(follow_plan(obs, wp * 10), [[1.0, 1.0]])
 
 
+@pytest.mark.slow
 def test_straight_to_goal_between_random_and_expert(refs: ReferenceScores) -> None:
     ref = refs.for_task("maze2d")
     straight = rollout(StraightToGoalPolicy(), UMAZE, N, seed=300, protocol=CLOSED, own_ref=ref)
@@ -155,6 +159,7 @@ def test_reference_table_shows_ours_beside_d4rls(refs: ReferenceScores) -> None:
     assert "161.86" in table and f"{refs.maze2d_max:.2f}" in table and "0.45" in table
 
 
+@pytest.mark.slow
 def test_returns_count_d4rls_radius_and_the_envs_radius_apart() -> None:
     """`return` counts steps within D4RL's 0.5 of the goal, `return_own` within the env's 0.45;
     the 0.5 disc holds the 0.45 one, and a policy that stops at the goal's rim earns the

@@ -30,6 +30,7 @@ figures: [{kind: budget}, {kind: plans}]
 """
 
 
+@pytest.mark.slow
 def test_a_new_family_is_one_module_and_one_registry_line(tmp_path, monkeypatch):
     # The one registry line; everything else is tests/fixtures/fake_family.py.
     monkeypatch.setitem(families._REGISTRY, "line", "tests.fixtures.fake_family:LineFamily")
@@ -94,6 +95,7 @@ def test_a_missing_minari_id_fails_at_validation_with_the_offline_message(tmp_pa
     assert "hdbench data generate maze2d-umaze" in msg
 
 
+@pytest.mark.slow
 def test_closed_loop_hd_on_umaze_through_the_real_runner(tmp_path, monkeypatch):
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     suite = tmp_path / "closed.yaml"

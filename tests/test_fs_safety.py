@@ -121,6 +121,7 @@ def _links_resolve(readme: Path) -> bool:
     return bool(links) and all((readme.parent / name).is_file() for name in links)
 
 
+@pytest.mark.slow
 def test_a_rerender_keeps_files_a_person_added_and_drops_its_own_stale_ones(fake_results, tmp_path):
     suite, results = fake_results
     out = tmp_path / "report"
@@ -152,6 +153,7 @@ def test_a_folder_that_holds_no_report_is_refused(fake_results, tmp_path):
     assert _tree(tmp_path) == before
 
 
+@pytest.mark.slow
 def test_leftovers_of_a_killed_render_are_cleared_and_a_parked_report_restored(
     fake_results, tmp_path
 ):
@@ -186,6 +188,7 @@ def _runs(tracker, experiment: str, query: str = "") -> list:
     return tracker.client.search_runs([exp], filter_string=query)
 
 
+@pytest.mark.slow
 def test_a_killed_report_then_a_report_closes_dead_runs_and_keeps_one_report_run(
     fake_results, tmp_path, monkeypatch, mlflow_uri
 ):

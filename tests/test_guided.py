@@ -109,6 +109,7 @@ def trained(episodes, tmp_path_factory) -> dict:
     return out | {"_root": root}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(ACTIONS))
 def test_every_planner_trains_and_plans_actions(name: str, trained) -> None:
     planner, report = trained[name]
@@ -176,6 +177,7 @@ def eps_trained(episodes, tmp_path_factory) -> dict:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "part"),
     [("diffuser", "dense"), ("sd", "high"), ("sd_da", "high"), ("hd", "low"), ("hd_da", "high")],
@@ -272,6 +274,7 @@ def test_termination_penalty_enters_the_value_targets_exactly() -> None:
     np.testing.assert_allclose(g, [1 + 0.5 * 2, 2 + 0.5 * (3 - 100), 3 - 100])
 
 
+@pytest.mark.slow
 def test_value_validation_loss_is_reported_stored_and_reread(episodes, tmp_path: Path) -> None:
     logged: dict[str, float] = {}
 
@@ -309,6 +312,7 @@ def test_value_validation_loss_is_reported_stored_and_reread(episodes, tmp_path:
     np.testing.assert_allclose(loss, np.mean((pred - ret) ** 2), rtol=1e-4)
 
 
+@pytest.mark.slow
 def test_value_errors_per_window_are_kept_and_recomputed_the_same(episodes, tmp_path) -> None:
     """Beside J's held-out loss, each held-out window's squared error (Table 4 pairs two
     planners' J on them): their mean is the loss; a J scored before the file existed gets it on

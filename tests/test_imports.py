@@ -4,6 +4,7 @@ others), and data flows one way (lower layers never import the runner, suites or
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -28,6 +29,8 @@ def _type_checking_only(node: ast.AST, parents: dict[ast.AST, ast.AST]) -> bool:
     return False
 
 
+# Cached: parsing the whole package is most of these tests' time, and they only read the graph.
+@functools.cache
 def import_graph(type_only: bool = False, package: Path = PACKAGE) -> dict[str, set[str]]:
     """module -> hdbench modules it imports anywhere (function-level imports included: a lazy
     import that closes a loop is still a loop), except under `if TYPE_CHECKING:` unless

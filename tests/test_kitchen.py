@@ -155,6 +155,7 @@ def test_the_synthetic_data_is_in_minaris_kitchen_format(tmp_path, monkeypatch) 
     assert again.data_key == info.data_key
 
 
+@pytest.mark.slow
 def test_the_smoke_path_trains_and_scores_closed_loop_hd_da(tmp_path, monkeypatch) -> None:
     """Synthetic data -> HD-DA (both levels and J, a few updates) -> closed-loop episodes in
     FrankaKitchen-v1 -> rows scored 25 x tasks -> report."""

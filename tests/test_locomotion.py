@@ -117,6 +117,7 @@ def test_the_family_catalogue_and_scales() -> None:
     assert [s.column for s in family.scales] == ["score", "score_own"]
 
 
+@pytest.mark.slow
 def test_the_smoke_suite_runs_end_to_end(tmp_path, monkeypatch) -> None:
     """SAC -> hopper-medium data -> every planner with its J, value guided, in closed loop."""
     from hdbench.families.locomotion import sac
@@ -221,6 +222,7 @@ def _check_only_guidance_suites_keep_value_errors(runner, loaded, tmp_path, hd, 
     pd.testing.assert_frame_equal(guided.store.value_errors(hd.key), kept, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_the_guide_scale_sweep_reuses_the_trained_models(tmp_path, monkeypatch) -> None:
     """Two trials over the guide scale: one set of trained models, two evaluations."""
     from hdbench.families.locomotion import sac

@@ -57,6 +57,7 @@ def tiny(tmp_path_factory):
         yield {"root": root, "run_dir": run_dir, "before_resume": before, "ids": ids, "mp": mp}
 
 
+@pytest.mark.slow
 def test_killed_sac_run_resumes_from_its_last_checkpoint(tiny) -> None:
     assert [r.steps for r in tiny["before_resume"]] == [200]
     run = sac.train_sac("hopper", "smoke", 0, progress=False)  # done: loaded, not trained

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 import pandas as pd
+import pytest
 
 from hdbench.machine import describe, machine_info
 from hdbench.report.render import machines_line, render_report
@@ -32,6 +33,7 @@ def test_machine_info_reads_the_cpu_and_its_vector_extensions(tmp_path):
     assert unknown["simd"] == "" and unknown["native_bf16"] is None
 
 
+@pytest.mark.slow
 def test_every_cell_records_its_machine_and_the_report_names_the_machines(tmp_path):
     suite, results = run_fake_suite_once(tmp_path)
     records = load_cell_records(results)

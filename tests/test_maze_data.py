@@ -71,6 +71,7 @@ def test_expert_action_formula() -> None:
     assert 0.3 < a[:, 1].std() < 0.6 and np.all(np.abs(a) <= 1)
 
 
+@pytest.mark.slow
 def test_collect_is_deterministic_and_continuous() -> None:
     spec = MAZES["umaze"]
     a = collect(spec, 2000, seed=3, n_streams=2, progress=False)
@@ -86,6 +87,7 @@ def test_collect_is_deterministic_and_continuous() -> None:
     assert len(np.unique(s["desired_goal"], axis=0)) >= 3
 
 
+@pytest.mark.slow
 def test_generate_round_trip(tmp_path) -> None:
     ds = generate_dataset("maze2d-umaze", tier="smoke", steps=2000, progress=False, ref_episodes=4)
     assert ds == dataset_id_for("maze2d-umaze", "smoke", 0, 2000)

@@ -207,6 +207,7 @@ def test_user_maps_extend_the_catalogue_and_fail_at_suite_load(tmp_path, monkeyp
         get_maze("umaze")
 
 
+@pytest.mark.slow
 def test_a_user_maze_runs_end_to_end_through_the_real_runner(tmp_path, monkeypatch, capsys):
     from hdbench.cli import main
     from hdbench.suites import expand, load_suite

@@ -91,6 +91,7 @@ def trained_toy(tmp_path_factory) -> tuple[GaussianDiffusion, list[float]]:
     return trained, losses
 
 
+@pytest.mark.slow
 def test_loss_falls_and_samples_follow_the_data(trained_toy) -> None:
     diffusion, losses = trained_toy
     assert np.mean(losses[-5:]) < 0.2 * np.mean(losses[:3])
@@ -186,6 +187,7 @@ def test_value_loss_with_a_generator_is_reproducible_and_leaves_torch_rng_alone(
     assert val(4) != first
 
 
+@pytest.mark.slow
 def test_epsilon_prediction_trains() -> None:
     torch.manual_seed(0)
     diffusion = _toy_diffusion(predict_epsilon=True)
@@ -271,6 +273,7 @@ def _straight_and_resumed(settings: TrainSettings, tmp_path) -> tuple[Trainer, T
     return straight, resumed, resumed.run()
 
 
+@pytest.mark.slow
 def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
     settings = TrainSettings(steps=6, batch_size=8, checkpoint_every=3, ema_start=0, ema_every=1)
     straight, resumed, report = _straight_and_resumed(settings, tmp_path)
@@ -279,6 +282,7 @@ def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
         torch.testing.assert_close(p, q)
 
 
+@pytest.mark.slow
 def test_the_checkpoint_keeps_the_rate_and_loss_across_processes(tmp_path) -> None:
     # 20 updates, stopped at 10 and resumed: each process leaves its first 5 updates untimed,
     # so the rate is over 5 + 5 updates of two processes; the loss is the last update's, the
@@ -332,6 +336,7 @@ def test_ddim_samples_follow_the_data_like_ddpm(trained_toy, steps: int) -> None
     assert torch.equal(ddim, again)
 
 
+@pytest.mark.slow
 def test_tracked_averages_resume_exactly_and_raw_is_the_weights(tmp_path) -> None:
     tracked = ((0.0, 1), (0.9, 1), (0.99, 2))
     settings = TrainSettings(

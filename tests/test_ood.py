@@ -75,6 +75,7 @@ def test_the_ood_map_is_an_x_whose_test_pairs_need_a_turn_at_the_centre():
     assert not MAZES["umaze"].diagonal_moves and MAZES["umaze"].d4rl
 
 
+@pytest.mark.slow
 def test_the_ood_data_runs_along_one_diagonal_per_stream_and_never_joins_a_test_pair():
     spec = get_maze("ood")
     dataset_id = datasets.generate_dataset("maze2d-ood", "smoke", steps=8000, progress=False)
@@ -102,6 +103,7 @@ def test_the_ood_data_runs_along_one_diagonal_per_stream_and_never_joins_a_test_
     assert maze["diagonal_moves"] is True and len(maze["data_goals"]) == 2
 
 
+@pytest.mark.slow
 def test_the_coverage_data_takes_all_three_routes():
     spec = get_maze("coverage")
     dataset_id = datasets.generate_dataset("maze2d-coverage", "smoke", steps=8000, progress=False)
@@ -312,6 +314,7 @@ def _run(path: Path, tmp_path: Path) -> Path:
     return results
 
 
+@pytest.mark.slow
 def test_a_tiny_table5_runs_through_the_runner_and_the_report(tmp_path):
     from hdbench.report.render import render_report
 
@@ -344,6 +347,7 @@ def test_a_tiny_table5_runs_through_the_runner_and_the_report(tmp_path):
     assert "legs start > goal" in text  # the Data table: 0 test legs in the data
 
 
+@pytest.mark.slow
 def test_a_tiny_fig4_runs_through_the_runner_and_the_report(tmp_path):
     from hdbench.report.render import render_report
 

@@ -97,6 +97,7 @@ def test_expand_subgoals_advances_every_k_steps() -> None:
     assert [plan[0, t + 1, 0] for t in range(8)] == [1, 1, 1, 1, 2, 2, 2, 2]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["diffuser", "sd", "sd_da", "hd", "hd_da"])
 def test_each_planner_trains_and_plans_on_umaze(
     name: str, umaze_episodes, tmp_path: Path, monkeypatch
@@ -136,6 +137,7 @@ def test_each_planner_trains_and_plans_on_umaze(
         )
 
 
+@pytest.mark.slow
 def test_hd_segments_end_exactly_at_subgoals(umaze_episodes, tmp_path: Path, monkeypatch) -> None:
     config = PlannerConfig(planner="hd", horizon=120, K=15, **TINY)
     planner = planners.build(config, obs_dim=4, act_dim=2)
@@ -190,6 +192,7 @@ def test_resumed_training_continues_from_checkpoint(umaze_episodes, tmp_path: Pa
     assert planner.load(tmp_path, "k") == 4
 
 
+@pytest.mark.slow
 def test_value_guidance_trains_a_return_model(umaze_episodes, tmp_path: Path) -> None:
     config = PlannerConfig(
         planner="hd",
@@ -209,6 +212,7 @@ def test_value_guidance_trains_a_return_model(umaze_episodes, tmp_path: Path) ->
     assert actions.shape == (2, 2) and np.isfinite(actions).all()
 
 
+@pytest.mark.slow
 def test_a_model_killed_before_its_j_reports_the_training_it_had(
     umaze_episodes, tmp_path: Path
 ) -> None:
@@ -347,6 +351,7 @@ def test_reseeded_sd_and_hd_draw_the_same_subgoals(umaze_episodes, tmp_path: Pat
     assert not np.array_equal(sd.subgoals(starts, goals), subgoals)
 
 
+@pytest.mark.slow
 def test_parallel_levels_train_the_same_weights_as_one_after_another(
     umaze_episodes, tmp_path: Path
 ) -> None:

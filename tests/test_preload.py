@@ -22,6 +22,7 @@ def _module_names() -> set[str]:
     return names
 
 
+@pytest.mark.slow
 def test_every_module_is_imported_but_rays_executor():
     script = (
         "import sys; from hdbench.preload import import_all; import_all(); "
@@ -36,6 +37,7 @@ def test_every_module_is_imported_but_rays_executor():
     assert "hdbench.families.locomotion.rollout" in expected
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "argv",
     [["run", "no-such-suite"], ["sweep", "no-such-suite"], ["data", "generate", "no-such-data"]],

@@ -26,6 +26,9 @@ from hdbench.suites import load_suite
 from hdbench.tracking import Tracker
 from tests.fixtures.fakes import quiet_runner
 
+# A local Ray cluster and runs of the fake suite through it: `make test-fast` leaves these out.
+pytestmark = pytest.mark.slow
+
 FAKE_SUITE = Path(__file__).parent / "fixtures" / "fake_suite.yaml"
 
 

@@ -25,6 +25,10 @@ from hdbench.results import load_cell_records
 from hdbench.suites import expand, load_suite
 from hdbench.tracking import Tracker
 
+# Every test here kills and reruns real `hdbench` processes (minutes, not the edit loop's
+# seconds): `make test-fast` leaves them out.
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).parent.parent
 
 SUITE = """name: {name}

@@ -25,6 +25,7 @@ def fake_results(tmp_path_factory):
     return run_fake_suite_once(tmp_path_factory.mktemp("fake"))
 
 
+@pytest.mark.slow
 def test_report_renders_tables_claims_and_figures(fake_results, tmp_path):
     suite, results = fake_results
     readme = render_report(suite, results_dir=results, out_dir=tmp_path / "report")
@@ -52,6 +53,7 @@ def test_report_renders_tables_claims_and_figures(fake_results, tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_report_reads_consolidated_csv_only(fake_results, tmp_path):
     # What a fresh clone has if only cells.csv / episodes.csv were committed.
     suite, results = fake_results
@@ -79,6 +81,7 @@ def test_stale_and_failed_cells_stay_out_of_tables(fake_results, tmp_path):
     assert set(claims.verdict) == {"missing"}
 
 
+@pytest.mark.slow
 def test_sanity_floors_pass_fail_and_missing(fake_results, tmp_path):
     from hdbench.report.floors import floors_table, mean_ci
 
@@ -111,6 +114,7 @@ def test_sanity_floors_pass_fail_and_missing(fake_results, tmp_path):
     assert math.isclose(mean_ci([a, a + 4])[0], a.mean() + 2)
 
 
+@pytest.mark.slow
 def test_plan_step_size_is_reported_per_checkpoint(fake_results, tmp_path):
     from hdbench.report.plan_stats import held_waypoints, median_step
 
@@ -160,6 +164,7 @@ def _summary(text: str) -> str:
     return text.split("## Summary", 1)[1].split("\n## ", 1)[0]
 
 
+@pytest.mark.slow
 def test_summary_block_comes_first_and_counts_from_results(fake_results, tmp_path):
     suite, results = fake_results
     text = render_report(suite, results_dir=results, out_dir=tmp_path / "r").read_text()
@@ -178,6 +183,7 @@ def test_summary_block_comes_first_and_counts_from_results(fake_results, tmp_pat
     assert "**Caveat**: none marked in the suite" in summary and "notes below" in summary
 
 
+@pytest.mark.slow
 def test_summary_takes_the_first_caveat_note_and_counts_floors(fake_results, tmp_path):
     suite, results = fake_results
     noted = tmp_path / "fake.yaml"
@@ -200,6 +206,7 @@ def test_summary_takes_the_first_caveat_note_and_counts_floors(fake_results, tmp
     assert "- **Sanity floors** (1): 1 pass, 0 below, 0 inconclusive, 0 missing." in summary
 
 
+@pytest.mark.slow
 def test_cost_totals_sum_each_cell_once(fake_results, tmp_path):
     from hdbench.report import tables
     from hdbench.report.render import cost_totals, training_cost
@@ -336,6 +343,7 @@ def test_budget_table_lists_every_checkpoint_and_ends_at_the_tables_value(fake_r
         assert r["40"] == tables.fmt(t["mean"], t["se"])
 
 
+@pytest.mark.slow
 def test_claims_along_the_budget_are_the_claims_at_each_checkpoint(fake_results, tmp_path):
     # With `claims: true` the budget section adds each claim at every checkpoint; the last
     # checkpoint's are the Claims section's, and a checkpoint one side lacks is left out.
@@ -375,6 +383,7 @@ def test_claims_along_the_budget_is_a_key_of_budget_figures_only(tmp_path):
         load_suite(bad)
 
 
+@pytest.mark.slow
 def test_a_claim_with_rows_is_tested_on_those_rows_only(fake_results, tmp_path):
     # Where the paper's own difference has the other sign, the suite leaves the row out of the
     # claim: no verdict there, in the Claims section or along the budget.
@@ -566,6 +575,7 @@ def _run_pick(tmp_path):
     return suite, results
 
 
+@pytest.mark.slow
 def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_users(tmp_path):
     """Per env, the candidate with the highest mean validation score; the reporting suite must
     hold exactly those values as per-env overrides of every baseline of that planner."""
@@ -603,6 +613,7 @@ def test_the_select_section_picks_the_best_candidate_per_env_and_checks_its_user
     assert "eval_seed 1002" in problem and "overlaps the validation episodes" in problem
 
 
+@pytest.mark.slow
 def test_apply_selection_writes_the_choices_into_the_reporting_suites(tmp_path, capsys):
     """`hdbench results apply-selection`: each reporting baseline of a group's planner gets the
     per-env choices as overrides, merged with its own, and nothing else in the file moves."""

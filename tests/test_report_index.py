@@ -93,6 +93,7 @@ def test_one_row_per_report_folder_with_its_counts_in_paper_order(project):
     assert "hdbench report --index" in text.split("\n\n")[1]
 
 
+@pytest.mark.slow
 def test_the_order_does_not_follow_the_listing_and_a_rewrite_changes_nothing(project):
     # A report named to sort first alphabetically still comes after the tables.
     _suite(project, "aaa_diagnostic")
@@ -115,6 +116,7 @@ def test_the_order_does_not_follow_the_listing_and_a_rewrite_changes_nothing(pro
     ]
 
 
+@pytest.mark.slow
 def test_the_command_writes_the_index_alone_or_after_a_report_in_reports(
     project, monkeypatch, capsys, tmp_path
 ):
@@ -140,6 +142,7 @@ def test_the_command_writes_the_index_alone_or_after_a_report_in_reports(
     assert "a suite, or --index alone" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_the_committed_index_is_what_the_committed_results_give():
     committed = (ROOT / "reports" / "README.md").read_text()
     assert index.render_index(index.index_rows(ROOT)) == committed, (

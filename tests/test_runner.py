@@ -73,6 +73,7 @@ def _logs(tmp_path) -> dict[str, list[str]]:
     }
 
 
+@pytest.mark.slow
 def test_rerun_skips_finished_and_force_redoes(tmp_path):
     make_runner(tmp_path).run()
     before = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "results" / "cells").iterdir()}
@@ -103,6 +104,7 @@ def _records(tmp_path, label):
     return [r for r in load_cell_records(tmp_path / "results") if r["label"] == label]
 
 
+@pytest.mark.slow
 def test_reeval_evaluates_finished_cells_from_checkpoints_without_training(tmp_path):
     make_runner(tmp_path).run()
     logs = _logs(tmp_path)
@@ -144,6 +146,7 @@ def test_only_rejects_unknown_labels(tmp_path):
         make_runner(tmp_path, only=["Nope"]).run()
 
 
+@pytest.mark.slow
 def test_seeds_split_a_suite_into_disjoint_processes(tmp_path):
     from hdbench.errors import ConfigError
 
@@ -181,6 +184,7 @@ def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
     assert len(again.failed) == 4 and len(again.skipped) == 8
 
 
+@pytest.mark.slow
 def test_killed_run_resumes_from_checkpoint(tmp_path):
     suite = tmp_path / "slow.yaml"
     suite.write_text(
@@ -343,6 +347,7 @@ def test_saved_progress_that_fails_to_resume_is_dropped(tmp_path):
     assert len(make_runner(tmp_path, backend=Broken(), **kw).run().finished) == 1
 
 
+@pytest.mark.slow
 def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
     make_runner(tmp_path).run()
     other = tmp_path / "other.yaml"
@@ -353,6 +358,7 @@ def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
     assert set(eps.suite) == {"b"} and len(eps) == len(load_episodes(tmp_path / "results"))
 
 
+@pytest.mark.slow
 def test_a_relabelled_baseline_is_copied_under_its_own_label(tmp_path):
     # Table 7's "K1 (Diffuser)" is Table 1's "Diffuser": the label is not part of the key.
     make_runner(tmp_path).run()
@@ -421,6 +427,7 @@ def test_envs_split_a_suite_and_reject_unknown_envs(tmp_path):
         make_runner(tmp_path, train_only=True, reeval=True)
 
 
+@pytest.mark.slow
 def test_parallel_components_reach_the_planners_fit(tmp_path):
     # `hdbench run --parallel-levels`: the runner asks each planner's fit to train its
     # components at once; without the flag it never passes it (a custom fit need not know it).
@@ -469,6 +476,7 @@ def test_model_locks_are_shared_by_readers_and_exclusive_for_training(tmp_path):
     probe.close()
 
 
+@pytest.mark.slow
 def test_a_cell_on_finished_models_runs_while_another_cell_reads_them(tmp_path):
     """Cells that only load finished models (another suite trained them) never wait for the
     cells evaluating those models: both hold the model locks shared."""
@@ -548,6 +556,7 @@ def test_native_bf16_reads_the_cpu_flags(tmp_path):
     assert native_bf16("cpu", tmp_path / "missing") is None
 
 
+@pytest.mark.slow
 def test_a_regenerated_dataset_with_other_contents_is_not_mixed_with_finished_cells(tmp_path):
     # A dataset regenerated on another machine can hash differently under the same id (a SAC
     # policy's float rounding): new cells must not pair with cells trained on the old one.
@@ -605,6 +614,7 @@ def test_a_cell_is_not_copied_in_when_this_machines_dataset_has_other_contents(
     assert {r["dataset_hash"] for r in load_cell_records(tmp_path / "b")} == {"def456def456def4"}
 
 
+@pytest.mark.slow
 def test_a_copied_cell_gets_its_own_mlflow_run_tagged_with_its_source(tmp_path):
     from mlflow.tracking import MlflowClient
 

@@ -152,6 +152,7 @@ def test_a_pruned_cell_is_never_reused_as_finished(tmp_path):
     assert _fits(tmp_path, cell) == [(0, 20), (20, 40)]
 
 
+@pytest.mark.slow
 def test_a_pruned_trial_has_its_mlflow_run_with_the_curve_so_far(tmp_path):
     import mlflow
 
@@ -374,6 +375,7 @@ def test_the_sweep_command_prints_the_study_and_how_to_browse_it(tmp_path, monke
     assert study.metric_names == ["score_mean"] and len(study.trials) == 2
 
 
+@pytest.mark.slow
 def test_the_study_is_exported_to_results_and_rendered_in_the_report(tmp_path):
     """trials.csv and trial_curves.csv hold every trial (a pruned one's curve too, though its
     cell stores no episodes), and the suite's report renders the sweep from them alone."""
@@ -420,6 +422,7 @@ def test_the_study_is_exported_to_results_and_rendered_in_the_report(tmp_path):
     assert "0 failed, 1 still running when exported; besides them" in readme.read_text()
 
 
+@pytest.mark.slow
 def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_path, monkeypatch):
     """A trial whose process died (its heartbeat went silent) is failed when the sweep next
     starts a trial, and a copy with the same K runs: its cell resumes from the checkpoint the
@@ -491,6 +494,7 @@ def test_trials_are_scored_on_validation_episodes_never_the_reported_ones(tmp_pa
     assert _cell(_sweep_suite(tmp_path, "  eval_seed: 6\n"), 10).eval_seed == 6
 
 
+@pytest.mark.slow
 def test_reevaluating_a_finished_sweep_never_prunes_a_finished_trial(tmp_path):
     """Every trial finished without a pruner; the same trials re-evaluated under the median
     pruner report their curves, and K = 8's (below the median) stays finished."""
@@ -505,6 +509,7 @@ def test_reevaluating_a_finished_sweep_never_prunes_a_finished_trial(tmp_path):
     assert [t.state.name for t in study.trials] == ["COMPLETE"] * 4
 
 
+@pytest.mark.slow
 def test_local_workers_of_one_study_propose_from_their_own_seeds(tmp_path, monkeypatch, capsys):
     from hdbench.cli import main
     from hdbench.sweep import worker_seed
@@ -528,6 +533,7 @@ def test_local_workers_of_one_study_propose_from_their_own_seeds(tmp_path, monke
         assert "hdbench: error: --worker" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_sweep_without_its_study_database_continues_the_committed_trials(tmp_path, capsys):
     """A fresh clone has results/<suite>-sweep/trials.csv but no optuna.db: the sweep restores
     the study from the tables (numbers, choices, states, values, curves, attributes), retries a

@@ -148,6 +148,7 @@ def fake_results(tmp_path_factory):
     return run_fake_suite_once(tmp_path_factory.mktemp("fake"))[1]
 
 
+@pytest.mark.slow
 def test_report_renders_the_section_and_csv_only_when_asked(fake_results, tmp_path):
     out = tmp_path / "report"
     asked = _suite(tmp_path, [{"kind": "budget"}, {"kind": "time_to_score", "score": 5}])

@@ -15,6 +15,7 @@ from tests.fixtures.fakes import FakeBackend, fake_factory, quiet_runner
 FIXTURES = Path(__file__).parent / "fixtures"
 
 
+@pytest.mark.slow
 def test_runs_params_metrics_tags_and_artifacts_are_found_again(tmp_path):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     suite = tmp_path / "one.yaml"
@@ -93,6 +94,7 @@ def test_default_uri_and_artifact_root(tmp_path, monkeypatch):
     assert artifact_root_for("http://127.0.0.1:5000") is None
 
 
+@pytest.mark.slow
 def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
     from hdbench.sweep import run_sweep
 
