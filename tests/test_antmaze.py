@@ -165,6 +165,7 @@ def test_the_killed_goal_sac_run_resumes_from_its_last_checkpoint(tiny) -> None:
     assert action.shape == (8,) and np.all(np.abs(action) <= 1)
 
 
+@pytest.mark.slow
 def test_the_smoke_dataset_is_in_minaris_antmaze_format(tiny) -> None:
     import minari
 
@@ -199,6 +200,7 @@ def test_the_smoke_dataset_is_in_minaris_antmaze_format(tiny) -> None:
     assert main(["data", "generate", "antmaze-umaze-diverse", "--tier", "smoke"]) == 0
 
 
+@pytest.mark.slow
 def test_a_suite_naming_a_real_minari_id_fails_at_validation(tiny, tmp_path) -> None:
     from hdbench.suites import load_suite
 

@@ -41,6 +41,7 @@ def test_the_printed_mlflow_url_opens_the_runs_table_of_the_demos_experiment(tmp
     assert f"open {url}" in screen
 
 
+@pytest.mark.slow
 def test_an_experiment_made_before_the_kind_tag_gets_it_when_used_again(tmp_path):
     from mlflow.tracking import MlflowClient
 

@@ -61,6 +61,7 @@ def test_random_scores_near_zero(refs: ReferenceScores) -> None:
     assert refs.maze2d_max > refs.maze2d_min + 100
 
 
+@pytest.mark.slow
 def test_records_are_reproducible_and_complete() -> None:
     refs = dict(ref=(0.0, 300.0), own_ref=(0.0, 300.0))
     a = rollout(StraightToGoalPolicy(), UMAZE, 6, seed=11, protocol=CLOSED, **refs)
@@ -154,6 +155,7 @@ def test_normalized_score() -> None:
     np.testing.assert_allclose(normalized_score(np.array([20.0, 40.0]), 10.0, 30.0), [50, 150])
 
 
+@pytest.mark.slow
 def test_reference_table_shows_ours_beside_d4rls(refs: ReferenceScores) -> None:
     table = reference_table({"umaze": refs})
     assert "161.86" in table and f"{refs.maze2d_max:.2f}" in table and "0.45" in table

@@ -79,6 +79,7 @@ def test_a_suite_named_dotdot_is_refused_before_anything_is_written(project, mon
     assert _tree(project) == before  # README.md, suites/, precious.txt untouched; no cells/
 
 
+@pytest.mark.slow
 def test_a_label_climbing_out_writes_only_inside_the_suites_folders(project, monkeypatch):
     loaded = _renamed(load_suite(project / "suites" / "fake.yaml"), label="../x")
     before = _tree(project)
@@ -144,6 +145,7 @@ def test_a_rerender_keeps_files_a_person_added_and_drops_its_own_stale_ones(fake
     assert not list(tmp_path.glob(".report.*")), "no staging folder left beside the report"
 
 
+@pytest.mark.slow
 def test_a_folder_that_holds_no_report_is_refused(fake_results, tmp_path):
     suite, results = fake_results
     (tmp_path / "README.md").write_text("# a project, not a report\n")
@@ -228,6 +230,7 @@ def test_a_killed_report_then_a_report_closes_dead_runs_and_keeps_one_report_run
     assert (Path(again[0].info.artifact_uri.removeprefix("file://")) / "report").is_dir()
 
 
+@pytest.mark.slow
 def test_a_runner_taking_over_a_dead_holders_cell_closes_its_run(tmp_path, mlflow_uri):
     from hdbench.runner import RunSummary
     from hdbench.tracking import Tracker

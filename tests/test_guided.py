@@ -130,6 +130,7 @@ def test_every_planner_trains_and_plans_actions(name: str, trained) -> None:
     assert np.isfinite(planner.plan(starts, None)).all()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["diffuser", "hd_da"])
 def test_a_saved_random_state_draws_the_same_plans_again(name: str, trained) -> None:
     """What a killed rollout resumes with (get_state / set_state): the noise it would draw."""
@@ -143,6 +144,7 @@ def test_a_saved_random_state_draws_the_same_plans_again(name: str, trained) -> 
     np.testing.assert_array_equal(planner.plan_actions(_starts(2), None), first)
 
 
+@pytest.mark.slow
 def test_sd_over_states_has_no_actions_to_execute(trained) -> None:
     planner, _ = trained["sd"]
     states_only = planners.build(_config("sd", sparse_actions=False), OBS, ACT)
@@ -211,6 +213,7 @@ def _recording(monkeypatch, component: Component) -> list[tuple[dict, np.ndarray
     return calls
 
 
+@pytest.mark.slow
 def test_the_kept_plan_is_the_one_j_ranks_first(trained, monkeypatch) -> None:
     planner, _ = trained["diffuser"]
     dense = planner.components["dense"]
@@ -233,6 +236,7 @@ def test_the_kept_plan_is_the_one_j_ranks_first(trained, monkeypatch) -> None:
     np.testing.assert_array_equal(seq, candidates[::4, :, OBS:])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["hd", "hd_da"])
 def test_hd_ranks_subgoals_then_the_first_segment(name: str, trained, monkeypatch) -> None:
     planner, _ = trained[name]

@@ -125,6 +125,7 @@ def test_the_table2_report_says_the_rows_need_the_minari_dataset(tmp_path, monke
     assert "needs the Minari dataset" in (tmp_path / "report" / "table.tex").read_text()
 
 
+@pytest.mark.slow
 def test_the_synthetic_data_is_in_minaris_kitchen_format(tmp_path, monkeypatch) -> None:
     import minari
 

@@ -97,6 +97,7 @@ def test_killed_sac_run_resumes_from_its_last_checkpoint(tiny) -> None:
     assert not np.allclose(policy.act(obs, rng), policy.act(obs))
 
 
+@pytest.mark.slow
 def test_levels_load_with_terminations_and_truncations_apart(tiny) -> None:
     import minari
 
@@ -133,6 +134,7 @@ def test_levels_load_with_terminations_and_truncations_apart(tiny) -> None:
     assert read_local_metadata(tiny["ids"]["random"])["hdbench"]["terminated_episodes"] > 5
 
 
+@pytest.mark.slow
 def test_provenance_names_the_snapshots_and_medium_expert_is_both_halves(tiny) -> None:
     run = sac.load_run(tiny["run_dir"])
     block = {lvl: read_local_metadata(i)["hdbench"] for lvl, i in tiny["ids"].items()}
@@ -158,6 +160,7 @@ def test_provenance_names_the_snapshots_and_medium_expert_is_both_halves(tiny) -
         np.testing.assert_allclose(got.observations, ref.observations, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_same_seed_same_content_and_other_settings_refused(tiny, tmp_path) -> None:
     mp = tiny["mp"]
     dataset_id = tiny["ids"]["medium"]
@@ -186,6 +189,7 @@ def test_same_seed_same_content_and_other_settings_refused(tiny, tmp_path) -> No
     assert json.loads(stored)["hdbench"]["complete"]
 
 
+@pytest.mark.slow
 def test_sac_run_with_other_settings_is_refused(tiny) -> None:
     with pytest.MonkeyPatch.context() as mp:
         mp.setitem(sac.EVAL_EPISODES, "smoke", 3)
@@ -208,6 +212,7 @@ def test_medium_step_is_the_snapshot_closest_to_a_third_of_the_final_return() ->
         closest_to_third([], 1.0)
 
 
+@pytest.mark.slow
 def test_names_ids_hints_and_foreign_datasets(tiny) -> None:
     assert split_name("hopper-medium-replay") == ("hopper", "medium-replay")
     with pytest.raises(ConfigError, match="halfcheetah-medium-expert"):

@@ -104,6 +104,7 @@ def test_loss_falls_and_samples_follow_the_data(trained_toy) -> None:
     assert (untrained - x).abs().mean() > 0.2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("target", ["mean", "x_t"])
 def test_guided_samples_score_higher_under_the_guide(trained_toy, target: str) -> None:
     """Moving the posterior mean (classifier guidance) or x_t before denoising (the official
@@ -307,6 +308,7 @@ def test_the_checkpoint_keeps_the_rate_and_loss_across_processes(tmp_path) -> No
     assert stored_report(tmp_path / "none")["final_loss"] is None
 
 
+@pytest.mark.slow
 def test_ddim_keeps_the_schedule_ends_and_the_conditions(trained_toy) -> None:
     diffusion, _ = trained_toy
     assert diffusion.ddim_timesteps(TOY_T) == list(range(TOY_T - 1, -1, -1))
@@ -321,6 +323,7 @@ def test_ddim_keeps_the_schedule_ends_and_the_conditions(trained_toy) -> None:
         diffusion.ddim_timesteps(TOY_T + 1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("steps", [TOY_T, TOY_T // 4])
 def test_ddim_samples_follow_the_data_like_ddpm(trained_toy, steps: int) -> None:
     # At as many steps as training, and at a quarter of them, DDIM's samples stay as close to

@@ -173,6 +173,7 @@ def test_hd_high_level_is_sd_and_shared_by_key() -> None:
     assert hd.component_keys("d")["high"] != hd.component_keys("other")["high"]
 
 
+@pytest.mark.slow
 def test_resumed_training_continues_from_checkpoint(umaze_episodes, tmp_path: Path) -> None:
     # A run stopped at update 2 (as if killed) leaves its checkpoint; the same config with a
     # budget of 4 finds it by key and continues from update 2, not from zero.
@@ -252,6 +253,7 @@ def test_a_model_killed_before_its_j_reports_the_training_it_had(
     assert full.components["dense"]["value_updates"] == 3
 
 
+@pytest.mark.slow
 def test_a_planner_can_train_again_in_the_same_process(umaze_episodes, tmp_path: Path) -> None:
     import shutil
 
@@ -263,6 +265,7 @@ def test_a_planner_can_train_again_in_the_same_process(umaze_episodes, tmp_path:
     assert report.components["dense"]["updates"] == 4
 
 
+@pytest.mark.slow
 def test_ddim_planning_shares_the_models_and_holds_the_pins(umaze_episodes, tmp_path: Path) -> None:
     ddpm = planners.build(PlannerConfig(planner="hd", horizon=120, K=15, **TINY), 4, 2)
     ddpm.fit(umaze_episodes, tmp_path, data_key="k")
@@ -297,6 +300,7 @@ def test_ddim_planning_shares_the_models_and_holds_the_pins(umaze_episodes, tmp_
         planners.build(PlannerConfig(planner="hd", horizon=120, low_sample_steps=3, **TINY), 4, 2)
 
 
+@pytest.mark.slow
 def test_tracked_averages_share_one_run_and_the_pick_loads_its_own(
     umaze_episodes, tmp_path: Path
 ) -> None:
@@ -334,6 +338,7 @@ def test_ema_pick_must_be_tracked() -> None:
         planners.check(PlannerConfig(planner="diffuser", ema_tracked=((0.995, 10), (0.995, 10))))
 
 
+@pytest.mark.slow
 def test_reseeded_sd_and_hd_draw_the_same_subgoals(umaze_episodes, tmp_path: Path) -> None:
     # Paired evaluation: after a reseed, SD's subgoals are HD's (the shared high level is
     # sampled first with the same noise), whatever either sampled before.

@@ -65,6 +65,7 @@ def test_report_reads_consolidated_csv_only(fake_results, tmp_path):
     assert "12 of 12 cells finished" in text
 
 
+@pytest.mark.slow
 def test_stale_and_failed_cells_stay_out_of_tables(fake_results, tmp_path):
     suite, results = fake_results
     changed = tmp_path / "fake.yaml"

@@ -42,6 +42,7 @@ def make_runner(
     )
 
 
+@pytest.mark.slow
 def test_run_writes_tidy_results_and_reuses_models(tmp_path):
     backend = FakeBackend()
     summary = make_runner(tmp_path, backend=backend).run()
@@ -170,6 +171,7 @@ def _with_diffuser_overrides(path: Path, extra: str) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
     # lr >= 1 makes the fake planner's loss NaN.
     suite = _with_diffuser_overrides(tmp_path / "nan.yaml", "lr: 1.0")
@@ -399,6 +401,7 @@ def test_reuse_only_copies_finished_cells_and_computes_nothing(tmp_path):
     assert set(load_cells(tmp_path / "b").label) == {"HD"}
 
 
+@pytest.mark.slow
 def test_train_only_trains_models_and_a_later_run_only_evaluates(tmp_path):
     said = []
     summary = make_runner(tmp_path, train_only=True, echo=said.append).run()
@@ -494,6 +497,7 @@ def test_a_cell_on_finished_models_runs_while_another_cell_reads_them(tmp_path):
     assert not [m for m in said if "waiting for it" in m]
 
 
+@pytest.mark.slow
 def test_a_cell_on_finished_models_holds_them_shared_once_through_evaluation(tmp_path):
     """A cell that only loads its models keeps one shared hold from the check through its last
     evaluation: released in between, a --force run elsewhere could retrain them meanwhile."""
@@ -519,6 +523,7 @@ def test_a_cell_on_finished_models_holds_them_shared_once_through_evaluation(tmp
     )
 
 
+@pytest.mark.slow
 def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monkeypatch):
     # On an AVX2-only CPU torch emulates bf16 (~10x slower than fp32): a bf16 cell fails before
     # it trains, saying how to go on; --slow-bf16 trains it as the recipe says.

@@ -101,6 +101,7 @@ def _cell(suite: Path, k: int) -> Cell:
     return expand(_trial_suite(load_suite(suite), {"K": k}))[0]
 
 
+@pytest.mark.slow
 def test_a_trial_below_the_median_is_pruned_at_its_first_checkpoint(tmp_path):
     suite = _sweep_suite(tmp_path)
     study = _sweep(tmp_path, suite, [15, 12, 10, 8])
@@ -125,6 +126,7 @@ def test_a_trial_below_the_median_is_pruned_at_its_first_checkpoint(tmp_path):
     assert not (folder / "ema_00000040.json").exists()
 
 
+@pytest.mark.slow
 def test_a_pruned_cell_is_never_reused_as_finished(tmp_path):
     suite = _sweep_suite(tmp_path)
     _sweep(tmp_path, suite, [15, 12, 10, 8])
@@ -201,6 +203,7 @@ def test_a_pruned_trial_has_its_mlflow_run_with_the_curve_so_far(tmp_path):
     assert done.data.metrics["final_score"] == done.data.metrics["score_mean"]
 
 
+@pytest.mark.slow
 def test_a_cached_trial_reports_its_curve_and_counts_for_the_median(tmp_path):
     # A new study over finished cells (another storage, same results): its trials find their
     # cells done, train nothing, and still report their curves, so they are the startup
@@ -213,6 +216,7 @@ def test_a_cached_trial_reports_its_curve_and_counts_for_the_median(tmp_path):
     assert _fits(tmp_path, _cell(suite, 15)) == [(0, 20), (20, 40)]
 
 
+@pytest.mark.slow
 def test_a_repeated_choice_reuses_its_trial_and_is_not_counted(tmp_path, capsys):
     suite = tmp_path / "sw.yaml"
     suite.write_text(
@@ -238,6 +242,7 @@ def test_a_repeated_choice_reuses_its_trial_and_is_not_counted(tmp_path, capsys)
     assert "every choice of the space was tried; stopping" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_no_pruner_trains_plain_cells_and_still_reports_curves(tmp_path):
     suite = _sweep_suite(tmp_path, "  pruner: none\n")
     study = _sweep(tmp_path, suite, [15, 12, 10, 8])
@@ -254,6 +259,7 @@ def test_the_pruner_settings_are_checked(tmp_path):
     assert (spec.pruner, spec.prune_startup_trials, spec.prune_warmup) == ("median", 3, 0.25)
 
 
+@pytest.mark.slow
 def test_no_trial_is_pruned_before_its_warmup_or_at_its_full_budget(tmp_path):
     # Half the budget is the first checkpoint: a warm-up of 0.6 keeps K = 8 from being judged
     # there, and at the full budget it has nothing left to save, so it completes.
@@ -300,6 +306,7 @@ def _digests(root: Path) -> tuple[str, str]:
     return eps_digest.hexdigest(), rec_digest.hexdigest()
 
 
+@pytest.mark.slow
 def test_the_plain_path_is_unchanged(tmp_path):
     runner = _run_fake_suite(tmp_path)
     assert _digests(runner.store.root) == (PLAIN_EPISODES, PLAIN_RECORDS)
@@ -308,6 +315,7 @@ def test_the_plain_path_is_unchanged(tmp_path):
     assert _fits(tmp_path, cell) == [(0, 40), (40, 40)]
 
 
+@pytest.mark.slow
 def test_staged_training_gives_the_plain_results(tmp_path):
     """With a callback that never stops, every cell trains in stages and is evaluated at each
     checkpoint as soon as training reaches it; the results are the plain path's."""
@@ -360,6 +368,7 @@ def _cli_sweeps_with_fakes(monkeypatch, tmp_path: Path) -> list[dict]:
     return calls
 
 
+@pytest.mark.slow
 def test_the_sweep_command_prints_the_study_and_how_to_browse_it(tmp_path, monkeypatch, capsys):
     from hdbench.cli import main
 
@@ -480,6 +489,7 @@ def test_a_killed_trial_is_retried_with_its_choices_and_resumes_its_models(tmp_p
     assert notes[1] == "re-runs killed #0, training from 0 (no checkpoint of it was kept)"
 
 
+@pytest.mark.slow
 def test_trials_are_scored_on_validation_episodes_never_the_reported_ones(tmp_path):
     suite = _sweep_suite(tmp_path)
     loaded = load_suite(suite)

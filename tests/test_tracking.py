@@ -150,6 +150,7 @@ def test_sweep_trials_are_nested_under_a_sweep_run(tmp_path):
             assert row["status"] == "FINISHED"
 
 
+@pytest.mark.slow
 def test_a_dataset_input_lost_to_a_concurrent_process_is_logged_on_retry(tmp_path):
     # Two processes logging one new dataset into one experiment race on its row; the loser's
     # insert fails (UNIQUE constraint). Simulated: the other process's run logs the dataset
@@ -176,6 +177,7 @@ def test_a_dataset_input_lost_to_a_concurrent_process_is_logged_on_retry(tmp_pat
     assert [d.dataset.name for d in run.inputs.dataset_inputs] == ["hdbench/d-v1"]
 
 
+@pytest.mark.slow
 def test_params_whose_insert_raced_are_logged_on_retry(tmp_path):
     # Under load, two processes on one sqlite store: a batch of a run's own params failed its
     # UNIQUE constraint (params.key, params.run_uuid) after landing. Simulated: the first call
