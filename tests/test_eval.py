@@ -33,6 +33,7 @@ def refs() -> ReferenceScores:
     return compute_reference_scores(UMAZE, n_episodes=N)
 
 
+@pytest.mark.slow
 def test_expert_reaches_goal_and_scores_100_by_construction(refs: ReferenceScores) -> None:
     recs = rollout(
         ExpertPolicy(UMAZE),
@@ -51,6 +52,7 @@ def test_expert_reaches_goal_and_scores_100_by_construction(refs: ReferenceScore
     assert len({(round(r["goal_x"]), round(r["goal_y"])) for r in multi}) > 1
 
 
+@pytest.mark.slow
 def test_random_scores_near_zero(refs: ReferenceScores) -> None:
     recs = rollout(
         RandomPolicy(seed=5), UMAZE, N, seed=123, protocol=CLOSED, own_ref=refs.for_task("maze2d")
@@ -59,6 +61,7 @@ def test_random_scores_near_zero(refs: ReferenceScores) -> None:
     assert refs.maze2d_max > refs.maze2d_min + 100
 
 
+@pytest.mark.slow
 def test_records_are_reproducible_and_complete() -> None:
     refs = dict(ref=(0.0, 300.0), own_ref=(0.0, 300.0))
     a = rollout(StraightToGoalPolicy(), UMAZE, 6, seed=11, protocol=CLOSED, **refs)
@@ -97,6 +100,7 @@ class _PlanFromExpert:
         raise AssertionError("open loop must not call act")
 
 
+@pytest.mark.slow
 def test_open_loop_plans_once_and_follows_the_plan() -> None:
     planner = _PlanFromExpert(seed=40, n=10)
     assert isinstance(planner, Policy)
@@ -119,10 +123,14 @@ class _CountingPlanner:
         raise AssertionError
 
 
-def test_replan_every_n_steps() -> None:
+# U-Maze episodes are 300 steps: plans at steps 0, 50, ..., 250; 0, 70, ..., 280 (the last
+# interval cut short still plans); once, at step 0, when the interval outlasts the episode.
+@pytest.mark.parametrize(("every", "calls"), [(50, 6), (70, 5), (1000, 1)])
+def test_replan_every_n_steps(every: int, calls: int) -> None:
+    assert UMAZE.max_steps == 300
     planner = _CountingPlanner()
-    rollout(planner, UMAZE, 3, seed=0, protocol=EvalSpec(mode="closed", replan_every=50))
-    assert planner.calls == UMAZE.max_steps // 50
+    rollout(planner, UMAZE, 3, seed=0, protocol=EvalSpec(mode="closed", replan_every=every))
+    assert planner.calls == calls
 
 
 def test_follow_plan_is_diffusers_controller() -> None:
@@ -132,6 +140,7 @@ def test_follow_plan_is_diffusers_controller() -> None:
     np.testing.assert_allclose(follow_plan(obs, wp * 10), [[1.0, 1.0]])
 
 
+@pytest.mark.slow
 def test_straight_to_goal_between_random_and_expert(refs: ReferenceScores) -> None:
     ref = refs.for_task("maze2d")
     straight = rollout(StraightToGoalPolicy(), UMAZE, N, seed=300, protocol=CLOSED, own_ref=ref)
@@ -146,11 +155,13 @@ def test_normalized_score() -> None:
     np.testing.assert_allclose(normalized_score(np.array([20.0, 40.0]), 10.0, 30.0), [50, 150])
 
 
+@pytest.mark.slow
 def test_reference_table_shows_ours_beside_d4rls(refs: ReferenceScores) -> None:
     table = reference_table({"umaze": refs})
     assert "161.86" in table and f"{refs.maze2d_max:.2f}" in table and "0.45" in table
 
 
+@pytest.mark.slow
 def test_returns_count_d4rls_radius_and_the_envs_radius_apart() -> None:
     """`return` counts steps within D4RL's 0.5 of the goal, `return_own` within the env's 0.45;
     the 0.5 disc holds the 0.45 one, and a policy that stops at the goal's rim earns the

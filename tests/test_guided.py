@@ -109,6 +109,7 @@ def trained(episodes, tmp_path_factory) -> dict:
     return out | {"_root": root}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(ACTIONS))
 def test_every_planner_trains_and_plans_actions(name: str, trained) -> None:
     planner, report = trained[name]
@@ -129,6 +130,7 @@ def test_every_planner_trains_and_plans_actions(name: str, trained) -> None:
     assert np.isfinite(planner.plan(starts, None)).all()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["diffuser", "hd_da"])
 def test_a_saved_random_state_draws_the_same_plans_again(name: str, trained) -> None:
     """What a killed rollout resumes with (get_state / set_state): the noise it would draw."""
@@ -142,6 +144,7 @@ def test_a_saved_random_state_draws_the_same_plans_again(name: str, trained) -> 
     np.testing.assert_array_equal(planner.plan_actions(_starts(2), None), first)
 
 
+@pytest.mark.slow
 def test_sd_over_states_has_no_actions_to_execute(trained) -> None:
     planner, _ = trained["sd"]
     states_only = planners.build(_config("sd", sparse_actions=False), OBS, ACT)
@@ -176,6 +179,7 @@ def eps_trained(episodes, tmp_path_factory) -> dict:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "part"),
     [("diffuser", "dense"), ("sd", "high"), ("sd_da", "high"), ("hd", "low"), ("hd_da", "high")],
@@ -209,6 +213,7 @@ def _recording(monkeypatch, component: Component) -> list[tuple[dict, np.ndarray
     return calls
 
 
+@pytest.mark.slow
 def test_the_kept_plan_is_the_one_j_ranks_first(trained, monkeypatch) -> None:
     planner, _ = trained["diffuser"]
     dense = planner.components["dense"]
@@ -231,6 +236,7 @@ def test_the_kept_plan_is_the_one_j_ranks_first(trained, monkeypatch) -> None:
     np.testing.assert_array_equal(seq, candidates[::4, :, OBS:])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["hd", "hd_da"])
 def test_hd_ranks_subgoals_then_the_first_segment(name: str, trained, monkeypatch) -> None:
     planner, _ = trained[name]
@@ -272,6 +278,7 @@ def test_termination_penalty_enters_the_value_targets_exactly() -> None:
     np.testing.assert_allclose(g, [1 + 0.5 * 2, 2 + 0.5 * (3 - 100), 3 - 100])
 
 
+@pytest.mark.slow
 def test_value_validation_loss_is_reported_stored_and_reread(episodes, tmp_path: Path) -> None:
     logged: dict[str, float] = {}
 
@@ -309,6 +316,7 @@ def test_value_validation_loss_is_reported_stored_and_reread(episodes, tmp_path:
     np.testing.assert_allclose(loss, np.mean((pred - ret) ** 2), rtol=1e-4)
 
 
+@pytest.mark.slow
 def test_value_errors_per_window_are_kept_and_recomputed_the_same(episodes, tmp_path) -> None:
     """Beside J's held-out loss, each held-out window's squared error (Table 4 pairs two
     planners' J on them): their mean is the loss; a J scored before the file existed gets it on

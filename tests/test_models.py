@@ -91,6 +91,7 @@ def trained_toy(tmp_path_factory) -> tuple[GaussianDiffusion, list[float]]:
     return trained, losses
 
 
+@pytest.mark.slow
 def test_loss_falls_and_samples_follow_the_data(trained_toy) -> None:
     diffusion, losses = trained_toy
     assert np.mean(losses[-5:]) < 0.2 * np.mean(losses[:3])
@@ -103,6 +104,7 @@ def test_loss_falls_and_samples_follow_the_data(trained_toy) -> None:
     assert (untrained - x).abs().mean() > 0.2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("target", ["mean", "x_t"])
 def test_guided_samples_score_higher_under_the_guide(trained_toy, target: str) -> None:
     """Moving the posterior mean (classifier guidance) or x_t before denoising (the official
@@ -186,6 +188,7 @@ def test_value_loss_with_a_generator_is_reproducible_and_leaves_torch_rng_alone(
     assert val(4) != first
 
 
+@pytest.mark.slow
 def test_epsilon_prediction_trains() -> None:
     torch.manual_seed(0)
     diffusion = _toy_diffusion(predict_epsilon=True)
@@ -271,6 +274,7 @@ def _straight_and_resumed(settings: TrainSettings, tmp_path) -> tuple[Trainer, T
     return straight, resumed, resumed.run()
 
 
+@pytest.mark.slow
 def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
     settings = TrainSettings(steps=6, batch_size=8, checkpoint_every=3, ema_start=0, ema_every=1)
     straight, resumed, report = _straight_and_resumed(settings, tmp_path)
@@ -279,6 +283,7 @@ def test_resumed_training_continues_from_checkpoint(tmp_path) -> None:
         torch.testing.assert_close(p, q)
 
 
+@pytest.mark.slow
 def test_the_checkpoint_keeps_the_rate_and_loss_across_processes(tmp_path) -> None:
     # 20 updates, stopped at 10 and resumed: each process leaves its first 5 updates untimed,
     # so the rate is over 5 + 5 updates of two processes; the loss is the last update's, the
@@ -303,6 +308,7 @@ def test_the_checkpoint_keeps_the_rate_and_loss_across_processes(tmp_path) -> No
     assert stored_report(tmp_path / "none")["final_loss"] is None
 
 
+@pytest.mark.slow
 def test_ddim_keeps_the_schedule_ends_and_the_conditions(trained_toy) -> None:
     diffusion, _ = trained_toy
     assert diffusion.ddim_timesteps(TOY_T) == list(range(TOY_T - 1, -1, -1))
@@ -317,6 +323,7 @@ def test_ddim_keeps_the_schedule_ends_and_the_conditions(trained_toy) -> None:
         diffusion.ddim_timesteps(TOY_T + 1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("steps", [TOY_T, TOY_T // 4])
 def test_ddim_samples_follow_the_data_like_ddpm(trained_toy, steps: int) -> None:
     # At as many steps as training, and at a quarter of them, DDIM's samples stay as close to
@@ -332,6 +339,7 @@ def test_ddim_samples_follow_the_data_like_ddpm(trained_toy, steps: int) -> None
     assert torch.equal(ddim, again)
 
 
+@pytest.mark.slow
 def test_tracked_averages_resume_exactly_and_raw_is_the_weights(tmp_path) -> None:
     tracked = ((0.0, 1), (0.9, 1), (0.99, 2))
     settings = TrainSettings(

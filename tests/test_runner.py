@@ -42,6 +42,7 @@ def make_runner(
     )
 
 
+@pytest.mark.slow
 def test_run_writes_tidy_results_and_reuses_models(tmp_path):
     backend = FakeBackend()
     summary = make_runner(tmp_path, backend=backend).run()
@@ -73,6 +74,7 @@ def _logs(tmp_path) -> dict[str, list[str]]:
     }
 
 
+@pytest.mark.slow
 def test_rerun_skips_finished_and_force_redoes(tmp_path):
     make_runner(tmp_path).run()
     before = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "results" / "cells").iterdir()}
@@ -103,6 +105,7 @@ def _records(tmp_path, label):
     return [r for r in load_cell_records(tmp_path / "results") if r["label"] == label]
 
 
+@pytest.mark.slow
 def test_reeval_evaluates_finished_cells_from_checkpoints_without_training(tmp_path):
     make_runner(tmp_path).run()
     logs = _logs(tmp_path)
@@ -144,6 +147,7 @@ def test_only_rejects_unknown_labels(tmp_path):
         make_runner(tmp_path, only=["Nope"]).run()
 
 
+@pytest.mark.slow
 def test_seeds_split_a_suite_into_disjoint_processes(tmp_path):
     from hdbench.errors import ConfigError
 
@@ -167,6 +171,7 @@ def _with_diffuser_overrides(path: Path, extra: str) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
     # lr >= 1 makes the fake planner's loss NaN.
     suite = _with_diffuser_overrides(tmp_path / "nan.yaml", "lr: 1.0")
@@ -181,6 +186,7 @@ def test_failing_cell_is_recorded_and_suite_goes_on(tmp_path):
     assert len(again.failed) == 4 and len(again.skipped) == 8
 
 
+@pytest.mark.slow
 def test_killed_run_resumes_from_checkpoint(tmp_path):
     suite = tmp_path / "slow.yaml"
     suite.write_text(
@@ -261,7 +267,9 @@ def test_an_evaluation_resumes_from_the_progress_it_saved(tmp_path):
     assert any("updates resumed at env step 7" in line for line in said)
     assert backend.checkpoints[1].seconds_before >= 1234.5
     record = json.loads((tmp_path / "results" / "cells" / f"{cell.key}.json").read_text())
-    assert 1234.5 <= record["eval_seconds"] < 1234.5 + 60
+    # Counted once: the saved seconds plus this run's own, never the saved seconds twice (no
+    # bound on how long this run took: the cores are shared).
+    assert 1234.5 <= record["eval_seconds"] < 2 * 1234.5
     assert not list((tmp_path / "evals").glob("*.pkl")), "cleared once the episodes are stored"
     # --force retrains the same model keys: saved progress of the old weights is dropped.
     saved.save({"t": 7})
@@ -341,6 +349,7 @@ def test_saved_progress_that_fails_to_resume_is_dropped(tmp_path):
     assert len(make_runner(tmp_path, backend=Broken(), **kw).run().finished) == 1
 
 
+@pytest.mark.slow
 def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
     make_runner(tmp_path).run()
     other = tmp_path / "other.yaml"
@@ -351,6 +360,7 @@ def test_identical_cells_are_copied_from_a_sibling_suite(tmp_path):
     assert set(eps.suite) == {"b"} and len(eps) == len(load_episodes(tmp_path / "results"))
 
 
+@pytest.mark.slow
 def test_a_relabelled_baseline_is_copied_under_its_own_label(tmp_path):
     # Table 7's "K1 (Diffuser)" is Table 1's "Diffuser": the label is not part of the key.
     make_runner(tmp_path).run()
@@ -391,6 +401,7 @@ def test_reuse_only_copies_finished_cells_and_computes_nothing(tmp_path):
     assert set(load_cells(tmp_path / "b").label) == {"HD"}
 
 
+@pytest.mark.slow
 def test_train_only_trains_models_and_a_later_run_only_evaluates(tmp_path):
     said = []
     summary = make_runner(tmp_path, train_only=True, echo=said.append).run()
@@ -419,6 +430,7 @@ def test_envs_split_a_suite_and_reject_unknown_envs(tmp_path):
         make_runner(tmp_path, train_only=True, reeval=True)
 
 
+@pytest.mark.slow
 def test_parallel_components_reach_the_planners_fit(tmp_path):
     # `hdbench run --parallel-levels`: the runner asks each planner's fit to train its
     # components at once; without the flag it never passes it (a custom fit need not know it).
@@ -467,6 +479,7 @@ def test_model_locks_are_shared_by_readers_and_exclusive_for_training(tmp_path):
     probe.close()
 
 
+@pytest.mark.slow
 def test_a_cell_on_finished_models_runs_while_another_cell_reads_them(tmp_path):
     """Cells that only load finished models (another suite trained them) never wait for the
     cells evaluating those models: both hold the model locks shared."""
@@ -484,6 +497,7 @@ def test_a_cell_on_finished_models_runs_while_another_cell_reads_them(tmp_path):
     assert not [m for m in said if "waiting for it" in m]
 
 
+@pytest.mark.slow
 def test_a_cell_on_finished_models_holds_them_shared_once_through_evaluation(tmp_path):
     """A cell that only loads its models keeps one shared hold from the check through its last
     evaluation: released in between, a --force run elsewhere could retrain them meanwhile."""
@@ -509,6 +523,7 @@ def test_a_cell_on_finished_models_holds_them_shared_once_through_evaluation(tmp
     )
 
 
+@pytest.mark.slow
 def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monkeypatch):
     # On an AVX2-only CPU torch emulates bf16 (~10x slower than fp32): a bf16 cell fails before
     # it trains, saying how to go on; --slow-bf16 trains it as the recipe says.
@@ -546,6 +561,7 @@ def test_native_bf16_reads_the_cpu_flags(tmp_path):
     assert native_bf16("cpu", tmp_path / "missing") is None
 
 
+@pytest.mark.slow
 def test_a_regenerated_dataset_with_other_contents_is_not_mixed_with_finished_cells(tmp_path):
     # A dataset regenerated on another machine can hash differently under the same id (a SAC
     # policy's float rounding): new cells must not pair with cells trained on the old one.
@@ -603,6 +619,7 @@ def test_a_cell_is_not_copied_in_when_this_machines_dataset_has_other_contents(
     assert {r["dataset_hash"] for r in load_cell_records(tmp_path / "b")} == {"def456def456def4"}
 
 
+@pytest.mark.slow
 def test_a_copied_cell_gets_its_own_mlflow_run_tagged_with_its_source(tmp_path):
     from mlflow.tracking import MlflowClient
 
