@@ -7,8 +7,6 @@ import ast
 import functools
 from pathlib import Path
 
-import pytest
-
 PACKAGE = Path(__file__).resolve().parent.parent / "hdbench"
 
 
@@ -99,11 +97,6 @@ def test_no_import_cycles() -> None:
     assert _cycles(import_graph()) == []
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known type-only cycle: hdbench.models.diffusion <-> hdbench.models.guidance "
-    "(guidance imports diffusion under TYPE_CHECKING); being removed on another branch",
-)
 def test_no_import_cycles_including_type_only() -> None:
     # A type-only import still ties two modules together (a reader, a type checker and any
     # later runtime use of the name see the loop), so the issue wants none of them either.
@@ -133,10 +126,11 @@ LAYERS = [
     ("hdbench.planners", "hdbench.families"),
     ("hdbench.suites",),
     ("hdbench.results", "hdbench.study_tables", "hdbench.tracking", "hdbench.migrate"),
+    # Side by side: neither imports the other (test_runner_and_report_are_apart).
     ("hdbench.runner", "hdbench.report"),
     # preload imports every module by name, at run time: it sits with the run's entry points.
     ("hdbench.sweep", "hdbench.executors", "hdbench.preload"),
-    ("hdbench.cli",),
+    ("hdbench.cli", "hdbench.demo"),
 ]
 
 
@@ -150,9 +144,24 @@ def _layer(module: str) -> int:
 def test_data_flows_one_way() -> None:
     upward = [
         (m, t)
-        for m, targets in import_graph().items()
+        for m, targets in import_graph(type_only=True).items()
         if m != "hdbench"
         for t in targets
         if _layer(t) > _layer(m)
     ]
     assert upward == []
+
+
+def test_runner_and_report_are_apart() -> None:
+    # The runner computes results and the report reads them back: the CLI hands the runner
+    # what it needs from the report (the plan figure), so neither side imports the other.
+    def side(module: str) -> str | None:
+        return next((p for p in ("hdbench.runner", "hdbench.report") if module.startswith(p)), None)
+
+    crossing = [
+        (m, t)
+        for m, targets in import_graph(type_only=True).items()
+        for t in targets
+        if side(m) and side(t) and side(m) != side(t)
+    ]
+    assert crossing == []
