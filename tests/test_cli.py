@@ -140,3 +140,23 @@ def test_results_value_errors_skips_cells_it_cannot_score(tmp_path, capsys):
     assert "no J held-out loss in its record, nothing to score" in out
     assert out.count("not a finished planner cell, skipped") == len(cells) - 1
     assert "stored for 0 cell(s)" in out
+
+
+def test_every_command_has_a_handler() -> None:
+    # Each leaf command of the parser sets `func`: a command without one parses and then fails
+    # with an AttributeError instead of running.
+    import argparse
+
+    from hdbench.cli import build_parser
+
+    def leaves(parser: argparse.ArgumentParser, path: tuple[str, ...]):
+        subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        if not subs:
+            yield path, parser
+        for action in subs:
+            for name, child in action.choices.items():
+                yield from leaves(child, (*path, name))
+
+    found = list(leaves(build_parser(), ()))
+    assert len(found) > 10
+    assert [" ".join(p) for p, parser in found if parser.get_default("func") is None] == []

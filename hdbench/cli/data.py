@@ -91,3 +91,4 @@ def add_data_commands(sub: argparse._SubParsersAction) -> None:
         "merged by dataset_id: rows of datasets not on this machine are kept, and each row "
         "whose contents changed is listed",
     )
+    refs.set_defaults(func=_cmd_data_refs)
