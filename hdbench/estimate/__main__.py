@@ -1,0 +1,10 @@
+"""`python -m hdbench.estimate SUITE [--tier T] [--device D]` until the CLI wires `estimate`."""
+
+import argparse
+import sys
+
+from hdbench.estimate.command import configure, main
+
+parser = argparse.ArgumentParser(prog="python -m hdbench.estimate")
+configure(parser)
+sys.exit(main(parser.parse_args()))
