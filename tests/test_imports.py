@@ -106,7 +106,8 @@ LAYERS = [
     ("hdbench.results", "hdbench.study_tables", "hdbench.tracking", "hdbench.migrate"),
     ("hdbench.runner", "hdbench.report"),
     # preload imports every module by name, at run time: it sits with the run's entry points.
-    ("hdbench.sweep", "hdbench.executors", "hdbench.preload"),
+    # estimate reads suites through the runner's filters and the report's paper rates.
+    ("hdbench.sweep", "hdbench.executors", "hdbench.preload", "hdbench.estimate"),
     ("hdbench.cli",),
 ]
 

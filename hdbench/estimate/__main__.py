@@ -5,6 +5,8 @@ import sys
 
 from hdbench.estimate.command import configure, main
 
-parser = argparse.ArgumentParser(prog="python -m hdbench.estimate")
-configure(parser)
-sys.exit(main(parser.parse_args()))
+# Guarded: `hdbench.preload.import_all` imports every module, this one included.
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(prog="python -m hdbench.estimate")
+    configure(parser)
+    sys.exit(main(parser.parse_args()))

@@ -137,6 +137,8 @@ def main(args: argparse.Namespace) -> int:
     from hdbench.errors import HdbenchError
     from hdbench.suites import load_suite
 
+    # The Trainer's progress bars would interleave with the table; tqdm reads this on import.
+    os.environ.setdefault("TQDM_DISABLE", "1")
     device = None if str(args.device).lower() == "none" else args.device
     try:
         loaded = load_suite(args.suite, missing_data_ok=True)

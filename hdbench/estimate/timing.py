@@ -21,9 +21,9 @@ from hdbench.suites import Cell
 
 WARMUP_UPDATES = 5  # hdbench.models.trainer.Trainer leaves its first 5 updates out of timing
 DEFAULT_UPDATES = 10  # timed per shape after the warm-up: ~1 s per cpu-tier shape here
-# Rows per timed plan call: a batch of 50 costs about 50/8 of one of 8 on a CPU (compute bound),
-# and timing the full batch would cost a paper-tier estimate minutes per shape.
-PLAN_BATCH = 8
+# Rows per timed plan call: a batch of 50 costs about 50/16 of one of 16 on a CPU (compute
+# bound), and timing the full batch would cost a paper-tier estimate minutes per shape.
+PLAN_BATCH = 16
 PLAN_REPEATS = 2
 
 
@@ -47,9 +47,14 @@ def unit_normalizer(obs_dim: int, feature_dim: int):
     return LimitsNormalizer(-hi, hi)
 
 
-def time_training(cell: Cell, updates: int, device: str) -> dict[str, float]:
-    """Component name -> seconds per update of the cell's planner config (J left out)."""
+def time_training(
+    cell: Cell, updates: int, device: str, skip: frozenset[str] = frozenset()
+) -> dict[str, float]:
+    """Component name -> seconds per update of the cell's planner config, for its components
+    but `skip` (timed already); J left out. Each component trains as `Planner.fit` trains it."""
+    from hdbench.data import windows
     from hdbench.planners import build
+    from hdbench.planners.interfaces import no_log
 
     assert cell.config is not None
     config = model_for_timing(cell.config, WARMUP_UPDATES + updates)
@@ -61,9 +66,15 @@ def time_training(cell: Cell, updates: int, device: str) -> dict[str, float]:
         return {}  # not a diffusion planner (BC): not timed
     span = max(c.spec.span for c in components.values())
     episode = synthetic_episode(span + 64, obs_dim, act_dim)
+    # What Planner.fit hands each component; calling them one by one skips the timed ones.
+    flat = windows.FlatData.from_episodes([episode], terminal_pad=planner.terminal_pad)
+    rates = {}
     with tempfile.TemporaryDirectory(prefix="hdbench-estimate-") as root:
-        report = planner.fit([episode], Path(root))
-    return {name: r["sec_per_100_updates"] / 100 for name, r in report.components.items()}
+        for name, component in components.items():
+            if name not in skip:
+                result = component.fit(flat, Path(root) / name, no_log)
+                rates[name] = result["sec_per_100_updates"] / 100
+    return rates
 
 
 def time_planning(cell: Cell, device: str, repeats: int = PLAN_REPEATS) -> float | None:
@@ -116,7 +127,8 @@ def measure(
             continue
         if any(m.shape not in train for m in work.models):
             tick = time.perf_counter()
-            rates = time_training(cell, updates, device)
+            skip = frozenset(m.name for m in work.models if m.shape in train)
+            rates = time_training(cell, updates, device, skip)
             for model in work.models:
                 if model.name in rates:
                     train.setdefault(model.shape, rates[model.name])

@@ -1,0 +1,146 @@
+"""`hdbench estimate`: the pure cost table (shared models once, finished cells 0), tiers, the
+paper's GPU rates, and the estimate against the compute committed cells recorded."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from hdbench.estimate import CellWork, ModelUse, Timings, cost_table, estimate, main, totals
+from hdbench.paths import project_root
+from hdbench.suites import load_suite
+
+
+def _cell(key, label, models, *, finished=False, steps=1000, plans=1) -> CellWork:
+    return CellWork(
+        key=key,
+        label=label,
+        env="maze2d-umaze",
+        seed=0,
+        kind="planner",
+        train_steps=steps,
+        checkpoints=4,
+        episodes=10,
+        plans=plans,
+        models=tuple(ModelUse(name, k, f"shape-{name}", 8.0) for name, k in models),
+        plan_shape=f"plan-{label}",
+        paper_plan_s=1.0,
+        finished=finished,
+    )
+
+
+TIMINGS = Timings(
+    s_per_update={"shape-high": 0.36, "shape-low": 0.18, "shape-dense": 0.72},
+    s_per_episode_plan={"plan-SD": 0.09, "plan-HD": 0.18, "plan-Diffuser": 0.36},
+)
+
+
+def test_a_shared_model_is_counted_once_and_a_finished_cell_as_zero() -> None:
+    cells = [
+        _cell("a", "Diffuser", [("dense", "D")], finished=True),
+        _cell("b", "SD", [("high", "H")]),
+        _cell("c", "HD", [("high", "H"), ("low", "L")]),
+    ]
+    rows = cost_table(cells, TIMINGS)
+    assert [r.status for r in rows] == ["finished", "to run", "to run"]
+    assert rows[0].updates == 0 and rows[0].hours == 0 and rows[0].gpu_hours == 0
+    # SD trains the high level; HD trains only its low level, the high one is SD's.
+    assert rows[1].updates == 1000 and rows[2].updates == 1000
+    assert rows[2].shared == ("high",)
+    assert rows[1].train_h == pytest.approx(1000 * 0.36 / 3600)
+    assert rows[2].train_h == pytest.approx(1000 * 0.18 / 3600)
+    # Evaluation: episodes x checkpoints x plans per episode x seconds per plan.
+    assert rows[2].eval_h == pytest.approx(10 * 4 * 1 * 0.18 / 3600)
+    assert totals(rows)["updates"] == 2000
+    # The paper's GPU: 8 s per 100 updates per model, 1 s per plan.
+    assert rows[2].gpu_train_h == pytest.approx(1000 / 100 * 8.0 / 3600)
+    assert rows[2].gpu_eval_h == pytest.approx(40 / 3600)
+
+
+def test_a_longer_budget_pays_only_past_what_finished_cells_trained() -> None:
+    cells = [
+        _cell("a", "HD", [("high", "H"), ("low", "L")], finished=True, steps=8000),
+        _cell("b", "HD", [("high", "H"), ("low", "L")], steps=32000),
+        _cell("c", "SD", [("high", "H")], steps=16000, plans=30),
+    ]
+    rows = cost_table(cells, TIMINGS)
+    assert rows[1].updates == 2 * (32000 - 8000)
+    assert rows[2].updates == 0 and rows[2].train_h == 0
+    assert rows[2].eval_h == pytest.approx(10 * 4 * 30 * 0.09 / 3600)
+
+
+def test_an_untimed_shape_is_unknown_not_free() -> None:
+    rows = cost_table([_cell("a", "Diffuser", [("dense", "D")])], Timings())
+    assert rows[0].train_h is None and rows[0].eval_h is None
+    assert rows[0].gpu_train_h == pytest.approx(1000 / 100 * 8.0 / 3600)
+
+
+def _updates(tier: str) -> float:
+    rows, _ = estimate(load_suite("table1_maze2d"), tier=tier, device=None, ignore_finished=True)
+    return totals(rows)["updates"]
+
+
+def test_the_paper_tier_trains_more_updates_than_the_cpu_tier() -> None:
+    assert _updates("paper") > 100 * _updates("cpu") > 0
+
+
+def test_the_gpu_column_at_the_paper_tier_is_in_the_papers_ballpark() -> None:
+    rows, _ = estimate(load_suite("table1_maze2d"), tier="paper", device=None, ignore_finished=True)
+    diffuser = {r.cell.env: r for r in rows if r.cell.label == "Diffuser" and r.cell.seed == 0}
+    # Table 6: 132.7 / 119.7 s per 100 updates -> ~740 / ~660 GPU-hours at 2M updates.
+    for env in ("maze2d-medium", "maze2d-large"):
+        assert diffuser[env].updates == 2_000_000
+        assert 500 < diffuser[env].gpu_train_h < 1000
+    # Multi2D evaluates the Maze2D models: it trains nothing.
+    assert diffuser["multi2d-medium"].updates == 0
+
+
+def test_a_finished_suite_costs_nothing_and_says_so(capsys) -> None:
+    args = argparse.Namespace(
+        suite="table1_maze2d",
+        tier=None,
+        device="none",
+        only=["Diffuser"],
+        seeds=[0],
+        envs=["maze2d-umaze"],
+        updates=None,
+        threads=None,
+        results_dir=None,
+        ignore_finished=False,
+    )
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "| finished |" in out and "Total: 0 updates" in out
+
+
+def _recorded_seconds(suite: str, cells) -> float:
+    """Training plus evaluation seconds the committed records of `cells` hold."""
+    root = project_root() / "results" / suite / "cells"
+    total = 0.0
+    for cell in cells:
+        record = json.loads(Path(root / f"{cell.key}.json").read_text())
+        total += record["train_seconds"] + record["eval_seconds"]
+    return total
+
+
+@pytest.mark.slow
+def test_the_estimate_is_within_2x_of_the_recorded_compute(capsys) -> None:
+    # SD and HD on U-Maze, seed 1: trained from scratch (SD the shared high level, 1,462 s;
+    # HD its low level, 915 s) with one torch thread; the records hold both.
+    import torch
+
+    torch.set_num_threads(1)
+    loaded = load_suite("table1_maze2d")
+    picked = dict(only=["SD", "HD"], seeds=[1], envs=["maze2d-umaze"])
+    rows, _ = estimate(loaded, ignore_finished=True, updates=20, **picked)
+    recorded_h = _recorded_seconds(loaded.name, [r.cell for r in rows]) / 3600
+    estimated_h = totals(rows)["hours"]
+    # The timing measures the machine as it is now: with more runnable jobs than cores each
+    # gets its share of them, so the 2x bound widens by that factor (1 on an idle machine).
+    busy = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
+    bound = 2 * busy
+    assert recorded_h / bound < estimated_h < bound * recorded_h, (estimated_h, recorded_h, busy)
