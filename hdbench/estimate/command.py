@@ -47,7 +47,7 @@ def estimate(
     loaded = with_tier(loaded, tier)
     cells = _cells(loaded, only, seeds, envs)
     done = set() if ignore_finished else finished_keys(loaded, cells, results_dir)
-    works = [cell_work(c, c.key in done) for c in cells]
+    works = [cell_work(c, c.key in done, refused(c, device)) for c in cells]
     if timings is None:
         timings = (
             Timings()
@@ -55,6 +55,18 @@ def estimate(
             else measure(cells, works, updates=updates or DEFAULT_UPDATES, device=device, echo=echo)
         )
     return cost_table(works, timings), timings
+
+
+def refused(cell, device: str | None) -> str:
+    """Why `hdbench run` refuses `cell` before training on `device` ('' when it does not): a
+    bf16 recipe on a CPU that emulates bf16 (Runner._check_precision; --slow-bf16 runs it)."""
+    if cell.config is None or not cell.config.bf16 or not str(device or "cpu").startswith("cpu"):
+        return ""
+    from hdbench.models.precision import native_bf16
+
+    if native_bf16("cpu") is not False:
+        return ""
+    return "refused: bf16 emulated on this CPU (run --slow-bf16: ~10x fp32)"
 
 
 def total_hours(loaded, **kwargs) -> float:
@@ -125,7 +137,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=None)
     parser.add_argument("--envs", nargs="+", default=None)
     parser.add_argument("--updates", type=int, default=None, help="timed updates per shape")
-    parser.add_argument("--threads", type=int, default=None, help="torch threads to time with")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=int(os.environ.get("HDBENCH_THREADS", "0")) or None,
+        help="torch threads to time with (default: $HDBENCH_THREADS, else torch's; as `run`)",
+    )
     parser.add_argument("--results-dir", type=Path, default=None)
     parser.add_argument(
         "--ignore-finished", action="store_true", help="cost finished cells as if not run"

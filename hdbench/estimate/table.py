@@ -44,6 +44,7 @@ class CellWork:
     plan_shape: str = ""
     paper_plan_s: float | None = None
     finished: bool = False
+    refused: str = ""  # why `hdbench run` would refuse the cell before training ("": it runs)
 
 
 @dataclass(frozen=True)
@@ -124,7 +125,8 @@ def cost_table(cells: list[CellWork], timings: Timings) -> list[CellCost]:
                 eval_h,
                 _sum(gpu_h) if gpu_h else 0.0,
                 gpu_eval,
-                "to run",
+                # Refused here (not timed, its hours unknown), it still costs a GPU its hours.
+                cell.refused or "to run",
                 tuple(shared),
             )
         )

@@ -123,7 +123,7 @@ def measure(
     train: dict[str, float] = {}
     plan: dict[str, float] = {}
     for cell, work in zip(cells, works, strict=True):
-        if work.finished or work.kind != "planner":
+        if work.finished or work.kind != "planner" or work.refused:
             continue
         if any(m.shape not in train for m in work.models):
             tick = time.perf_counter()

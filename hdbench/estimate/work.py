@@ -86,9 +86,10 @@ def data_key(cell: Cell) -> str:
     return f"{cell.family}:{cell.dataset.model_dump_json()}"
 
 
-def cell_work(cell: Cell, finished: bool) -> CellWork:
+def cell_work(cell: Cell, finished: bool, refused: str = "") -> CellWork:
     """One cell -> its CellWork (planners: built untrained to read their component specs)."""
     common = dict(
+        refused="" if finished else refused,
         key=cell.key,
         label=cell.label,
         env=cell.env,
