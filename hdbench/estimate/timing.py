@@ -24,7 +24,7 @@ DEFAULT_UPDATES = 10  # timed per shape after the warm-up: ~1 s per cpu-tier sha
 # Rows per timed plan call: a batch of 50 costs about 50/16 of one of 16 on a CPU (compute
 # bound), and timing the full batch would cost a paper-tier estimate minutes per shape.
 PLAN_BATCH = 16
-PLAN_REPEATS = 2
+PLAN_REPEATS = 1  # one batched call already averages over its rows
 
 
 def synthetic_episode(length: int, obs_dim: int, act_dim: int, seed: int = 0) -> Episode:
@@ -78,8 +78,9 @@ def time_training(
 
 
 def time_planning(cell: Cell, device: str, repeats: int = PLAN_REPEATS) -> float | None:
-    """Seconds per episode of one plan call (median over `repeats`, after a warm-up call) at
-    the cell's evaluation batch, capped at PLAN_BATCH rows; None for a non-diffusion planner."""
+    """Seconds per episode of one plan call (median over `repeats`, after a one-row warm-up)
+    at the cell's evaluation batch, capped at PLAN_BATCH rows; None for a non-diffusion
+    planner."""
     from hdbench.planners import build
 
     assert cell.config is not None
@@ -95,16 +96,19 @@ def time_planning(cell: Cell, device: str, repeats: int = PLAN_REPEATS) -> float
             # Guided sampling ranks by J as the tier plans (a random-init J).
             component.value_net = component._build_value_net().eval()
     rows = min(eval_batch(cell), PLAN_BATCH)
-    starts = np.zeros((rows, obs_dim), dtype=np.float32)
-    if getattr(families.create(cell.family), "task", None) == "reward":
-        call = lambda: planner.plan_actions(starts, None)  # noqa: E731
-    else:
-        call = lambda: planner.plan(starts, starts.copy())  # noqa: E731
-    call()  # warm-up
+
+    def call(n: int) -> None:
+        starts = np.zeros((n, obs_dim), dtype=np.float32)
+        if getattr(families.create(cell.family), "task", None) == "reward":
+            planner.plan_actions(starts, None)
+        else:
+            planner.plan(starts, starts.copy())
+
+    call(1)  # warm-up (one row: the allocator and kernels, not the batch's arithmetic)
     seconds = []
     for _ in range(repeats):
         tick = time.perf_counter()
-        call()
+        call(rows)
         seconds.append(time.perf_counter() - tick)
     return statistics.median(seconds) / rows
 
