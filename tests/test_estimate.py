@@ -84,6 +84,7 @@ def _updates(tier: str) -> float:
     return totals(rows)["updates"]
 
 
+@pytest.mark.slow  # ~15 s here: two loads of the suite, 108 untrained planners built
 def test_the_paper_tier_trains_more_updates_than_the_cpu_tier() -> None:
     assert _updates("paper") > 100 * _updates("cpu") > 0
 
