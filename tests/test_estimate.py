@@ -100,8 +100,8 @@ def test_the_gpu_column_at_the_paper_tier_is_in_the_papers_ballpark() -> None:
     assert diffuser["multi2d-medium"].updates == 0
 
 
-def test_a_finished_suite_costs_nothing_and_says_so(capsys) -> None:
-    args = argparse.Namespace(
+def _args(**given) -> argparse.Namespace:
+    values = dict(
         suite="table1_maze2d",
         tier=None,
         device="none",
@@ -113,6 +113,16 @@ def test_a_finished_suite_costs_nothing_and_says_so(capsys) -> None:
         results_dir=None,
         ignore_finished=False,
     )
+    return argparse.Namespace(**{**values, **given})
+
+
+def test_an_unknown_tier_is_refused(capsys) -> None:
+    assert main(_args(tier="huge")) == 2
+    assert "--tier 'huge'" in capsys.readouterr().err
+
+
+def test_a_finished_suite_costs_nothing_and_says_so(capsys) -> None:
+    args = _args()
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "| finished |" in out and "Total: 0 updates" in out
