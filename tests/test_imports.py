@@ -129,7 +129,8 @@ LAYERS = [
     # Side by side: neither imports the other (test_runner_and_report_are_apart).
     ("hdbench.runner", "hdbench.report"),
     # preload imports every module by name, at run time: it sits with the run's entry points.
-    ("hdbench.sweep", "hdbench.executors", "hdbench.preload"),
+    # estimate reads suites through the runner's filters and the report's paper rates.
+    ("hdbench.sweep", "hdbench.executors", "hdbench.preload", "hdbench.estimate"),
     ("hdbench.cli", "hdbench.demo"),
 ]
 

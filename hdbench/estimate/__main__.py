@@ -1,0 +1,12 @@
+"""`python -m hdbench.estimate SUITE [--tier T] [--device D]` until the CLI wires `estimate`."""
+
+import argparse
+import sys
+
+from hdbench.estimate.command import configure, main
+
+# Guarded: `hdbench.preload.import_all` imports every module, this one included.
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(prog="python -m hdbench.estimate")
+    configure(parser)
+    sys.exit(main(parser.parse_args()))
