@@ -155,3 +155,35 @@ def test_the_estimate_is_within_2x_of_the_recorded_compute(capsys) -> None:
     busy = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
     bound = 2 * busy
     assert recorded_h / bound < estimated_h < bound * recorded_h, (estimated_h, recorded_h, busy)
+
+
+def test_run_at_a_terminal_asks_past_the_threshold(monkeypatch, capsys) -> None:
+    import argparse
+    import io
+    from types import SimpleNamespace
+
+    import hdbench.estimate as est
+    from hdbench.cli import run as cli_run
+    from hdbench.runner.options import RunOptions
+
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    loaded = SimpleNamespace(name="s")
+    hours = {"value": est.RUN_CONFIRM_HOURS * 2}
+    monkeypatch.setattr(est, "total_hours", lambda loaded, **kw: hours["value"])
+    args = argparse.Namespace(yes=False)
+    monkeypatch.setattr("sys.stdin", Tty("n\n"))
+    assert cli_run._confirmed(loaded, RunOptions(), args) is False
+    monkeypatch.setattr("sys.stdin", Tty("y\n"))
+    assert cli_run._confirmed(loaded, RunOptions(), args) is True
+    assert "estimated 16.0 hours here" in capsys.readouterr().out
+    hours["value"] = 1.0  # below the threshold: printed, not asked (stdin is empty)
+    monkeypatch.setattr("sys.stdin", Tty(""))
+    assert cli_run._confirmed(loaded, RunOptions(), args) is True
+    # --yes, or no terminal (scripts, CI): neither the estimate nor the question.
+    monkeypatch.setattr(est, "total_hours", lambda loaded, **kw: 1 / 0)
+    assert cli_run._confirmed(loaded, RunOptions(), argparse.Namespace(yes=True)) is True
+    monkeypatch.setattr("sys.stdin", io.StringIO("n\n"))
+    assert cli_run._confirmed(loaded, RunOptions(), args) is True

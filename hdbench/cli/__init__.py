@@ -1,4 +1,4 @@
-"""The `hdbench` command line: data, results, run, report, ui, sweep, demo (one module per
+"""The `hdbench` command line: data, results, run, report, ui, sweep, demo, estimate (one module per
 group of commands; each imports what its command needs when it runs, so `hdbench --help` and a
 refused suite stay quick)."""
 
@@ -11,6 +11,7 @@ from hdbench.cli.data import add_data_commands
 from hdbench.cli.report import add_report_commands
 from hdbench.cli.results import add_results_commands
 from hdbench.cli.run import add_run_commands
+from hdbench.estimate import add_parser as add_estimate_command
 
 
 def _version() -> str:
@@ -33,6 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_results_commands(sub)
     add_run_commands(sub)
     add_report_commands(sub)
+    add_estimate_command(sub)
     return parser
 
 

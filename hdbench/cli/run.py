@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from typing import TYPE_CHECKING
 
 from hdbench.runner.options import RunOptions, add_option_flags, set_threads
@@ -36,6 +37,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     import_all()  # pin a run of hours to the code it starts with (hdbench.preload)
     set_threads(options.threads)
+    if not _confirmed(loaded, options, args):
+        return 1
     tracker = Tracker(enabled=not args.no_mlflow)
     runner = Runner(
         loaded,
@@ -49,6 +52,22 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if tracker.enabled:
         print(f"MLflow store: {tracker.uri} (browse with `make ui` or `hdbench ui`)")
     return 1 if summary.failed else 0
+
+
+def _confirmed(loaded, options: RunOptions, args: argparse.Namespace) -> bool:
+    """At a terminal, print the run's estimated hours (`hdbench estimate`'s total) and, past
+    RUN_CONFIRM_HOURS, go on only on a yes. Scripts, CI and `--yes` skip both: timing the
+    suite's shapes costs seconds to minutes, which only a person deciding is worth."""
+    if args.yes or not sys.stdin.isatty():
+        return True
+    from hdbench.estimate import RUN_CONFIRM_HOURS, total_hours
+
+    hours = total_hours(loaded, only=options.only, seeds=options.seeds, envs=options.envs)
+    print(f"{loaded.name}: estimated {hours:.1f} hours here (`hdbench estimate` for the table)")
+    if hours <= RUN_CONFIRM_HOURS:
+        return True
+    answer = input(f"That is past {RUN_CONFIRM_HOURS:.0f} hours; run it? [y/N] ").strip().lower()
+    return answer in ("y", "yes")
 
 
 def _executor(args: argparse.Namespace):
@@ -218,6 +237,11 @@ def add_run_commands(sub: argparse._SubParsersAction) -> None:
     )
     run.add_argument("suite", help="suite name (suites/<name>.yaml) or path")
     _add_executor_flags(run, "cell")
+    run.add_argument(
+        "--yes",
+        action="store_true",
+        help="start without the estimate and its question (asked only at a terminal)",
+    )
     run.set_defaults(func=_cmd_run)
 
     sweep = sub.add_parser(
