@@ -119,6 +119,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "estimate",
         help="per cell and in total: updates, training and evaluation hours, before a run",
+        description="What a suite will cost before it runs: per cell, the updates still to "
+        "train and the hours of training and evaluation on this machine (from a few timed "
+        "updates and plans of each model shape), beside the hours at the paper's Table 6 GPU "
+        "rates. Finished cells cost 0; models shared between cells are counted once.",
     )
     configure(parser)
     parser.set_defaults(func=main)
