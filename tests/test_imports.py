@@ -121,7 +121,7 @@ def test_type_only_imports_count_only_when_asked(tmp_path) -> None:
 
 # Layers, lowest first: a module may import only its own layer or lower ones.
 LAYERS = [
-    ("hdbench.errors", "hdbench.paths", "hdbench.stats"),
+    ("hdbench.errors", "hdbench.paths", "hdbench.stats", "hdbench.plugins"),
     ("hdbench.models", "hdbench.data", "hdbench.machine"),
     ("hdbench.planners", "hdbench.families"),
     ("hdbench.suites",),

@@ -1,6 +1,6 @@
-"""The `hdbench` command line: data, results, run, report, ui, sweep, demo, estimate (one module per
-group of commands; each imports what its command needs when it runs, so `hdbench --help` and a
-refused suite stay quick)."""
+"""The `hdbench` command line: data, results, run, report, ui, sweep, demo, estimate, planners
+(one module per group of commands; each imports what its command needs when it runs, so
+`hdbench --help` and a refused suite stay quick)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import argparse
 import sys
 
 from hdbench.cli.data import add_data_commands
+from hdbench.cli.planners import add_planners_command
 from hdbench.cli.report import add_report_commands
 from hdbench.cli.results import add_results_commands
 from hdbench.cli.run import add_run_commands
@@ -35,6 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_run_commands(sub)
     add_report_commands(sub)
     add_estimate_command(sub)
+    add_planners_command(sub)
     return parser
 
 

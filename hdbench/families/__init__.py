@@ -1,7 +1,8 @@
 """Benchmark families: the registry of `EnvFamily` implementations and the env catalogue.
 
 A family is imported on first use (its module must be cheap to import: simulators are built only
-when it evaluates). Adding one is a module plus a line in `_REGISTRY`.
+when it evaluates). Adding one is a module plus a line in `_REGISTRY`, or, outside hdbench, an
+installed plugin (hdbench.families.plugins).
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 import importlib
 
 from hdbench.errors import ConfigError
+from hdbench.families import plugins
 from hdbench.families.base import EnvFamily, EnvSpec
 
 # family name -> "module:Class"
@@ -21,12 +23,14 @@ _REGISTRY: dict[str, str] = {
 
 
 def available() -> list[str]:
-    """Registered family names."""
-    return sorted(_REGISTRY)
+    """Registered family names: the built-ins and installed plugins (metadata only)."""
+    return sorted([*_REGISTRY, *plugins.names(set(_REGISTRY))])
 
 
 def create(name: str) -> EnvFamily:
     """A fresh instance of the family `name` (each keeps its own simulators and caches)."""
+    if name not in _REGISTRY and name in available():
+        return plugins.create(name)
     if name not in _REGISTRY:
         raise ConfigError(f"unknown env family {name!r}; known families: {', '.join(available())}")
     module_name, class_name = _REGISTRY[name].split(":")

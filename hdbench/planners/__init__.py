@@ -12,6 +12,7 @@ from collections.abc import Callable
 from typing import Literal
 
 from hdbench.errors import ConfigError, short, suggest
+from hdbench.planners import plugins
 from hdbench.planners.config import PlannerConfig, validate_config
 
 Structure = Literal["flat", "hierarchical"]
@@ -43,11 +44,15 @@ _REGISTRY: dict[str, tuple[str, Structure, tuple[Task, ...]]] = {
 
 
 def available() -> list[str]:
-    """Names a suite file may use as `planner:`."""
-    return sorted(_REGISTRY)
+    """Names a suite file may use as `planner:`: the built-ins and installed plugins (metadata
+    only: hdbench.planners.plugins)."""
+    return sorted([*_REGISTRY, *plugins.names(set(_REGISTRY))])
 
 
 def _entry(name: str) -> tuple[str, Structure, tuple[Task, ...]]:
+    if name not in _REGISTRY and plugins.find(name) is not None:
+        # A plugin's structure and tasks are its factory's attributes (imported now: needed).
+        return "", plugins.structure(name), plugins.tasks(name)
     if name not in _REGISTRY:
         raise ConfigError(
             f"unknown planner {short(name)}; known planners: {', '.join(available())}"
@@ -79,6 +84,8 @@ def for_task(task: str | None) -> list[str]:
 def window_span(config: PlannerConfig) -> int:
     """The dense steps one training window spans (the fewest an episode must have to give one):
     the horizon of a diffusion planner, one step (an observation and its action) for BC."""
+    if config.planner not in _REGISTRY:
+        return plugins.window_span(config)
     return 1 if config.planner == "bc" else config.horizon
 
 
@@ -88,9 +95,18 @@ def check(config: PlannerConfig) -> None:
 
 
 def planner_class(name: str) -> Callable:
-    """The class registered under `name`; an unknown name lists the known ones."""
+    """The class registered under `name` (a plugin's wrapped factory); an unknown name lists the
+    known ones."""
+    if name not in _REGISTRY and plugins.find(name) is not None:
+        return plugins.factory(name)
     module_name, class_name = _entry(name)[0].split(":")
     return getattr(importlib.import_module(module_name), class_name)
+
+
+def source(name: str) -> str:
+    """Where planner `name` comes from: "" for a built-in, "<distribution> <version>" for a
+    plugin (its cells are keyed and recorded with it)."""
+    return "" if name in _REGISTRY else plugins.source(name)
 
 
 def build(config: PlannerConfig, obs_dim: int, act_dim: int, device: str = "cpu"):

@@ -1,4 +1,6 @@
-"""The interface every planner (and every reference controller) offers to training and evaluation.
+"""The interface every planner (and every reference controller) offers to training and evaluation;
+`TrainablePlanner` is the public contract a plugin planner implements (README: "Benchmark your
+own planner").
 
 Evaluation only needs `plan` (open loop) or `act` (closed loop), so the expert controller, random
 actions and steer-straight-at-goal rows run through the same rollout code as the planners.
@@ -57,10 +59,27 @@ class PlanTiming:
 
 
 class TrainablePlanner(Policy, Protocol):
-    """A planner the runner trains and evaluates: it trains from episodes, checkpoints under
-    `model_root/<component key>/`, resumes, and answers the runner's questions about its models.
-    `PlannerDefaults` (hdbench.planners.base) gives every method but `fit`, `load` and
-    `component_keys` a default, so a planner implements only what it has."""
+    """The public planner contract: what the runner trains, checkpoints and evaluates. Built-in
+    planners and plugins (hdbench.planners.plugins) implement the same one.
+
+    Built from: `Factory(config, obs_dim=..., act_dim=..., device=...)`. `config` is the cell's
+    resolved `PlannerConfig` (hdbench.planners.config: tier defaults plus the suite's overrides;
+    `config.planner` is the suite's name for it, `config.seed` the training seed); `obs_dim` and
+    `act_dim` are the dataset's dimensions; `device` is where it computes ("cpu", "cuda").
+
+    Must: `fit` trains from a dataset's episodes (windows of `config.horizon` steps, or what the
+    planner's `window_span` says) resumably under `model_root`, and loads the result; `load`
+    reloads the weights of a checkpoint step (budget curves); `component_keys` names what
+    determines each set of weights; `plan` (open loop) and `act` (closed loop) answer a batch of
+    N episodes at once; `reseed` restarts any sampling noise, so paired evaluations draw alike.
+
+    Optional, with defaults in `PlannerDefaults` (hdbench.planners.base; inherit it): checkpoint
+    files to archive (none), whether `fit` would train (assumed yes), missing snapshots (none),
+    `reseed` (nothing to restart), value guidance's held-out errors `value_errors` (None: no
+    value model J). `plan_actions` (see `Policy`) lets a closed-loop rollout execute several
+    actions of one plan. Hierarchical components (a sparse high level refined by a low level)
+    are the planner's own business; a plugin says `structure = "hierarchical"` to get HD's tier
+    defaults (`K`, the low level's settings)."""
 
     # Where it computes ("cpu", "cuda"): the bf16 guard asks whether that device has native bf16.
     device: str
@@ -74,16 +93,24 @@ class TrainablePlanner(Policy, Protocol):
         snapshot_steps: tuple[int, ...] = (),
         parallel: bool = False,
     ) -> TrainReport:
-        """Train (resuming) and load the result; with `parallel`, independent components
-        (HD's two levels) may train at the same time in separate processes."""
+        """Train for `config.train_steps` updates, resuming from checkpoints under
+        `model_root/<component key>/`, and load the result. `episodes`: the dataset's episodes
+        (each with `observations` (T + 1, obs_dim), `actions` (T, act_dim), `rewards` (T,)).
+        `log(name, value, step)` reaches MLflow; `data_key` names the dataset (part of each
+        component key); every step in `snapshot_steps` must be kept as a loadable checkpoint;
+        with `parallel`, independent components (HD's two levels) may train at the same time
+        in separate processes. Returns what was done per component."""
         ...
 
     def load(self, model_root: Path, data_key: str, step: int | None = None) -> int:
-        """Load the EMA weights at `step` (default: the configured budget); returns the step."""
+        """Load the weights saved after `step` updates (default: the configured budget) from
+        `model_root`, for the dataset `data_key`; returns the step loaded."""
         ...
 
     def component_keys(self, data_key: str) -> dict[str, str]:
-        """Component name -> hash of what determines its weights (shared across planners)."""
+        """Component name -> hash of what determines its weights (config fields, data, the
+        planner's code version): equal keys share one folder under `model_root`, across cells
+        and planners; a changed meaning must change the key."""
         ...
 
     def checkpoint_files(self, model_root: Path, data_key: str, step: int) -> dict[str, list[Path]]:
@@ -100,7 +127,8 @@ class TrainablePlanner(Policy, Protocol):
         ...
 
     def reseed(self, seed: int | None = None) -> None:
-        """Restart the sampling noise (before every evaluation: paired evaluations)."""
+        """Restart the sampling noise from `seed` (None: `config.seed`); the runner calls it
+        before every evaluation, so each draws the same noise whatever ran before it."""
         ...
 
     def value_errors(

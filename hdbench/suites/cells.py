@@ -51,6 +51,10 @@ class Cell(BaseModel):
     scoring: str = ""
     # The env's definition digest (`EnvSpec.digest`: a user maze's map), "" for fixed envs.
     env_digest: str = ""
+    # A plugin planner's "<distribution> <version>" (hdbench.planners.source), "" for built-ins:
+    # upgrading the plugin changes its cells' keys, so a stale result is never reused, while a
+    # built-in cell's key (this field at its default, left out) stays what it always was.
+    planner_source: str = ""
 
     @property
     def key(self) -> str:
@@ -77,6 +81,8 @@ class Cell(BaseModel):
             "env": self.env,
             "seed": self.seed,
             "tier": self.tier,
+            # Only plugins name a source: built-in records and MLflow params stay as they were.
+            **({"planner_source": self.planner_source} if self.planner_source else {}),
         }
 
     def settings(self) -> dict[str, Any]:
@@ -208,6 +214,7 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
                         label=baseline.label,
                         kind="planner",
                         planner=baseline.planner,
+                        planner_source=planners.source(baseline.planner),
                         seed=seed,
                         config=config,
                         evaluation=resolve_eval(loaded, baseline, env),
