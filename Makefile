@@ -6,7 +6,7 @@ STAMP   := .venv/.installed
 export MLFLOW_TRACKING_URI ?= sqlite:///$(CURDIR)/mlflow.db
 
 .PHONY: test test-fast demo lint format ui sweep dashboard bench reproduce-table6_wallclock clean-venv \
-	data-locomotion
+	data-locomotion example-plugin
 
 # One `reproduce-<suite>` target per suite file (tiers.yaml holds defaults, not a suite).
 SUITES    := $(filter-out tiers,$(basename $(notdir $(wildcard suites/*.yaml))))
@@ -102,3 +102,11 @@ ui: $(CORE)
 
 clean-venv:
 	rm -rf .venv
+
+# The plugin example (README "Benchmark your own planner"): install examples/hdbench-ddim-diffuser
+# into .venv, run its suite (DDIM Diffuser beside Diffuser and HD, smoke tier) and render its
+# report into reports/example_plugin/ (git-ignored, as the demo's: smoke numbers are not results).
+example-plugin: $(CORE)
+	$(PY) -m pip install -q -e examples/hdbench-ddim-diffuser
+	$(PY) -m hdbench.cli run examples/hdbench-ddim-diffuser/suite.yaml --yes
+	$(PY) -m hdbench.cli report examples/hdbench-ddim-diffuser/suite.yaml
