@@ -176,3 +176,27 @@ def test_a_plugin_trains_evaluates_and_reports_beside_the_builtins(site, tmp_pat
     text = render_report(suite, results_dir=results, out_dir=tmp_path / "report").read_text()
     header = next(x for x in text.splitlines() if x.startswith("|") and "Plug" in x)
     assert "Diffuser" in header
+
+
+def test_a_family_plugin_is_found_and_built(tmp_path, monkeypatch):
+    from hdbench import families
+
+    site = tmp_path / "famsite"
+    info = site / "hdb_fakefam-1.0.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: hdb-fakefam\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[hdbench.families]\nfakefam = hdb_fakefam:Fam\n")
+    # A family with no envs of its own: the catalogue still holds together.
+    (site / "hdb_fakefam.py").write_text(
+        "from hdbench.families.maze.family import MazeFamily\n\n\n"
+        "class Fam(MazeFamily):\n    def envs(self):\n        return {}\n"
+    )
+    monkeypatch.syspath_prepend(str(site))
+    plugins.refresh()
+    try:
+        assert "fakefam" in families.available() and "maze2d" in families.available()
+        assert type(families.create("fakefam")).__name__ == "Fam"
+        assert "maze2d-umaze" in families.catalogue()
+    finally:
+        sys.modules.pop("hdb_fakefam", None)
+        plugins.refresh()
