@@ -5,7 +5,8 @@ Markdown table; medians over `--repeats` timed calls after one warm-up call.
 `--kernels 5 19 25 31 [--horizon 128]` times Diffuser with those kernels instead (Figure 3's
 models on U-Maze), e.g. to plan that figure's compute on a new machine. On a CPU without native
 bf16 (see hdbench.models.precision) the bf16 rows show torch's emulation, ~10x the fp32 time:
-`--precisions fp32` leaves them out.
+`--precisions fp32` leaves them out. `--device cuda` times them on a GPU (each timed call
+synchronised, so the milliseconds are the kernels', not the launch's).
 """
 
 from __future__ import annotations
@@ -43,18 +44,26 @@ DEMO_CONFIGS = [
 ]
 
 
-def _median_ms(fn, repeats: int) -> float:
+def _sync(device: str) -> None:
+    # CUDA runs asynchronously: without a sync the clock would stop before the kernels do.
+    if device.startswith("cuda"):
+        torch.cuda.synchronize(device)
+
+
+def _median_ms(fn, repeats: int, device: str = "cpu") -> float:
     fn()
+    _sync(device)
     times = []
     for _ in range(repeats):
         tick = time.perf_counter()
         fn()
+        _sync(device)
         times.append(1000 * (time.perf_counter() - tick))
     return statistics.median(times)
 
 
 def _train_step(diffusion: GaussianDiffusion, opt, x: torch.Tensor, bf16: bool) -> None:
-    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+    with torch.autocast(x.device.type, dtype=torch.bfloat16, enabled=bf16):
         loss = diffusion.loss(x)
     loss.backward()
     opt.step()
@@ -63,7 +72,7 @@ def _train_step(diffusion: GaussianDiffusion, opt, x: torch.Tensor, bf16: bool) 
 
 @torch.no_grad()
 def _forward(net: TemporalUnet, x: torch.Tensor, t: torch.Tensor, bf16: bool) -> None:
-    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+    with torch.autocast(x.device.type, dtype=torch.bfloat16, enabled=bf16):
         net(x, t)
 
 
@@ -72,18 +81,21 @@ def bench(
     batch: int,
     configs: list[tuple[str, int, int, tuple[int, ...], int]],
     precisions: tuple[str, ...] = ("fp32", "bf16"),
+    device: str = "cpu",
 ) -> list[tuple[str, str, float, float]]:
     rows = []
     for label, horizon, tdim, mults, kernel in configs:
         net = TemporalUnet(tdim, dim=32, dim_mults=mults, kernel_size=kernel)
-        diffusion = GaussianDiffusion(net, horizon, tdim, n_timesteps=64)
+        diffusion = GaussianDiffusion(net, horizon, tdim, n_timesteps=64).to(device)
         opt = torch.optim.Adam(diffusion.parameters(), lr=2e-4)
-        x, x1 = torch.randn(batch, horizon, tdim), torch.randn(1, horizon, tdim)
-        t = torch.zeros(1, dtype=torch.long)
+        x = torch.randn(batch, horizon, tdim, device=device)
+        x1 = torch.randn(1, horizon, tdim, device=device)
+        t = torch.zeros(1, dtype=torch.long, device=device)
         for precision in precisions:
             bf16 = precision == "bf16"
-            train_ms = _median_ms(partial(_train_step, diffusion, opt, x, bf16), repeats)
-            fwd_ms = _median_ms(partial(_forward, net, x1, t, bf16), repeats)
+            step = partial(_train_step, diffusion, opt, x, bf16)
+            train_ms = _median_ms(step, repeats, device)
+            fwd_ms = _median_ms(partial(_forward, net, x1, t, bf16), repeats, device)
             rows.append((label, precision, train_ms, fwd_ms))
     return rows
 
@@ -105,6 +117,7 @@ def main() -> None:
         default=["fp32", "bf16"],
         help="which to time (on a CPU without native bf16, bf16 is ~10x fp32: `--precisions fp32`)",
     )
+    parser.add_argument("--device", default="cpu", help="cpu, cuda or cuda:N")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     configs = DEMO_CONFIGS if args.demo else CONFIGS
@@ -114,11 +127,11 @@ def main() -> None:
         ]
     print(
         f"{describe(machine_info())}, batch {args.batch}, median of {args.repeats}, "
-        f"native bf16: {native_bf16()}"
+        f"device {args.device}, native bf16: {native_bf16(args.device)}"
     )
     print("| model | precision | ms / training step | ms / denoising forward (1 plan) |")
     print("|---|---|---|---|")
-    rows = bench(args.repeats, args.batch, configs, tuple(args.precisions))
+    rows = bench(args.repeats, args.batch, configs, tuple(args.precisions), args.device)
     for label, precision, train_ms, fwd_ms in rows:
         print(f"| {label} | {precision} | {train_ms:.0f} | {fwd_ms:.1f} |")
 

@@ -45,7 +45,13 @@ def test_training_commands_take_the_shared_flags_only(command):
     options = _parse(*argv, "--reeval", "--slow-bf16", "--threads", "1")
     assert options == RunOptions(reeval=True, slow_bf16=True, threads=1)
     shared = {f.name for f in dataclasses.fields(RunOptions) if command in f.metadata["commands"]}
-    assert command in TRAINING_COMMANDS and shared == {"force", "reeval", "slow_bf16", "threads"}
+    assert command in TRAINING_COMMANDS and shared == {
+        "force",
+        "reeval",
+        "slow_bf16",
+        "threads",
+        "device",
+    }
     with pytest.raises(SystemExit):
         build_parser().parse_args([*argv, "--log-checkpoints"])
 

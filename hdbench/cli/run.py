@@ -167,6 +167,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         )
         if on
     ]
+    # Each child `hdbench run` computes on the device asked for here.
+    flags += ["--device", options.device]
     return run_demo(
         loaded,
         flags=flags,

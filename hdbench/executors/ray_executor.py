@@ -53,7 +53,7 @@ class CellTask:
     tracking_uri: str
     tracking: bool
     options: RunOptions  # the driver's, with `threads` the task's CPUs
-    planner_factory: Callable[..., Any]
+    planner_factory: Callable[..., Any] | None  # None: the worker's default, on its device
     families: Mapping[str, Any]
     plan_figure: PlanFigure | None
     force_token: str  # names the folder of this run's --force markers (see _RetrainedMarks)
@@ -111,13 +111,6 @@ def run_cell_task(loaded: LoadedSuite, cell: Cell, task: CellTask) -> RunSummary
     return runner.run([cell])
 
 
-def build_planner_cuda(config: Any, obs_dim: int, act_dim: int) -> Any:
-    """The default planner factory on the GPU Ray gave the task (`--gpus-per-cell` > 0)."""
-    from hdbench.planners import build
-
-    return build(config, obs_dim=obs_dim, act_dim=act_dim, device="cuda")
-
-
 def _merge(into: RunSummary, part: RunSummary) -> None:
     for f in dataclasses.fields(into):
         getattr(into, f.name).extend(getattr(part, f.name))
@@ -131,7 +124,7 @@ class RayExecutor:
                    all) and stops it afterwards. A Ray already initialised in this process is
                    used as it is (tests).
     cpus_per_cell  num_cpus of each task, and its torch threads; gpus_per_cell: num_gpus
-                   (> 0 builds the default planners on "cuda").
+                   (> 0: `--device auto` finds the task's GPU in its worker).
     max_retries    how many times Ray reruns a task whose worker died.
     env            extra environment variables for the workers (runtime_env env_vars).
     """
@@ -163,18 +156,15 @@ class RayExecutor:
         self.echo = echo
 
     def _task(self, runner: Runner, token: str) -> CellTask:
-        from hdbench.runner import build_planner
-
-        factory = runner.planner_factory
-        if self.gpus_per_cell > 0 and factory is build_planner:
-            factory = build_planner_cuda
+        # The default planners travel as None: each worker's Runner resolves --device itself,
+        # so `auto` builds them on the GPU Ray gave the task (`--gpus-per-cell` > 0).
         return CellTask(
             results_dir=str(Path(runner.store.root).resolve()),
             model_root=str(Path(runner.model_root).resolve()),
             tracking_uri=_absolute_uri(runner.tracker.uri),
             tracking=runner.tracker.enabled,
             options=runner.options.replace(threads=max(1, int(self.cpus_per_cell))),
-            planner_factory=factory,
+            planner_factory=runner.given_factory,
             # The families the driver's Runner was given (tests: fakes); empty: the registry's,
             # created in the worker.
             families=runner.data.given(),

@@ -185,7 +185,8 @@ class GaussianDiffusion(nn.Module):
         """`steps` timesteps of the training schedule, evenly spaced, descending, ending at 0."""
         if not 1 <= steps <= self.n_timesteps:
             raise ValueError(f"DDIM steps must be in [1, {self.n_timesteps}], got {steps}")
-        grid = torch.linspace(0, self.n_timesteps - 1, steps).round().long().unique()
+        # Host numbers only (a list of ints), so made on the CPU whatever the default device.
+        grid = torch.linspace(0, self.n_timesteps - 1, steps, device="cpu").round().long().unique()
         return sorted(grid.tolist(), reverse=True)
 
     @torch.no_grad()

@@ -66,6 +66,12 @@ class Component:
         self.sample_steps: int | None = None
 
     def _build_diffusion(self) -> GaussianDiffusion:
+        # Built on the CPU, whatever the default device, then moved: the weights' initial
+        # values come from the CPU's random stream on every device, as they always have.
+        with torch.device("cpu"):
+            return self._new_diffusion().to(self.device)
+
+    def _new_diffusion(self) -> GaussianDiffusion:
         s = self.spec
         net = TemporalUnet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size)
         act_slice = (
@@ -84,7 +90,7 @@ class Component:
             s.predict_epsilon,
             s.clip_denoised,
             weights,
-        ).to(self.device)
+        )
 
     # ---- data ---------------------------------------------------------------------------------
     def gather(self, flat: windows.FlatData, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -143,7 +143,7 @@ class ValueModel:
             loss_fn,
             settings,
             ckpt_dir,
-            extra={"value_scale": torch.tensor(self.scale)},
+            extra={"value_scale": torch.tensor(self.scale, device="cpu")},
             desc=f"{self.name}-J",
         )
         report = trainer.run(lambda k, v, step: log(f"{self.name}/value_{k}", v, step))
@@ -152,7 +152,10 @@ class ValueModel:
 
     def _build(self) -> ValueNet:
         s = self.spec
-        return ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size).to(self.device)
+        # On the CPU first, whatever the default device: the same initial weights everywhere.
+        with torch.device("cpu"):
+            net = ValueNet(s.feature_dim, s.dim, s.dim_mults, s.kernel_size)
+        return net.to(self.device)
 
     def load(self, value_dir: Path) -> None:
         """J has its own budget (`value_steps`), independent of the diffusion model's step."""

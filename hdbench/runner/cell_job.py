@@ -24,6 +24,7 @@ from hdbench.families.base import DatasetInfo
 from hdbench.machine import describe, machine_info
 from hdbench.planners.interfaces import Policy
 from hdbench.results import ResultStore
+from hdbench.runner.device import device_name
 from hdbench.runner.evaluation import Evaluator
 from hdbench.runner.mlflow_log import cell_params, finish_cell_run, plain
 from hdbench.runner.model_store import ModelLocks, ModelStore
@@ -57,6 +58,7 @@ class CellJob:
     tracker: Tracker
     options: RunOptions
     commit: str
+    device: str  # the resolved --device the planners are built on
     echo: Callable[[str], None]
     on_evaluated: EvaluatedCallback | None = None
     # A sweep trial's run: the cell's run nests under it (no (label, env) group run).
@@ -74,6 +76,8 @@ class CellJob:
             "git_commit": self.commit,
             # Read here, not at start-up: a Ray worker's machine and threads are its own.
             "machine": machine_info(),
+            "device": self.device,
+            "device_name": device_name(self.device),
             "status": "running",
             "error": "",
             "started": _now(),
@@ -93,6 +97,8 @@ class CellJob:
             tags = {
                 "hdbench.git_commit": self.commit,
                 "hdbench.machine": describe(record["machine"]),
+                "hdbench.device": record["device"],
+                "hdbench.device_name": record["device_name"],
             }
             if not train:
                 tags["hdbench.reeval"] = "true"

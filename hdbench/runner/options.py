@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,6 +22,11 @@ from hdbench.errors import ConfigError
 # The commands that train take the same flags; `run` alone takes the rest.
 TRAINING_COMMANDS = ("run", "sweep", "demo")
 RUN_ONLY = ("run",)
+
+
+# What --device takes; checked here, without torch (hdbench.runner.device resolves it).
+DEVICE_CHOICES = "auto, cpu, cuda or cuda:N"
+_DEVICE = re.compile(r"auto|cpu|cuda(:\d+)?")
 
 
 def _threads_default() -> int | None:
@@ -80,6 +86,17 @@ class RunOptions:
             type=int,
         ),
     )
+    device: str = field(
+        default="auto",
+        metadata=flag(
+            "--device",
+            "where planners train and plan: auto (a CUDA GPU where torch sees one, else the "
+            "CPU), cpu, cuda or cuda:N",
+            TRAINING_COMMANDS,
+            default=lambda: "auto",
+            metavar="DEVICE",
+        ),
+    )
     only: tuple[str, ...] | None = field(
         default=None,
         metadata=flag("--only", "only these baseline labels", nargs="+", metavar="LABEL"),
@@ -137,6 +154,8 @@ class RunOptions:
             raise ConfigError("train_only (train, no evaluation) and reeval exclude each other")
         if self.threads is not None and self.threads < 0:
             raise ConfigError(f"--threads {self.threads}: give a number of threads >= 1")
+        if not _DEVICE.fullmatch(self.device):
+            raise ConfigError(f"--device {self.device!r}: allowed: {DEVICE_CHOICES}")
         if self.threads == 0:
             # 0 (e.g. HDBENCH_THREADS=0) means torch's default, as no value does.
             object.__setattr__(self, "threads", None)

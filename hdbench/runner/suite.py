@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,7 @@ from hdbench.planners.interfaces import TrainablePlanner
 from hdbench.results import ResultStore
 from hdbench.runner.cell_job import CellJob, EvaluatedCallback
 from hdbench.runner.copies import SuiteCopier
+from hdbench.runner.device import resolve_device
 from hdbench.runner.evaluation import Evaluator, PlanFigure
 from hdbench.runner.mlflow_log import close_dead_runs
 from hdbench.runner.model_store import ModelStore, default_model_root
@@ -35,11 +37,14 @@ def default_results_dir(suite_name: str, root: Path | None = None) -> Path:
     return suite_folder("results", suite_name, root)
 
 
-def build_planner(config: PlannerConfig, obs_dim: int, act_dim: int) -> TrainablePlanner:
-    """The default planner factory: the registry's planner for `config`, on the CPU."""
+def build_planner(
+    config: PlannerConfig, obs_dim: int, act_dim: int, device: str = "cpu"
+) -> TrainablePlanner:
+    """The default planner factory: the registry's planner for `config`, on `device` (the
+    runner binds its resolved `--device`)."""
     from hdbench.planners import build
 
-    return build(config, obs_dim=obs_dim, act_dim=act_dim)
+    return build(config, obs_dim=obs_dim, act_dim=act_dim, device=device)
 
 
 def select_cells(loaded: LoadedSuite, options: RunOptions) -> list[Cell]:
@@ -120,7 +125,12 @@ class Runner:
         self.models = ModelStore(Path(model_root or default_model_root()), echo)
         self.tracker = tracker or Tracker()
         self.data = DataSource(families, progress)
-        self.planner_factory = planner_factory or build_planner
+        # Resolved here, before any work: an explicit cuda without CUDA stops the run at once.
+        # A Ray worker builds its own Runner, so `auto` finds the GPU Ray gave it.
+        self.device = resolve_device(self.options.device)
+        # None: the registry's planners on that device (a Ray task then builds its own).
+        self.given_factory = planner_factory
+        self.planner_factory = planner_factory or partial(build_planner, device=self.device)
         self.progress = progress
         self.echo = echo
         self.on_evaluated = on_evaluated
@@ -178,6 +188,7 @@ class Runner:
             tracker=self.tracker,
             options=self.options,
             commit=self._commit,
+            device=self.device,
             echo=self.echo,
             on_evaluated=self.on_evaluated,
             mlflow_parent=self.mlflow_parent,
