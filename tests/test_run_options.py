@@ -51,6 +51,7 @@ def test_training_commands_take_the_shared_flags_only(command):
         "slow_bf16",
         "threads",
         "device",
+        "precision",
     }
     with pytest.raises(SystemExit):
         build_parser().parse_args([*argv, "--log-checkpoints"])

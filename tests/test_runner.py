@@ -525,27 +525,35 @@ def test_a_cell_on_finished_models_holds_them_shared_once_through_evaluation(tmp
 
 @pytest.mark.slow
 def test_a_bf16_recipe_fails_at_once_on_a_cpu_that_emulates_bf16(tmp_path, monkeypatch):
-    # On an AVX2-only CPU torch emulates bf16 (~10x slower than fp32): a bf16 cell fails before
-    # it trains, saying how to go on; --slow-bf16 trains it as the recipe says.
+    # On an AVX2-only CPU torch emulates bf16 (~10x slower than fp32): a cell asked to train at
+    # bf16 there (--precision bf16; auto trains it at fp32, tests/test_precision.py) fails
+    # before it trains, saying how to go on; --slow-bf16 trains it as the recipe says.
+    import hdbench.runner.precision
     import hdbench.runner.training
 
     suite = _with_diffuser_overrides(tmp_path / "bf16.yaml", "bf16: true")
-    monkeypatch.setattr(hdbench.runner.training, "native_bf16", lambda device: False)
-    summary = make_runner(tmp_path, suite=suite).run()
+    for module in (hdbench.runner.training, hdbench.runner.precision):
+        monkeypatch.setattr(module, "native_bf16", lambda device: False)
+    summary = make_runner(tmp_path, suite=suite, precision="bf16").run()
     cells = load_cells(tmp_path / "results")
     failed = cells[cells.status == "failed"]
-    assert set(failed.label) == {"Diffuser"} and len(summary.finished) == 8
+    # Forced, every planner cell asks bf16 (HD's a cell of its own); the references finish.
+    assert set(failed.label) == {"Diffuser", "HD"} and len(summary.finished) == 4
     assert failed.error.str.contains("no native bf16").all()
     assert failed.error.str.contains("--slow-bf16").all()
-    assert failed.error.str.contains("`bf16: false`").all()
+    assert failed.error.str.contains("--precision bf16").all()
     # It failed before training: nothing was trained for it.
     records = [r for r in load_cell_records(tmp_path / "results") if r["status"] == "failed"]
     assert records and all("train_report" not in r for r in records)
+    # --slow-bf16 keeps the recipes: Diffuser at bf16, HD at fp32 (its recipe's own cells).
     again = make_runner(tmp_path, suite=suite, slow_bf16=True).run()
-    assert len(again.finished) == 4 and len(again.skipped) == 8
+    assert len(again.finished) == 8 and len(again.skipped) == 4
     # Where the CPU has it (or its flags cannot be read), the recipe trains as it is.
-    monkeypatch.setattr(hdbench.runner.training, "native_bf16", lambda device: None)
+    for module in (hdbench.runner.training, hdbench.runner.precision):
+        monkeypatch.setattr(module, "native_bf16", lambda device: None)
     assert len(make_runner(tmp_path / "unknown", suite=suite).run().finished) == 12
+    unknown = load_cell_records(tmp_path / "unknown" / "results")
+    assert {r.get("precision") for r in unknown if r["label"] == "Diffuser"} == {"bf16"}
 
 
 def test_native_bf16_reads_the_cpu_flags(tmp_path):

@@ -167,8 +167,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         )
         if on
     ]
-    # Each child `hdbench run` computes on the device asked for here.
-    flags += ["--device", options.device]
+    # Each child `hdbench run` computes on the device, at the precision, asked for here.
+    flags += ["--device", options.device, "--precision", options.precision]
     return run_demo(
         loaded,
         flags=flags,

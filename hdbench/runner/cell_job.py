@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import time
 import traceback
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import pandas as pd
@@ -30,6 +30,7 @@ from hdbench.runner.mlflow_log import cell_params, finish_cell_run, plain
 from hdbench.runner.model_store import ModelLocks, ModelStore
 from hdbench.runner.options import RunOptions
 from hdbench.runner.outcomes import CellPruned
+from hdbench.runner.precision import Precision
 from hdbench.runner.provenance import DataSource, check_same_data
 from hdbench.runner.training import CellContext, CellTrainer
 from hdbench.suites import Cell, LoadedSuite
@@ -60,6 +61,8 @@ class CellJob:
     commit: str
     device: str  # the resolved --device the planners are built on
     echo: Callable[[str], None]
+    # Cell key -> its precision and why, where the runner's policy chose it (else the recipe).
+    precisions: Mapping[str, Precision] = field(default_factory=dict)
     on_evaluated: EvaluatedCallback | None = None
     # A sweep trial's run: the cell's run nests under it (no (label, env) group run).
     mlflow_parent: str | None = None
@@ -78,6 +81,7 @@ class CellJob:
             "machine": machine_info(),
             "device": self.device,
             "device_name": device_name(self.device),
+            **self._precision(cell),
             "status": "running",
             "error": "",
             "started": _now(),
@@ -100,6 +104,9 @@ class CellJob:
                 "hdbench.device": record["device"],
                 "hdbench.device_name": record["device_name"],
             }
+            if "precision" in record:
+                tags["hdbench.precision"] = record["precision"]
+                tags["hdbench.precision_reason"] = record["precision_reason"]
             if not train:
                 tags["hdbench.reeval"] = "true"
             run = self.tracker.start_cell(cell, tags, parent=self.mlflow_parent)
@@ -142,6 +149,13 @@ class CellJob:
                 run.set_tags({"hdbench.error": record["error"][:5000]})
                 run.end("FAILED")
         return record
+
+    def _precision(self, cell: Cell) -> dict[str, str]:
+        """A planner cell's `precision` (what it trains at) and `precision_reason`."""
+        if cell.config is None:
+            return {}
+        chosen = self.precisions.get(cell.key) or Precision(cell.config.bf16)
+        return {"precision": chosen.name, "precision_reason": chosen.reason}
 
     def _compute(self, cell: Cell, run: CellRun, record: dict[str, Any], train: bool) -> None:
         """The dataset, its checks and params, then training and evaluation; leaves the record

@@ -26,6 +26,7 @@ RUN_ONLY = ("run",)
 
 # What --device takes; checked here, without torch (hdbench.runner.device resolves it).
 DEVICE_CHOICES = "auto, cpu, cuda or cuda:N"
+PRECISIONS = ("auto", "fp32", "bf16")
 _DEVICE = re.compile(r"auto|cpu|cuda(:\d+)?")
 
 
@@ -97,6 +98,17 @@ class RunOptions:
             metavar="DEVICE",
         ),
     )
+    precision: str = field(
+        default="auto",
+        metadata=flag(
+            "--precision",
+            "auto: a bf16 recipe trains at bf16 where the device has native bf16, else at fp32 "
+            "(a cell and key of its own); fp32 / bf16: every planner cell at that precision",
+            TRAINING_COMMANDS,
+            default=lambda: "auto",
+            choices=PRECISIONS,
+        ),
+    )
     only: tuple[str, ...] | None = field(
         default=None,
         metadata=flag("--only", "only these baseline labels", nargs="+", metavar="LABEL"),
@@ -156,6 +168,8 @@ class RunOptions:
             raise ConfigError(f"--threads {self.threads}: give a number of threads >= 1")
         if not _DEVICE.fullmatch(self.device):
             raise ConfigError(f"--device {self.device!r}: allowed: {DEVICE_CHOICES}")
+        if self.precision not in PRECISIONS:
+            raise ConfigError(f"--precision {self.precision!r}: allowed: {', '.join(PRECISIONS)}")
         if self.threads == 0:
             # 0 (e.g. HDBENCH_THREADS=0) means torch's default, as no value does.
             object.__setattr__(self, "threads", None)

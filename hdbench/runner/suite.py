@@ -26,10 +26,12 @@ from hdbench.runner.mlflow_log import close_dead_runs
 from hdbench.runner.model_store import ModelStore, default_model_root
 from hdbench.runner.options import RunOptions
 from hdbench.runner.outcomes import RunSummary
+from hdbench.runner.precision import Precision, effective_precision
 from hdbench.runner.provenance import DataSource, cell_name
 from hdbench.runner.training import CellContext, CellTrainer, PlannerFactory
 from hdbench.runner.value_errors import ValueErrorScorer
 from hdbench.suites import Cell, LoadedSuite, expand
+from hdbench.suites.precision import with_bf16
 from hdbench.tracking import NullRun, Tracker, git_commit
 
 
@@ -137,6 +139,9 @@ class Runner:
         self.mlflow_parent = mlflow_parent
         self.plan_figure = plan_figure
         self._commit = git_commit()
+        # Cell key -> the precision it is computed at and why, for cells the policy decided
+        # (`at_precision`); a cell not in it trains as its recipe says.
+        self.precisions: dict[str, Precision] = {}
 
     @property
     def model_root(self) -> Path:
@@ -189,6 +194,7 @@ class Runner:
             options=self.options,
             commit=self._commit,
             device=self.device,
+            precisions=self.precisions,
             echo=self.echo,
             on_evaluated=self.on_evaluated,
             mlflow_parent=self.mlflow_parent,
@@ -218,6 +224,7 @@ class Runner:
         (`hdbench.executors`)."""
         summary = RunSummary()
         cells = self.cells() if cells is None else list(cells)
+        cells = [self.at_precision(cell) for cell in cells]
         self.models.start_run()
         bar = tqdm(
             total=len(cells),
@@ -245,6 +252,20 @@ class Runner:
             self.store.consolidate()
             self.data.close()
         return summary
+
+    def at_precision(self, cell: Cell) -> Cell:
+        """`cell` at the precision `--precision` gives it on this device: itself where that
+        is its recipe's, else the cell with `bf16` flipped (a key of its own). A recipe whose
+        own key is finished stays itself: finished cells stay finished on any machine."""
+        if cell.config is None or self.store.status(cell.key) == "finished":
+            return cell
+        opts = self.options
+        chosen = effective_precision(
+            cell.config.bf16, opts.precision, self.device, slow_bf16=opts.slow_bf16
+        )
+        computed = with_bf16(cell, chosen.bf16)
+        self.precisions[computed.key] = chosen
+        return computed
 
     def _settled(self, record: dict[str, Any] | None, seen: dict[str, Any] | None) -> str | None:
         """'skipped' (finished when first looked at), 'concurrent' (finished by another process

@@ -107,19 +107,31 @@ class CellTrainer:
                 raise CellFailed(f"component {comp!r} ended training with loss {loss}")
 
     def check_precision(self, cell: Cell, planner: TrainablePlanner) -> None:
-        """CellFailed, before any training, for a bf16 recipe on a CPU without native bf16:
+        """CellFailed, before any training, for a cell at bf16 on a CPU without native bf16:
         torch emulates it there, ~10x slower than fp32 (hdbench.models.precision), so a
-        cpu-tier Diffuser meant for hours would train for days. `slow_bf16` trains it anyway."""
+        cpu-tier Diffuser meant for hours would train for days. Under `--precision auto` such a
+        recipe reaches here only as fp32 (hdbench.runner.precision); `--precision bf16` does,
+        and `slow_bf16` trains it anyway."""
         assert cell.config is not None
         if not cell.config.bf16 or self.options.slow_bf16:
             return
         if native_bf16(str(planner.device)) is not False:
             return
+        if self.options.precision == "bf16":
+            asked = "--precision bf16 asks bf16"
+            way_out = "Either drop --precision bf16 (auto: fp32 here, a cell of its own)"
+        else:
+            asked = (
+                f"trains with bf16: true (suites/tiers.yaml, tier {cell.tier!r}, or the "
+                f"baseline's overrides in {self.suite_path})"
+            )
+            way_out = (
+                "Either add `bf16: false` to the baseline's overrides (fp32 cells, with keys of "
+                "their own)"
+            )
         raise CellFailed(
-            f"{cell.label} trains with bf16: true (suites/tiers.yaml, tier {cell.tier!r}, or "
-            f"the baseline's overrides in {self.suite_path}), and this CPU has no native bf16 "
+            f"{cell.label} {asked}, and this CPU has no native bf16 "
             f"({'/'.join(sorted(NATIVE_BF16_FLAGS))} absent from /proc/cpuinfo): torch emulates "
-            "it, ~10x slower than fp32 (bench/unet.py measures both). Either add `bf16: false` "
-            "to the baseline's overrides (fp32 cells, with keys of their own) or pass "
-            "--slow-bf16 to train the recipe as it is"
+            f"it, ~10x slower than fp32 (bench/unet.py measures both). {way_out} or pass "
+            "--slow-bf16 to train it at bf16 as it is"
         )
