@@ -11,6 +11,7 @@ import pytest
 import hdbench.runner.precision
 import hdbench.runner.training
 from hdbench.errors import ConfigError
+from hdbench.report.precision import precision_line
 from hdbench.results import load_cell_records
 from hdbench.runner.options import RunOptions
 from hdbench.runner.precision import effective_precision
@@ -71,6 +72,12 @@ def test_a_bf16_recipe_trains_at_fp32_here_under_its_fp32_key(tmp_path, no_nativ
     # Run again: the substitutes are finished, nothing is computed.
     again = _runner(tmp_path, bf16_suite).run()
     assert len(again.skipped) == len(recipe) and not again.finished
+    # The report reads them for the recipe's cells, and its caption says at what precision.
+    sel = _selection(bf16_suite, tmp_path / "results")
+    assert not [c for c in sel.missing if c.label == "Diffuser"] and sel.stale.empty
+    assert set(sel.final["cell_key"]) == set(fp32.values())
+    line = precision_line(sel.records)
+    assert line.startswith("precision: Diffuser at fp32 (policy: no native bf16 on cpu, 4 cells)")
 
 
 def test_bf16_forced_on_this_cpu_is_refused_before_training(tmp_path, no_native_bf16):
@@ -91,3 +98,12 @@ def test_a_finished_bf16_recipe_stays_finished_under_auto(tmp_path, no_native_bf
     again = _runner(tmp_path, suite).run()
     assert sorted(again.skipped) == sorted(first.finished) and not again.finished
     assert len(load_cell_records(tmp_path / "results")) == len(records)
+    # Every cell as its recipe says: the report has no precision line.
+    assert precision_line(_selection(suite, tmp_path / "results").records) == ""
+
+
+def _selection(suite: Path, results: Path):
+    from hdbench.report.tables import select
+    from hdbench.results import load_cells, load_episodes
+
+    return select(load_suite(suite), load_cells(results), load_episodes(results))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from hdbench import families
 from hdbench.families.base import DEFAULT_SCALES, ScoreScale
+from hdbench.report.precision import precision_line
 from hdbench.report.section import rel
 from hdbench.report.tables import Selection
 from hdbench.suites import Cell, LoadedSuite
@@ -53,6 +54,10 @@ def caption(loaded: LoadedSuite, sel: Selection, scale: ScoreScale | None = None
     )
     if planner_cells:
         text += f"; budget: {budget_summary(planner_cells)}"
+    # Only where some cell ran at another precision than its recipe's: old records never do.
+    line = precision_line(sel.records)
+    if line:
+        text += f"; {line}"
     if suite.paper and scale.paper:
         text += f". Paper: {suite.paper_source or 'as reported'}"
         derived = [r.label or r.id for r in suite.table_rows() if r.paper_mean_of_envs]

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from hdbench.report.precision import stand_ins
 from hdbench.stats import mean_se
 from hdbench.suites import Cell, LoadedSuite, expand
 
@@ -40,11 +41,15 @@ def select(loaded: LoadedSuite, cells_df: pd.DataFrame, episodes: pd.DataFrame) 
     keys = {c.key for c in cells}
     if cells_df.empty:
         cells_df = pd.DataFrame(columns=["key", "status", "label", "env", "seed", "error"])
+    # Results computed at the other precision for a cell (hdbench.report.precision) count as it.
+    standing_in = stand_ins(cells, cells_df)
+    keys |= set(standing_in)
     current = cells_df[cells_df["key"].isin(keys)]
     finished = current[current["status"] == "finished"]
     failed = current[current["status"] == "failed"]
     stale = cells_df[~cells_df["key"].isin(keys)]
     done = set(finished["key"])
+    done_for = {standing_in[k] for k in done if k in standing_in}
     # A canonical order (not the files' key order), so bootstrap resamples, which depend on the
     # order of each sample, do not change when the recipe of cell keys does.
     eps = episodes[episodes["cell_key"].isin(done)].sort_values(
@@ -56,7 +61,7 @@ def select(loaded: LoadedSuite, cells_df: pd.DataFrame, episodes: pd.DataFrame) 
         episodes=eps,
         final=eps[eps["updates"] == last],
         records=finished,
-        missing=[c for c in cells if c.key not in done],
+        missing=[c for c in cells if c.key not in done and c.key not in done_for],
         failed=failed,
         stale=stale,
     )
