@@ -266,6 +266,12 @@ def run_sweep(
             mlflow_parent=child.run_id or None,
         )
         runner.run()  # the trial suite is this one cell: skipped if finished, else run
+        # The cell the run computed: at another precision than the recipe's, a key of its own.
+        computed = runner.at_precision(cell)
+        if computed.key != cell.key:
+            cell = computed
+            trial.set_user_attr("cell_key", cell.key)
+            child.set_tags({"hdbench.cell_key": cell.key})
         record = store.record(cell.key)
         assert record is not None  # run() leaves a record for every cell it computes
         child.set_tags({"hdbench.cell_run_id": record.get("mlflow_run_id", "")})
