@@ -138,3 +138,20 @@ def test_each_new_record_and_mlflow_run_names_its_device(tmp_path) -> None:
     run = client.get_run(records[0]["mlflow_run_id"])
     assert run.data.tags["hdbench.device"] == "cpu"
     assert run.data.tags["hdbench.device_name"] == cpu_name()
+
+
+def test_demo_passes_device_and_precision_to_its_runs(monkeypatch) -> None:
+    import hdbench.demo
+    from hdbench.cli import main
+
+    seen: list[list[str]] = []
+
+    def fake_demo(loaded, flags, **kwargs) -> int:
+        seen.append(list(flags))
+        return 0
+
+    monkeypatch.setattr(hdbench.demo, "run_demo", fake_demo)
+    assert main(["demo", "--device", "cpu", "--precision", "fp32", "--no-mlflow"]) == 0
+    flags = seen[0]
+    assert flags[flags.index("--device") + 1] == "cpu"
+    assert flags[flags.index("--precision") + 1] == "fp32"
