@@ -76,6 +76,9 @@ def test_a_bf16_recipe_trains_at_fp32_here_under_its_fp32_key(tmp_path, no_nativ
     sel = _selection(bf16_suite, tmp_path / "results")
     assert not [c for c in sel.missing if c.label == "Diffuser"] and sel.stale.empty
     assert set(sel.final["cell_key"]) == set(fp32.values())
+    from hdbench.report.index import _finished
+
+    assert _finished(tmp_path / "results", recipe) == len(recipe)  # the index counts them too
     line = precision_line(sel.records)
     assert line.startswith("precision: Diffuser at fp32 (policy: no native bf16 on cpu, 4 cells)")
 

@@ -18,8 +18,12 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hdbench.paths import project_root
+
+if TYPE_CHECKING:
+    from hdbench.suites import Cell
 
 INDEX = "README.md"
 WALLCLOCK = "table6_wallclock"  # not a suite: bench/wallclock.py's runs (hdbench.report.wallclock)
@@ -131,24 +135,31 @@ def _row(root: Path, name: str) -> IndexRow:
     except HdbenchError:
         # One broken suite file must not stop every other report's index row.
         return IndexRow(name, NONE, "suite file invalid", claims, _report_finding(report) or NONE)
-    keys = {cell.key for cell in expand(loaded)}
-    done = _finished(root / "results" / name, keys)
+    cells = expand(loaded)
+    keys = {cell.key for cell in cells}
+    done = _finished(root / "results" / name, cells)
     finding = _note_finding(loaded.suite.notes) or _report_finding(report) or NONE
     paper = _paper_target(loaded.suite.paper_source, loaded.suite.description)
     return IndexRow(name, paper, f"{done} of {len(keys)}", claims, finding)
 
 
-def _finished(results: Path, keys: set[str]) -> int:
-    """Finished records among `keys`: what the report counts (a record of a cell the suite no
-    longer has is not one of its cells)."""
-    done = set()
+def _finished(results: Path, cells: list[Cell]) -> int:
+    """Finished records of `cells`: what the report counts (a record of a cell the suite no
+    longer has is not one of its cells; one at another precision stands in for its recipe's,
+    hdbench.report.precision)."""
+    from hdbench.report.precision import stand_in_keys
+
+    finished: dict[str, object] = {}
     for path in sorted((results / "cells").glob("*.json")):
         try:
             record = json.loads(path.read_text())
         except (FileNotFoundError, json.JSONDecodeError):
             continue  # removed, or being replaced, by a running process
-        if record.get("status") == "finished" and record.get("key") in keys:
-            done.add(record["key"])
+        if record.get("status") == "finished" and "key" in record:
+            finished[record["key"]] = record.get("precision_reason")
+    keys = {cell.key for cell in cells}
+    standing = stand_in_keys(cells, finished)
+    done = {k for k in finished if k in keys} | {standing[k] for k in finished if k in standing}
     return len(done)
 
 

@@ -28,14 +28,22 @@ def _not_recipe(records: pd.DataFrame) -> pd.DataFrame:
 def stand_ins(cells: list[Cell], records: pd.DataFrame) -> dict[str, str]:
     """Key of a finished record at the other precision -> the key of the suite's cell it stands
     in for (a cell whose own key has no finished record)."""
-    finished = records[records["status"] == "finished"] if not records.empty else records
-    other = set(_not_recipe(finished)["key"]) if not finished.empty else set()
+    if records.empty:
+        return {}
+    finished = records[records["status"] == "finished"]
+    reasons = finished.get("precision_reason", pd.Series(None, index=finished.index))
+    return stand_in_keys(cells, dict(zip(finished["key"], reasons, strict=True)))
+
+
+def stand_in_keys(cells: list[Cell], finished: dict[str, object]) -> dict[str, str]:
+    """`stand_ins` over plain data: `finished` maps each finished record's key to its
+    `precision_reason` (None or NaN where it has none)."""
+    other = {k for k, r in finished.items() if isinstance(r, str) and r != RECIPE}
     if not other:
         return {}
-    own = set(finished["key"])
     out = {}
     for cell in cells:
-        if cell.config is None or cell.key in own:
+        if cell.config is None or cell.key in finished:
             continue
         twin = with_bf16(cell, not cell.config.bf16).key
         if twin in other:
