@@ -186,6 +186,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         )
         if on
     ]
+    # Each child `hdbench run` computes on the device, at the precision, asked for here.
+    flags += ["--device", options.device, "--precision", options.precision]
     return run_demo(
         loaded,
         flags=flags,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -19,15 +20,18 @@ from hdbench.planners.interfaces import TrainablePlanner
 from hdbench.results import ResultStore
 from hdbench.runner.cell_job import CellJob, EvaluatedCallback
 from hdbench.runner.copies import SuiteCopier
+from hdbench.runner.device import resolve_device
 from hdbench.runner.evaluation import Evaluator, PlanFigure
 from hdbench.runner.mlflow_log import close_dead_runs
 from hdbench.runner.model_store import ModelStore, default_model_root
 from hdbench.runner.options import RunOptions
 from hdbench.runner.outcomes import RunSummary
+from hdbench.runner.precision import Precision, effective_precision
 from hdbench.runner.provenance import DataSource, cell_name
 from hdbench.runner.training import CellContext, CellTrainer, PlannerFactory
 from hdbench.runner.value_errors import ValueErrorScorer
 from hdbench.suites import Cell, LoadedSuite, expand
+from hdbench.suites.precision import with_bf16
 from hdbench.tracking import NullRun, Tracker, git_commit
 
 
@@ -35,11 +39,14 @@ def default_results_dir(suite_name: str, root: Path | None = None) -> Path:
     return suite_folder("results", suite_name, root)
 
 
-def build_planner(config: PlannerConfig, obs_dim: int, act_dim: int) -> TrainablePlanner:
-    """The default planner factory: the registry's planner for `config`, on the CPU."""
+def build_planner(
+    config: PlannerConfig, obs_dim: int, act_dim: int, device: str = "cpu"
+) -> TrainablePlanner:
+    """The default planner factory: the registry's planner for `config`, on `device` (the
+    runner binds its resolved `--device`)."""
     from hdbench.planners import build
 
-    return build(config, obs_dim=obs_dim, act_dim=act_dim)
+    return build(config, obs_dim=obs_dim, act_dim=act_dim, device=device)
 
 
 def select_cells(loaded: LoadedSuite, options: RunOptions) -> list[Cell]:
@@ -120,13 +127,21 @@ class Runner:
         self.models = ModelStore(Path(model_root or default_model_root()), echo)
         self.tracker = tracker or Tracker()
         self.data = DataSource(families, progress)
-        self.planner_factory = planner_factory or build_planner
+        # Resolved here, before any work: an explicit cuda without CUDA stops the run at once.
+        # A Ray worker builds its own Runner, so `auto` finds the GPU Ray gave it.
+        self.device = resolve_device(self.options.device)
+        # None: the registry's planners on that device (a Ray task then builds its own).
+        self.given_factory = planner_factory
+        self.planner_factory = planner_factory or partial(build_planner, device=self.device)
         self.progress = progress
         self.echo = echo
         self.on_evaluated = on_evaluated
         self.mlflow_parent = mlflow_parent
         self.plan_figure = plan_figure
         self._commit = git_commit()
+        # Cell key -> the precision it is computed at and why, for cells the policy decided
+        # (`at_precision`); a cell not in it trains as its recipe says.
+        self.precisions: dict[str, Precision] = {}
 
     @property
     def model_root(self) -> Path:
@@ -178,6 +193,8 @@ class Runner:
             tracker=self.tracker,
             options=self.options,
             commit=self._commit,
+            device=self.device,
+            precisions=self.precisions,
             echo=self.echo,
             on_evaluated=self.on_evaluated,
             mlflow_parent=self.mlflow_parent,
@@ -207,6 +224,7 @@ class Runner:
         (`hdbench.executors`)."""
         summary = RunSummary()
         cells = self.cells() if cells is None else list(cells)
+        cells = [self.at_precision(cell) for cell in cells]
         self.models.start_run()
         bar = tqdm(
             total=len(cells),
@@ -234,6 +252,20 @@ class Runner:
             self.store.consolidate()
             self.data.close()
         return summary
+
+    def at_precision(self, cell: Cell) -> Cell:
+        """`cell` at the precision `--precision` gives it on this device: itself where that
+        is its recipe's, else the cell with `bf16` flipped (a key of its own). A recipe whose
+        own key is finished stays itself: finished cells stay finished on any machine."""
+        if cell.config is None or self.store.status(cell.key) == "finished":
+            return cell
+        opts = self.options
+        chosen = effective_precision(
+            cell.config.bf16, opts.precision, self.device, slow_bf16=opts.slow_bf16
+        )
+        computed = with_bf16(cell, chosen.bf16)
+        self.precisions[computed.key] = chosen
+        return computed
 
     def _settled(self, record: dict[str, Any] | None, seen: dict[str, Any] | None) -> str | None:
         """'skipped' (finished when first looked at), 'concurrent' (finished by another process
