@@ -23,7 +23,9 @@ def _cells(loaded, only, seeds, envs):
     from hdbench.tracking import Tracker
 
     runner = Runner(loaded, only=only, seeds=seeds, envs=envs, tracker=Tracker(enabled=False))
-    return runner.cells()
+    # At the precision the run would train each cell at (a bf16 recipe at fp32 on a CPU that
+    # emulates bf16), so its timing and its finished state are those of the cell that runs.
+    return [runner.at_precision(cell) for cell in runner.cells()]
 
 
 def estimate(
