@@ -14,6 +14,8 @@ from hdbench.estimate import CellWork, ModelUse, Timings, cost_table, estimate, 
 from hdbench.paths import project_root
 from hdbench.suites import load_suite
 
+ROOT = Path(__file__).resolve().parent.parent
+
 
 def _cell(key, label, models, *, finished=False, steps=1000, plans=1) -> CellWork:
     return CellWork(
@@ -187,3 +189,30 @@ def test_run_at_a_terminal_asks_past_the_threshold(monkeypatch, capsys) -> None:
     assert cli_run._confirmed(loaded, RunOptions(), argparse.Namespace(yes=True)) is True
     monkeypatch.setattr("sys.stdin", io.StringIO("n\n"))
     assert cli_run._confirmed(loaded, RunOptions(), args) is True
+
+
+@pytest.mark.parametrize("tier", ["cpu", "paper"])
+def test_a_guided_suite_is_estimated(tier, capsys) -> None:
+    # Table 2's Gym planners guide with a return model J: the timing shape keeps one J update,
+    # since a guide scale without a J is refused.
+    from hdbench.cli import main
+
+    argv = ["estimate", "table2_gym", "--tier", tier, "--device", "none", "--ignore-finished"]
+    assert main(argv) == 0
+    total = [line for line in capsys.readouterr().out.splitlines() if line.startswith("Total")]
+    assert len(total) == 1 and "GPU-hours" in total[0] and " 0.00 GPU-hours" not in total[0]
+
+
+@pytest.mark.slow
+def test_guided_planners_are_timed() -> None:
+    # The Gym smoke planners sample with J's gradient: their plans must be timed (a random J),
+    # not left unknown, and each trained model must have a training time.
+    from hdbench.estimate import estimate
+    from hdbench.suites import load_suite
+
+    rows, _ = estimate(load_suite(ROOT / "suites" / "smoke_locomotion.yaml"), ignore_finished=True)
+    # BC is no diffusion planner: nothing of it is timed (its row says unknown, not free).
+    planners = [r for r in rows if r.status == "to run" and r.cell.label != "BC"]
+    assert {r.cell.label for r in planners} == {"Diffuser", "SD", "SD-DA", "HD", "HD-DA"}
+    assert planners and all(r.eval_h is not None and r.eval_h > 0 for r in planners)
+    assert all(r.train_h is not None for r in planners if r.updates > 0)

@@ -94,7 +94,7 @@ def time_planning(cell: Cell, device: str, repeats: int = PLAN_REPEATS) -> float
         component.diffusion.eval()
         if cell.config.guide_scale:
             # Guided sampling ranks by J as the tier plans (a random-init J).
-            component.value_net = component._build_value_net().eval()
+            component.value_net = component.value.build().eval()
     rows = min(eval_batch(cell), PLAN_BATCH)
 
     def call(n: int) -> None:

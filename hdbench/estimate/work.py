@@ -126,14 +126,15 @@ def cell_work(cell: Cell, finished: bool, refused: str = "") -> CellWork:
 
 
 def model_for_timing(config: PlannerConfig, updates: int = 1) -> PlannerConfig:
-    """The config a timing builds: seed 0, `updates` updates, no checkpoints, no J training,
-    one EMA (the shape's networks and optimiser are unchanged)."""
+    """The config a timing builds: seed 0, `updates` updates, no checkpoints, one EMA, and J
+    (where the recipe guides) trained for one update only: enough to build the guided sampler
+    whose plans are timed (guidance without a J is refused), without timing J's training."""
     return config.model_copy(
         update={
             "seed": 0,
             "train_steps": updates,
             "checkpoint_every": 10**9,
-            "value_train_steps": 0,
+            "value_train_steps": min(config.value_train_steps, 1),
             "ema_tracked": [],
         }
     )

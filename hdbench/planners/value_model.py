@@ -138,7 +138,7 @@ class ValueModel:
         settings = TrainSettings(**{**asdict(s.train), "steps": s.value_steps})
         torch.manual_seed(s.train.seed)
         trainer = Trainer(
-            self._build(),
+            self.build(),
             sample_batch,
             loss_fn,
             settings,
@@ -150,7 +150,8 @@ class ValueModel:
         self.net = trainer.ema.shadow
         return {f"value_{k}": v for k, v in report.items()}
 
-    def _build(self) -> ValueNet:
+    def build(self) -> ValueNet:
+        """A fresh (random-init) J on this model's device."""
         s = self.spec
         # On the CPU first, whatever the default device: the same initial weights everywhere.
         with torch.device("cpu"):
@@ -159,7 +160,7 @@ class ValueModel:
 
     def load(self, value_dir: Path) -> None:
         """J has its own budget (`value_steps`), independent of the diffusion model's step."""
-        self.net = self._build()
+        self.net = self.build()
         state, _ = load_snapshot(value_dir, self.spec.value_steps, self.spec.train.ema_tag)
         self.net.load_state_dict(state)
         self.net.eval()
