@@ -40,7 +40,17 @@ def test_every_committed_cell_is_a_current_cell(suite):
     assert stored and stored <= keys
 
 
-@pytest.mark.parametrize("suite", [s for s in COMMITTED if (ROOT / "reports" / s).is_dir()])
+# Every committed report of a suite, its results committed or not: a suite that cannot run here
+# (table2_kitchen: its Minari datasets are not downloadable offline) renders its "not run" report
+# from the suite file alone, and that report must not drift either.
+REPORTED = sorted(
+    p.name
+    for p in (ROOT / "reports").iterdir()
+    if p.is_dir() and (ROOT / "suites" / f"{p.name}.yaml").is_file() and p.name not in IGNORED
+)
+
+
+@pytest.mark.parametrize("suite", REPORTED)
 def test_committed_reports_re_render_unchanged(suite, tmp_path):
     readme = render_report(suite, out_dir=tmp_path)
     committed = ROOT / "reports" / suite

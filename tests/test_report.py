@@ -38,7 +38,8 @@ def test_report_renders_tables_claims_and_figures(fake_results, tmp_path):
     assert ours in text
     assert "| HD (paper) |" in text and "128.4 ± 3.6" in text
     assert "tier `smoke`" in text and "hdbench run" in text and "40 updates" in text
-    assert "## Notes" in text and "- A finding written by a person, rendered verbatim." in text
+    assert "## Notes (hand-written, from the suite file)" in text
+    assert "- A finding written by a person, rendered verbatim." in text
     # Fake HD scores 10 above Diffuser with s.d. 5 over 12 episodes: clearly reproduced.
     claims = pd.read_csv(out / "claims.csv")
     row = claims[claims.row == "maze2d-umaze"].iloc[0]

@@ -3,7 +3,8 @@
 Writes README.md (a summary first: what ran, verdict counts, compute, the suite's caveat; then
 tables, claims, figures, differences from the paper's recipe, cell status and training cost),
 table.tex, table.csv, claims.csv and floors.csv, and PNG figures. Every number comes from the
-results files or the suite file; nothing is typed by hand. Report code reads results only; it
+results files or the suite file; no number is typed by hand. The one hand-written part is the
+Notes section (the suite's `notes:`), and the header says so. Report code reads results only; it
 never imports the runner. The sections, in README order, are `hdbench.report.sections`.
 """
 
@@ -62,8 +63,7 @@ def _render(loaded: LoadedSuite, results_dir: Path, out_dir: Path) -> None:
     lines = [
         f"# {loaded.name}",
         "",
-        f"_Rendered by `hdbench report` from `{rel(results_dir)}`: {done} of {len(sel.cells)} "
-        f"cells finished; no number here is typed by hand._",
+        header(rel(results_dir), done, len(sel.cells), bool(loaded.suite.notes)),
         "",
         *summary_block(inputs, sections),
         *(line for part in sections for line in part.lines),
@@ -71,3 +71,20 @@ def _render(loaded: LoadedSuite, results_dir: Path, out_dir: Path) -> None:
         "",
     ]
     (out_dir / "README.md").write_text("\n".join(lines))
+
+
+def header(results: str, done: int, total: int, has_notes: bool) -> str:
+    """The README's first line: what was computed, what was not run, and what a person wrote, so
+    a reader does not take the hand-written notes (nor the Caveat the summary quotes from them)
+    for computed text."""
+    rest = " (the rest not run or not finished: see Cells)" if done < total else ""
+    notes = (
+        "; the Notes section, and the summary's Caveat quoted from it, are hand-written run "
+        "notes from the suite file"
+        if has_notes
+        else ""
+    )
+    return (
+        f"_Rendered by `hdbench report` from `{results}`: {done} of {total} cells finished{rest}. "
+        f"Tables, counts and figures are computed from `{results}`{notes}._"
+    )

@@ -7,6 +7,7 @@ from __future__ import annotations
 import pandas as pd
 
 from hdbench import families
+from hdbench.data.minari_io import datasets_root
 from hdbench.paths import contained
 from hdbench.report import claims as claims_mod
 from hdbench.report import coverage as coverage_mod
@@ -40,7 +41,7 @@ def table(inputs: Inputs, before: tuple[Section, ...]) -> Section:
         lines += [
             f"Rows marked _{tables.NEEDS_DATA}_ cannot run on this machine yet:",
             "",
-            *[f"- {env}: {why}" for env, why in loaded.missing_data.items()],
+            *[f"- {env}: {portable(why)}" for env, why in loaded.missing_data.items()],
             "",
         ]
     for scale in scales[1:]:
@@ -165,11 +166,20 @@ def floors(inputs: Inputs, before: tuple[Section, ...]) -> Section:
     )
 
 
+def portable(why: str) -> str:
+    """A missing-dataset message with this machine's Minari folder written as
+    `$MINARI_DATASETS_PATH`: a committed report must re-render the same on any machine, and must
+    not carry a home path."""
+    return why.replace(str(datasets_root()), "$MINARI_DATASETS_PATH")
+
+
 def notes(inputs: Inputs, before: tuple[Section, ...]) -> Section:
-    """`Notes`: the suite file's findings, verbatim."""
+    """`Notes`: the suite file's findings, verbatim. The heading says they are hand-written: they
+    are the one part of a report no code computed, and can lag the numbers above them."""
     if not inputs.loaded.suite.notes:
         return Section()
-    return Section(lines=["## Notes", ""] + [f"- {n}" for n in inputs.loaded.suite.notes] + [""])
+    lines = ["## Notes (hand-written, from the suite file)", ""]
+    return Section(lines=lines + [f"- {n}" for n in inputs.loaded.suite.notes] + [""])
 
 
 def data(inputs: Inputs, before: tuple[Section, ...]) -> Section:
