@@ -22,3 +22,4 @@ claims:
   - {better: HD R50, worse: HD, metric: reached}
 notes:
   - "Run (2026-12-18, `hdbench run table5_ood_replan --threads 1`, on table5_ood's HD models; 100 episodes, the first 100 of table5_ood's): open loop 0 of 100 episodes reach the goal (as in table5_ood, 0 of 400); re-planning every 50 steps 1 of 100 (+0.010 [+0.000, +0.030], inconclusive). Re-planning from where the agent is does not recover the goal at this budget. Evaluation: 58 s open loop, 302 s re-planning (6 plans per episode)."
+  - "Caveat: one training seed at the cpu tier's updates, on hdbench's own OOD map (table5_ood's caveat says how it was designed from the paper's text). A diagnostic of why HD fails table5_ood's test tasks here, not a paper result: it can show whether re-planning changes that, not what the paper's models would do."
