@@ -101,7 +101,9 @@ def run_planners_side_by_side(
     procs = []
     for label in labels:
         cmd = [sys.executable, "-m", "hdbench.cli", "run", str(loaded.path), "--only", label]
-        cmd += ["--threads", "1", "--no-progress", *flags]
+        # --yes: the demo printed its own estimate; a child at the demo's terminal would time
+        # the suite again before it starts.
+        cmd += ["--threads", "1", "--no-progress", "--yes", *flags]
         procs.append(
             (
                 label,
