@@ -435,14 +435,17 @@ class Tracker:
                 shutil.rmtree(artifacts.parent, ignore_errors=True)
 
     def start_cell(self, cell: Cell, tags: dict[str, Any], parent: str | None = None) -> CellRun:
-        """A nested run for one cell under `parent` (a sweep trial's run) or else its (label,
-        env) group's; tags as given plus the cell's identity and this process's."""
+        """A nested run for one cell under `parent` (a sweep trial's run, in its experiment, so
+        a trial and its cell are one tree) or else under its (label, env) group's run; tags as
+        given plus the cell's identity and this process's."""
         if not self.enabled:
             return NullRun()
-        if parent is not None:
-            return self._start_nested(cell, tags, parent)
-        exp = self.experiment(cell.suite)
-        parent = self.parent_run(exp, cell.label, cell.env, f"{cell.label} / {cell.env}")
+        group = parent is None
+        if group:
+            exp = self.experiment(cell.suite)
+            parent = self.parent_run(exp, cell.label, cell.env, f"{cell.label} / {cell.env}")
+        else:
+            exp = self.client.get_run(parent).info.experiment_id
         identity = cell.identity()
         identity["cell_key"] = identity.pop("key")
         all_tags = {
@@ -457,28 +460,9 @@ class Tracker:
             tags={k: str(v) for k, v in all_tags.items()},
             run_name=f"{cell.label} / {cell.env} / seed {cell.seed}",
         )
-        # The parent shows the group's latest state in the UI's run list.
-        self.client.set_terminated(parent, status="FINISHED")
-        return CellRun(self.client, run.info.run_id)
-
-    def _start_nested(self, cell: Cell, tags: dict[str, Any], parent: str) -> CellRun:
-        """The cell's run as a child of `parent`, in `parent`'s experiment (a sweep's), so a
-        trial and its cell are one tree rather than a trial run beside a group run."""
-        exp = self.client.get_run(parent).info.experiment_id
-        identity = cell.identity()
-        identity["cell_key"] = identity.pop("key")
-        all_tags = {
-            "mlflow.parentRunId": parent,
-            f"{_TAG}role": "cell",
-            **{f"{_TAG}{k}": v for k, v in identity.items()},
-            **process_tags(),
-            **tags,
-        }
-        run = self.client.create_run(
-            exp,
-            tags={k: str(v) for k, v in all_tags.items()},
-            run_name=f"{cell.label} / {cell.env} / seed {cell.seed}",
-        )
+        if group:
+            # The parent shows the group's latest state in the UI's run list.
+            self.client.set_terminated(parent, status="FINISHED")
         return CellRun(self.client, run.info.run_id)
 
     def update_group(
