@@ -27,7 +27,7 @@ $(STAMP): $(CORE)
 
 # `make test` runs every test (CI and the README run it); `make test-fast` leaves out those marked
 # `slow` (end-to-end runs, subprocesses, Ray, sweeps, report renders; pyproject's markers), for
-# the edit loop. Run `make test` before pushing.
+# the edit loop, in the same TEST_WORKERS processes. Run `make test` before pushing.
 # `make test` runs TEST_WORKERS pytest processes (pytest-xdist), one per core of the 2-core machine
 # the README times it on (more cores: `make test TEST_WORKERS=8`). `loadgroup`: a free worker takes
 # the next test, except that the tests sharing a module's fixture (a trained model, a generated
@@ -37,7 +37,7 @@ test: $(STAMP)
 	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup
 
 test-fast: $(STAMP)
-	$(PY) -m pytest -m "not slow"
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadgroup -m "not slow"
 
 demo: $(CORE)
 	$(PY) -m hdbench.cli demo
