@@ -65,10 +65,10 @@ $(REPRODUCE): reproduce-%: $(STAMP)
 # and table6_latency's scores (run `make reproduce-table6_latency` for those). ~7 min on 2 cores;
 # stop other jobs first, they inflate the seconds.
 reproduce-table6_wallclock: $(STAMP)
-	$(PY) bench/wallclock.py --tier paper --parallel-levels --repeats 3 --train-updates 5
-	$(PY) bench/wallclock.py --tier cpu --parallel-levels --sample-steps 0 16 16/4 8 --repeats 7 --train-updates 20
-	$(PY) bench/wallclock.py --tier cpu --threads 1 --no-train --sample-steps 0 16 16/4 --repeats 5
-	$(PY) bench/wallclock.py --tier cpu --parallel-levels --hd-set 'dim_mults=[1,2,4]' --envs umaze medium large --sample-steps 0 16 16/4 --repeats 7 --train-updates 20
+	$(PY) bench/wallclock.py --wait-load 0.3 --tier paper --parallel-levels --repeats 3 --train-updates 5
+	$(PY) bench/wallclock.py --wait-load 0.3 --tier cpu --parallel-levels --sample-steps 0 16 16/4 8 --repeats 7 --train-updates 20
+	$(PY) bench/wallclock.py --wait-load 0.3 --tier cpu --threads 1 --no-train --sample-steps 0 16 16/4 --repeats 5
+	$(PY) bench/wallclock.py --wait-load 0.3 --tier cpu --parallel-levels --hd-set 'dim_mults=[1,2,4]' --envs umaze medium large --sample-steps 0 16 16/4 --repeats 7 --train-updates 20
 	$(PY) -m hdbench.cli report table6_wallclock
 
 # Gym-MuJoCo data on a new machine: `make -j2 data-locomotion` (one robot per job, as many jobs

@@ -351,6 +351,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-train", action="store_true", help="skip the training timings")
     parser.add_argument("--no-plan", action="store_true", help="skip the planning timings")
     parser.add_argument("--out", type=Path, default=None, help="results file (JSON)")
+    parser.add_argument(
+        "--wait-load",
+        type=float,
+        default=None,
+        metavar="LOAD",
+        help="wait (up to 15 min) until the 1-minute load average is under LOAD before timing; "
+        "the load the run began at is recorded either way",
+    )
     args = parser.parse_args(argv)
     args.set, args.hd_set = dict(args.set), dict(args.hd_set)
     if args.repeats < 1 or args.train_updates < 1:
@@ -359,7 +367,8 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
 
-    load_before = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    load_before = wait_for_load(args.wait_load)
+    started = datetime.now(timezone.utc)
     train_rows, plan_rows = [], []
     t_start = time.perf_counter()
     for env in args.envs:
@@ -372,6 +381,8 @@ def main(argv: list[str] | None = None) -> None:
     result = {
         "command": "python bench/wallclock.py " + shlex.join(argv or sys.argv[1:]),
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "started": started.isoformat(timespec="seconds"),
+        "elapsed_s": round(time.perf_counter() - t_start, 1),
         "tier": args.tier,
         "variant": variant_name(args),
         "device": args.device,
@@ -389,6 +400,20 @@ def main(argv: list[str] | None = None) -> None:
     out.write_text(json.dumps(result, indent=1) + "\n")
     print_tables(result)
     print(f"\nWritten {out} ({time.perf_counter() - t_start:.0f} s).")
+
+
+def wait_for_load(below: float | None, timeout_s: float = 900.0) -> float:
+    """The 1-minute load average, after waiting (polling every 5 s, at most `timeout_s`) for it
+    to fall under `below` when given; NaN where the OS has no load average."""
+    if not hasattr(os, "getloadavg"):
+        return float("nan")
+    deadline = time.monotonic() + timeout_s
+    while below is not None and os.getloadavg()[0] >= below and time.monotonic() < deadline:
+        time.sleep(5)
+    load = os.getloadavg()[0]
+    if below is not None and load >= below:
+        print(f"(load {load:.2f} still >= {below} after {timeout_s:.0f} s; timing anyway)")
+    return load
 
 
 def print_tables(result: dict) -> None:

@@ -217,3 +217,25 @@ def test_caveat_beside_the_ratios_reads_the_recorded_load(tmp_path) -> None:
     text = wallclock.render(tmp_path / "results", tmp_path / "out", tmp_path / "suites").read_text()
     line = wallclock.load_caveat(wallclock.load_runs(tmp_path / "results" / wallclock.NAME))
     assert text.count(line) == 3 and line in "\n".join(_summary(text))
+
+
+def test_caveat_reads_recorded_start_and_length_for_overlap() -> None:
+    def run(start: str, elapsed: float) -> dict:
+        return {
+            "machine": {"cores": 2},
+            "load_before": 0.2,
+            "started": start,
+            "elapsed_s": elapsed,
+            "date": start,
+        }
+
+    # Back to back, 3 minutes each, 4 minutes apart: finished close together, yet never at once.
+    apart = [run("2026-12-24T03:00:00+00:00", 180), run("2026-12-24T03:04:00+00:00", 180)]
+    caveat = wallclock.load_caveat(apart)
+    assert "none overlapped" in caveat and "likely overlapped" not in caveat
+    # The second starts before the first ends.
+    both = [apart[0], run("2026-12-24T03:02:00+00:00", 180)]
+    assert "1 pair of runs overlapped" in wallclock.load_caveat(both)
+    # One run without a recorded length: back to the finish-time rule.
+    old = [apart[0], {k: v for k, v in apart[1].items() if k != "elapsed_s"}]
+    assert "likely overlapped" in wallclock.load_caveat(old)

@@ -221,8 +221,8 @@ def paper_tier_cost(paper: dict, tiers: TierFile) -> pd.DataFrame:
 
 
 PHASES = {"training": "training (s per 100 updates)", "planning": "planning (s per plan, DDPM)"}
-# Runs closer together than this (by the time each finished) may have run at the same time:
-# a run's duration is not recorded, and these benchmarks take minutes.
+# Runs that recorded only when they finished (older bench/wallclock.py) and finished closer
+# together than this may have run at the same time: these benchmarks take minutes.
 OVERLAP_MINUTES = 30
 # A 1-minute load from which a small machine was busy with other jobs (the Runs caption's rule).
 BUSY_LOAD = 0.5
@@ -288,7 +288,8 @@ def _loads(runs: list[dict]) -> list[float]:
 
 def load_caveat(runs: list[dict]) -> str:
     """The caveat beside the ratios, from what the runs recorded: the machine's cores, the load
-    each began at, and how close together they finished (a run's length is not recorded)."""
+    each began at, and whether they overlapped (from each run's start and length where all
+    recorded them; older runs recorded only when they finished, so closeness stands in)."""
     cores = sorted({r["machine"]["cores"] for r in runs if r["machine"].get("cores")})
     where = f"a {'/'.join(map(str, cores))}-core machine" if cores else "a machine"
     loads = _loads(runs)
@@ -307,6 +308,18 @@ def load_caveat(runs: list[dict]) -> str:
     )
     if len(loads) < n:
         text += f" ({n - len(loads)} recorded none)"
+    spans = _spans(runs)
+    if spans is not None:
+        overlaps = sum(
+            1 for i, a in enumerate(spans) for b in spans[i + 1 :] if a[0] < b[1] and b[0] < a[1]
+        )
+        text += (
+            f" (recorded start and length: {overlaps} pair{'s' if overlaps != 1 else ''} of "
+            "runs overlapped)"
+            if overlaps
+            else "; each run's recorded start and length show that none overlapped another"
+        )
+        return text + ". " + _CONTENTION
     ends = sorted(pd.Timestamp(r["date"]) for r in runs if r.get("date"))
     minutes = (ends[-1] - ends[0]).total_seconds() / 60 if len(ends) > 1 else math.inf
     if minutes <= OVERLAP_MINUTES:
@@ -315,10 +328,26 @@ def load_caveat(runs: list[dict]) -> str:
             f"({ends[0]:%H:%M}-{ends[-1]:%H:%M} UTC on {ends[0]:%Y-%m-%d}; how long each ran is "
             "not recorded), so they likely overlapped one another"
         )
-    return (
-        text + ". Contention that changes during a run slows one planner's timing more than the "
-        "other's: read every ratio here as rough."
-    )
+    return text + ". " + _CONTENTION
+
+
+_CONTENTION = (
+    "Contention that changes during a run slows one planner's timing more than the other's: "
+    "read every ratio here as rough."
+)
+
+
+def _spans(runs: list[dict]) -> list[tuple[pd.Timestamp, pd.Timestamp]] | None:
+    """(start, end) per run where every run recorded `started` and `elapsed_s`, else None."""
+    if not runs or not all(r.get("started") and r.get("elapsed_s") is not None for r in runs):
+        return None
+    return [
+        (
+            pd.Timestamp(r["started"]),
+            pd.Timestamp(r["started"]) + pd.Timedelta(seconds=float(r["elapsed_s"])),
+        )
+        for r in runs
+    ]
 
 
 def _from_one(values: list[float]) -> list[float]:
