@@ -190,7 +190,7 @@ def planning_setup(args, env: str, label: str, sampler: tuple[int | None, int | 
         component.diffusion.eval()
         if config.guide_scale:
             # Guided sampling and ranking by J, as the tier plans (random-init J).
-            component.value_net = component._build_value_net().eval()
+            component.value_net = component.value.build().eval()
         s = component.spec
         steps = component.sample_steps or s.n_diffusion_steps
         sampler = f"DDIM {steps}" if component.sample_steps else f"DDPM {steps}"
