@@ -63,6 +63,7 @@ from hdbench.models.normalize import LimitsNormalizer  # noqa: E402
 from hdbench.planners import build  # noqa: E402
 from hdbench.planners.config import PlannerConfig  # noqa: E402
 from hdbench.report.wallclock import sampler_label  # noqa: E402
+from hdbench.runner.precision import RECIPE, Precision, effective_precision  # noqa: E402
 from hdbench.suites.tiers import load_tiers  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -86,11 +87,11 @@ def recipe(
     label: str,
     train_steps: int,
     sampler: tuple[int | None, int | None] = (None, None),
-) -> PlannerConfig:
-    """The tier's config for (env, planner) as `tiers.yaml` resolves it for a suite, with the
-    run's overrides, a short training budget and no checkpoints; `sampler` = (DDIM steps,
-    HD's low-level DDIM steps), None: DDPM over all T as trained (the low level: as the
-    first)."""
+) -> tuple[PlannerConfig, Precision]:
+    """(the tier's config for (env, planner) as `tiers.yaml` resolves it for a suite, with the
+    run's overrides, a short training budget and no checkpoints; the precision it trains at
+    and why). `sampler` = (DDIM steps, HD's low-level DDIM steps), None: DDPM over all T as
+    trained (the low level: as the first)."""
     family, group, _, _ = ENVS[env]
     planner, structure = PLANNERS[label]
     tier = getattr(load_tiers(REPO / "suites" / "tiers.yaml"), args.tier)
@@ -110,7 +111,12 @@ def recipe(
         sample_steps=sampler[0],
         low_sample_steps=sampler[1] if planner == "hd" else None,
     )
-    return PlannerConfig.model_validate(values)
+    # Timed at the precision a run would train it at (`hdbench run --precision`, default auto:
+    # fp32 where bf16 is not native), not the emulated bf16 no run trains with.
+    precision = effective_precision(bool(values.get("bf16", False)), args.precision, args.device)
+    values["bf16"] = precision.bf16
+    config = PlannerConfig.model_validate(values)
+    return config, precision
 
 
 # ---- inputs ----------------------------------------------------------------------------------
@@ -158,9 +164,10 @@ def unit_normalizer(env: str, feature_dim: int) -> LimitsNormalizer:
 
 
 # ---- measurements ----------------------------------------------------------------------------
-def time_training(args, env: str, label: str) -> dict[str, float]:
-    """Component name -> seconds per 100 updates, measured by hdbench's own Trainer."""
-    config = recipe(args, env, label, WARMUP_UPDATES + args.train_updates)
+def time_training(args, env: str, label: str) -> tuple[dict[str, float], str]:
+    """(component name -> seconds per 100 updates, measured by hdbench's own Trainer; the
+    precision it trained at and why, e.g. "fp32 (policy: no native bf16 on cpu)")."""
+    config, precision = recipe(args, env, label, WARMUP_UPDATES + args.train_updates)
     config = config.model_copy(update={"value_train_steps": 0, "guide_scale": 0.0})
     _, _, obs_dim, act_dim = ENVS[env]
     planner = build(config, obs_dim=obs_dim, act_dim=act_dim, device=args.device)
@@ -169,7 +176,9 @@ def time_training(args, env: str, label: str) -> dict[str, float]:
     parallel = args.parallel_levels and len(planner.components) > 1
     with tempfile.TemporaryDirectory(prefix="hdbench-wallclock-") as root:
         report = planner.fit([episode], Path(root), parallel=parallel)
-    return {name: r["sec_per_100_updates"] for name, r in report.components.items()}
+    rates = {name: r["sec_per_100_updates"] for name, r in report.components.items()}
+    why = "" if precision.reason == RECIPE else f" ({precision.reason})"
+    return rates, precision.name + why
 
 
 def model_fields(label: str) -> list[str]:
@@ -181,7 +190,7 @@ def model_fields(label: str) -> list[str]:
 
 def planning_setup(args, env: str, label: str, sampler: tuple[int | None, int | None]):
     """(a plan call for one start, component shapes) with random-init weights."""
-    config = recipe(args, env, label, 1, sampler)
+    config, _ = recipe(args, env, label, 1, sampler)
     _, _, obs_dim, act_dim = ENVS[env]
     planner = build(config, obs_dim=obs_dim, act_dim=act_dim, device=args.device)
     shapes = {}
@@ -214,7 +223,7 @@ def time_planning(args, env: str) -> list[dict]:
     setups = {}
     for label in PLANNERS:
         for sampler in args.sample_steps:
-            if sampler[0] and recipe(args, env, label, 1).guide_scale:
+            if sampler[0] and recipe(args, env, label, 1)[0].guide_scale:
                 continue  # guided sampling is DDPM only (PlannerConfig)
             if label != "HD" and sampler[1] is not None:
                 continue  # a low-level setting: Diffuser's row is the plain DDIM one
@@ -276,6 +285,8 @@ def variant_name(args) -> str:
     parts += [f"hd-{k}{v}".replace(" ", "") for k, v in sorted(args.hd_set.items())]
     if args.device != "cpu":
         parts.append(args.device)
+    if args.precision != "auto":
+        parts.append(args.precision)
     # A file name: list values lose their brackets ("dim_mults[1, 2, 4]" -> "dim_mults1-2-4").
     return re.sub(r"[^A-Za-z0-9_.-]+", "-", "-".join(parts).replace("[", "")).strip("-")
 
@@ -348,6 +359,13 @@ def main(argv: list[str] | None = None) -> None:
         help="override a PlannerConfig field for HD only, e.g. dim_mults=[1,2,4] (its high level)",
     )
     parser.add_argument("--device", default="cpu")
+    parser.add_argument(
+        "--precision",
+        choices=["auto", "fp32", "bf16"],
+        default="auto",
+        help="as `hdbench run --precision`: auto trains a bf16 recipe at bf16 only where the "
+        "device has native bf16 (else fp32, which a run would use); fp32 / bf16 force one",
+    )
     parser.add_argument("--no-train", action="store_true", help="skip the training timings")
     parser.add_argument("--no-plan", action="store_true", help="skip the planning timings")
     parser.add_argument("--out", type=Path, default=None, help="results file (JSON)")
@@ -373,8 +391,10 @@ def main(argv: list[str] | None = None) -> None:
     t_start = time.perf_counter()
     for env in args.envs:
         for label in [] if args.no_train else PLANNERS:
-            rates = time_training(args, env, label)
-            train_rows.append({"env": env, "planner": label, "s_per_100_updates": rates})
+            rates, precision = time_training(args, env, label)
+            train_rows.append(
+                {"env": env, "planner": label, "s_per_100_updates": rates, "precision": precision}
+            )
         if not args.no_plan:
             plan_rows += time_planning(args, env)
         print(f"[{time.perf_counter() - t_start:6.1f}s] {env} done", file=sys.stderr)
@@ -391,6 +411,7 @@ def main(argv: list[str] | None = None) -> None:
         "train_updates_timed": args.train_updates,
         "plan_repeats": args.repeats,
         "parallel_levels": bool(args.parallel_levels),
+        "precision": args.precision,
         "overrides": args.set,
         "hd_overrides": args.hd_set,
         "train": train_rows,
@@ -427,10 +448,11 @@ def print_tables(result: dict) -> None:
             f"(warning: load average {result['load_before']:.1f} on {m['cores']} cores before "
             "the run: other jobs were running, so CPU timings are inflated)"
         )
-    if result["device"] == "cpu" and m.get("native_bf16") is False:
+    emulated = [r for r in result["train"] if r.get("precision", "").startswith("bf16")]
+    if result["device"] == "cpu" and m.get("native_bf16") is False and emulated:
         print(
-            "(warning: this CPU has no native bf16: rows of a recipe with bf16 autocast time "
-            "torch's emulation, ~10x fp32; see hdbench.models.precision)"
+            "(warning: this CPU has no native bf16 and --precision bf16 kept it: those rows "
+            "time torch's emulation, ~10x fp32; see hdbench.models.precision)"
         )
     if result["train"]:
         parallel = result["parallel_levels"]

@@ -75,10 +75,11 @@ def _ratio(a: float, b: float) -> float:
 
 def train_table(runs: list[dict], paper: dict) -> pd.DataFrame:
     """One row per (run, env): seconds per 100 updates of Diffuser and of each HD level, HD's
-    wall-clock, the ratio, and the paper's values beside them."""
+    wall-clock, the ratio, the paper's values beside them, and the precision each trained at."""
     rows = []
     for run in runs:
         rates = {(r["env"], r["planner"]): r["s_per_100_updates"] for r in run["train"]}
+        precision = {(r["env"], r["planner"]): r.get("precision") for r in run["train"]}
         for env in dict.fromkeys(r["env"] for r in run["train"]):
             d = rates[(env, "Diffuser")]["dense"]
             hd = rates[(env, "HD")]
@@ -98,9 +99,20 @@ def train_table(runs: list[dict], paper: dict) -> pd.DataFrame:
                     "paper Diffuser": pd_,
                     "paper HD": ph,
                     "paper Diffuser / HD": _ratio(pd_, ph),
+                    "precision": _precision(precision[(env, "Diffuser")], precision[(env, "HD")]),
                 }
             )
     return pd.DataFrame(rows)
+
+
+def _precision(diffuser: str | None, hd: str | None) -> str:
+    """What each planner trained at, as the run recorded it ("not recorded": a run from before
+    bench/wallclock.py applied the runner's precision policy)."""
+    if diffuser is None and hd is None:
+        return "not recorded"
+    if diffuser == hd:
+        return str(diffuser)
+    return f"Diffuser {diffuser or 'not recorded'}; HD {hd or 'not recorded'}"
 
 
 def plan_table(
@@ -163,6 +175,16 @@ def plan_table(
                 }
             )
     return pd.DataFrame(rows)
+
+
+def _precision(diffuser: str | None, hd: str | None) -> str:
+    """What each planner trained at, as the run recorded it ("not recorded": a run from before
+    bench/wallclock.py applied the runner's precision policy)."""
+    if diffuser is None and hd is None:
+        return "not recorded"
+    if diffuser == hd:
+        return str(diffuser)
+    return f"Diffuser {diffuser or 'not recorded'}; HD {hd or 'not recorded'}"
 
 
 # The paper's Table 6 envs -> (family, tier group) whose paper-tier budget they run at.
