@@ -429,9 +429,11 @@ def wait_for_load(below: float | None, timeout_s: float = 900.0) -> float:
     if not hasattr(os, "getloadavg"):
         return float("nan")
     deadline = time.monotonic() + timeout_s
-    while below is not None and os.getloadavg()[0] >= below and time.monotonic() < deadline:
+    # The reading compared is the one returned, rounded as the run records it.
+    load = round(os.getloadavg()[0], 2)
+    while below is not None and load >= below and time.monotonic() < deadline:
         time.sleep(5)
-    load = os.getloadavg()[0]
+        load = round(os.getloadavg()[0], 2)
     if below is not None and load >= below:
         print(f"(load {load:.2f} still >= {below} after {timeout_s:.0f} s; timing anyway)")
     return load
