@@ -309,3 +309,36 @@ def test_a_column_the_family_adds_sits_where_its_rows_put_it(tmp_path):
     assert list(table.columns) == list(rows[0])
     assert table.set_index("dataset_id").loc["old", "d4rl_data_score"] == ""  # the row predates it
     assert table.set_index("dataset_id").loc["new", "d4rl_data_score"] == "44"
+
+
+def test_a_kept_row_gets_the_learner_and_d4rls_score_its_row_predates(tmp_path):
+    from hdbench.data.level_table import merge_rows
+    from hdbench.families.locomotion.datasets import level_row_fill
+
+    path = tmp_path / "table.csv"
+    path.write_text(
+        "env,level,dataset_id,data_score_d4rl,content_hash\n"
+        "hopper,medium,hdbench/hopper-medium-cpu-s0-v0,9.4,h0\n"
+        "walker2d,random,hdbench/walker2d-random-cpu-s0-v0,0.0,w0\n"
+    )
+    new = {
+        "env": "hopper",
+        "level": "expert",
+        "dataset_id": "hdbench/hopper-expert-cpu-crossq-s0-v0",
+        "data_score_d4rl": 100.0,
+        "d4rl_data_score": 108,
+        "content_hash": "h1",
+        "learner": "crossq",
+    }
+    table, _ = merge_rows(path, [new], level_row_fill)
+    rows = table.set_index("dataset_id")
+    assert rows.loc["hdbench/hopper-medium-cpu-s0-v0", "learner"] == "sac"
+    assert rows.loc["hdbench/hopper-medium-cpu-s0-v0", "d4rl_data_score"] == "44"
+    assert rows.loc["hdbench/walker2d-random-cpu-s0-v0", "d4rl_data_score"] == ""  # D4RL has none
+    assert rows.loc["hdbench/hopper-medium-cpu-s0-v0", "data_score_d4rl"] == "9.4"  # its own stands
+    assert level_row_fill(
+        {"dataset_id": new["dataset_id"], "env": "hopper", "level": "expert"}
+    ) == {
+        "learner": "crossq",
+        "d4rl_data_score": 108,
+    }

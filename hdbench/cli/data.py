@@ -51,7 +51,8 @@ def _cmd_data_refs(args: argparse.Namespace) -> int:
             raise ConfigError(f"--csv: family {args.family!r} has no per-dataset table")
         from hdbench.data.level_table import merge_rows
 
-        table, changes = merge_rows(args.csv, rows(args.tier, args.seed))
+        fill = getattr(family, "level_row_fill", None)
+        table, changes = merge_rows(args.csv, rows(args.tier, args.seed), fill)
         for line in changes:
             print(line)
         args.csv.parent.mkdir(parents=True, exist_ok=True)

@@ -9,15 +9,22 @@ of a dataset it does not hold is kept, and every replacement whose contents chan
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
 
-def merge_rows(path: Path, rows: list[dict[str, Any]]) -> tuple[pd.DataFrame, list[str]]:
+def merge_rows(
+    path: Path,
+    rows: list[dict[str, Any]],
+    fill: Callable[[dict[str, str]], dict[str, Any]] | None = None,
+) -> tuple[pd.DataFrame, list[str]]:
     """The table in `path` (if any) with `rows` (one per `dataset_id`, this machine's) merged
-    in -> (the table, sorted by dataset_id; one line per kept or changed row)."""
+    in -> (the table, sorted by dataset_id; one line per kept or changed row). `fill(row)`
+    gives a kept row values for columns it has none in (a column added after it was written),
+    where the family can tell them from the row alone."""
     new = pd.DataFrame(rows)
     if not path.is_file():
         return new.sort_values("dataset_id", ignore_index=True), []
@@ -48,6 +55,8 @@ def merge_rows(path: Path, rows: list[dict[str, Any]]) -> tuple[pd.DataFrame, li
                     "had no content hash)"
                 )
     kept = old[~old["dataset_id"].isin(ours)]
+    if fill is not None and not kept.empty:
+        kept = pd.DataFrame([_filled(row, fill) for row in kept.to_dict("records")])
     table = pd.concat([kept, new.astype(str)], ignore_index=True)
     # The family's column order (a column it added sits where it puts it), the file's leftovers
     # after; a kept row has no value in a column its row predates.
@@ -55,3 +64,9 @@ def merge_rows(path: Path, rows: list[dict[str, Any]]) -> tuple[pd.DataFrame, li
         order = [*new.columns, *(c for c in old.columns if c not in new.columns)]
         table = table[order].fillna("")
     return table.sort_values("dataset_id", ignore_index=True), lines
+
+
+def _filled(row: dict[str, str], fill: Callable[[dict[str, str]], dict[str, Any]]) -> dict:
+    """`row` with `fill`'s values in the columns it lacks or has empty; its own values stand."""
+    extra = {k: str(v) for k, v in fill(row).items() if row.get(k, "") == ""}
+    return {**row, **extra}

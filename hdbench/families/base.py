@@ -220,6 +220,9 @@ class EnvFamily(Protocol):
     optional_columns: tuple[str, ...]
     # `hdbench data refs --csv`: (tier, seed) -> one row per dataset; None: no such table.
     level_rows: Callable[[str, int], list[dict[str, Any]]] | None
+    # Values a kept row of that table (a dataset not on this machine) gets for columns added
+    # after it was written, from the row alone: (row) -> {column: value}; None: none.
+    level_row_fill: Callable[[dict[str, str]], dict[str, Any]] | None
     # Online learners other than the default that can make the generated data (default ()).
     learners: tuple[str, ...]
     # Retrace saved open-loop plans: (env, plans, seed, EvalSpec) -> (executed positions,

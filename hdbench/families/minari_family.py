@@ -40,6 +40,7 @@ class MinariFamily:
     optional_columns: tuple[str, ...] = ()
     learners: tuple[str, ...] = ()
     level_rows: Callable[[str, int], list[dict[str, Any]]] | None = None
+    level_row_fill: Callable[[dict[str, str]], dict[str, Any]] | None = None
     replay_plans: Callable[..., tuple[Any, list[dict[str, Any]]]] | None = None
     # How `load_episodes` reads this family's data (e.g. `stitched`, `observe`).
     episode_options: dict[str, Any] = {}

@@ -415,3 +415,12 @@ def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
                 }
             )
     return rows
+
+
+def level_row_fill(row: dict[str, str]) -> dict[str, Any]:
+    """The columns of a `level_rows` row that follow from its env, level and id alone (for a
+    row written before they existed): the learner (the id names any but SAC) and D4RL's own
+    data score."""
+    learner = next((lrn for lrn in sac.LEARNERS[1:] if f"-{lrn}-" in row["dataset_id"]), "sac")
+    scores = D4RL_DATA_SCORES.get(row.get("env", ""), {})
+    return {"learner": learner, "d4rl_data_score": scores.get(row.get("level", ""), "")}

@@ -215,6 +215,10 @@ class LocomotionFamily(MinariFamily):
         """`hdbench data refs --csv`: one row per generated dataset (see _datasets().level_rows)."""
         return _datasets().level_rows(tier, seed)
 
+    def level_row_fill(self, row: dict[str, str]) -> dict[str, Any]:
+        """A kept row's learner and D4RL's data score (columns newer than some rows)."""
+        return _datasets().level_row_fill(row)
+
     # ---- evaluation ----------------------------------------------------------------------------
     def evaluate(
         self,
