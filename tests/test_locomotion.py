@@ -271,8 +271,9 @@ def test_the_guide_scale_sweep_reuses_the_trained_models(
 
 def test_the_committed_cpu_tier_data_has_d4rls_level_ordering() -> None:
     """The cpu-tier datasets made here (`hdbench data refs --family locomotion --tier cpu --csv
-    results/datasets/locomotion-cpu-s0.csv`): per env, mean episode return random < medium <
-    medium-expert < expert, medium-replay below expert, medium-expert twice medium's size."""
+    results/datasets/locomotion-cpu-s0.csv`): per env and learner, mean episode return random <
+    medium < medium-expert < expert, medium-replay below expert, medium-expert twice medium's
+    size."""
     from pathlib import Path
 
     import pandas as pd
@@ -282,7 +283,9 @@ def test_the_committed_cpu_tier_data_has_d4rls_level_ordering() -> None:
         pytest.skip("no committed cpu-tier locomotion dataset table")
     table = pd.read_csv(path)
     assert not table.empty
-    for env, rows in table.groupby("env"):
+    if "learner" not in table:
+        table["learner"] = "sac"
+    for env, rows in table.fillna({"learner": "sac"}).groupby(["env", "learner"]):
         r = rows.set_index("level")["data_score_d4rl"]
         n = rows.set_index("level")["transitions"]
         assert r["random"] < r["medium"] < r["medium-expert"] < r["expert"], env
