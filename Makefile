@@ -62,8 +62,9 @@ $(REPRODUCE): reproduce-%: $(STAMP)
 	$(PY) -m hdbench.cli report suites/$*.yaml
 
 # Table 6 (wall-clock): the benchmark at both recipes, then the report beside the paper's values
-# and table6_latency's scores (run `make reproduce-table6_latency` for those). ~7 min on 2 cores;
-# stop other jobs first, they inflate the seconds.
+# and table6_latency's scores (run `make reproduce-table6_latency` for those). ~10 min of runs on
+# 2 cores (2026-12-24: 205 + 187 + 66 + 126 s), each waiting first for a 1-minute load under 0.3
+# (up to 15 min): stop other jobs first, they inflate the seconds.
 reproduce-table6_wallclock: $(STAMP)
 	$(PY) bench/wallclock.py --wait-load 0.3 --tier paper --parallel-levels --repeats 3 --train-updates 5
 	$(PY) bench/wallclock.py --wait-load 0.3 --tier cpu --parallel-levels --sample-steps 0 16 16/4 8 --repeats 7 --train-updates 20
