@@ -177,16 +177,6 @@ def plan_table(
     return pd.DataFrame(rows)
 
 
-def _precision(diffuser: str | None, hd: str | None) -> str:
-    """What each planner trained at, as the run recorded it ("not recorded": a run from before
-    bench/wallclock.py applied the runner's precision policy)."""
-    if diffuser is None and hd is None:
-        return "not recorded"
-    if diffuser == hd:
-        return str(diffuser)
-    return f"Diffuser {diffuser or 'not recorded'}; HD {hd or 'not recorded'}"
-
-
 # The paper's Table 6 envs -> (family, tier group) whose paper-tier budget they run at.
 COST_ENVS = {
     "umaze": ("maze2d", "umaze"),
