@@ -1,7 +1,8 @@
 """Locomotion data made by CrossQ (sb3-contrib): a tiny run (400 steps, checkpoints every 200,
 killed once at 200 and resumed) equals an uninterrupted one, its numpy actor is the torch actor,
-its medium snapshot is picked on D4RL's scale, and a suite's `dataset_learner` reaches the
-cells (their keys and dataset ids) or is refused where no learner makes the data."""
+its medium snapshot is picked by its data's return on D4RL's scale, and a suite's
+`dataset_learner` reaches the cells (their keys and dataset ids) or is refused where no learner
+makes the data."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
+from hdbench.data.minari_io import read_local_metadata
 from hdbench.errors import ConfigError
 from hdbench.families.locomotion import datasets, sac
 from hdbench.families.locomotion.envs import D4RL_REFS, ENVS, dims
@@ -83,6 +85,12 @@ def test_crossq_datasets_have_their_own_ids_and_provenance(tiny) -> None:
         "hopper-medium-replay", tier="smoke", progress=False, learner="crossq"
     )
     assert replay == "hdbench/hopper-medium-replay-smoke-crossq-s0-v0"
+    block = read_local_metadata(medium)["hdbench"]
+    pick = block["medium_pick"]
+    assert block["sac_snapshot_step"] == pick["picked"]
+    assert pick["picked"] in [c["steps"] for c in pick["candidates"]]
+    # The probe reads its own seed stream, not the dataset it picks for.
+    assert read_local_metadata(replay)["hdbench"]["sac_snapshot_step"] == pick["picked"]
     rows = {(r["learner"], r["level"]): r for r in datasets.level_rows("smoke", 0)}
     assert rows[("crossq", "medium")]["d4rl_data_score"] == 44
     assert rows[("crossq", "medium-replay")]["sac_steps"] == RUN
@@ -96,13 +104,36 @@ def _run(returns: list[float], learner: str) -> SacRun:
                   returns[-1], 0.0, 0.0, 0.0, learner=learner)  # fmt: skip
 
 
-def test_crossq_medium_is_the_snapshot_nearest_d4rl_medium_score() -> None:
+def test_crossq_medium_candidates_are_the_snapshots_nearest_d4rl_medium_score() -> None:
     lo, hi = D4RL_REFS["walker2d"]
-    at = [lo + s / 100 * (hi - lo) for s in (20, 36, 55, 64, 90, 105)]
-    # D4RL's walker2d medium data scores 62: the 64 snapshot, not the one nearest a third of the
-    # final return (105 / 3 = 35, the 36 snapshot), which SAC's rule picks.
-    assert datasets.medium_step(_run(at, "crossq")) == 4000
+    at = [lo + s / 100 * (hi - lo) for s in (20, 36, 55, 64, 90, 70, 10, 105)]
+    # D4RL's walker2d medium data scores 62: nearest first (64, 55, 70, 36, 90, 20), not the
+    # snapshot nearest a third of the final return (105 / 3 = 35, the 36 one), SAC's rule.
+    assert datasets.medium_candidates(_run(at, "crossq")) == [4000, 3000, 6000, 2000, 5000, 1000]
     assert datasets.medium_step(_run(at, "sac")) == 2000
+
+
+def test_crossq_medium_is_picked_by_its_data_return_not_its_curve(monkeypatch) -> None:
+    lo, hi = D4RL_REFS["walker2d"]
+    score = lambda s: lo + s / 100 * (hi - lo)  # noqa: E731
+    at = [score(s) for s in (20, 36, 55, 64, 90, 105)]
+    # The 64 snapshot evaluates nearest 62 but its sampled data score 80; the 55 one's data 61.
+    data = {1000: 15, 2000: 30, 3000: 61, 4000: 80, 5000: 95, 6000: 100}
+    probed: list[tuple[int, int]] = []
+
+    def probe(run, steps, seed):
+        probed.append((steps, seed))
+        return score(data[steps])
+
+    monkeypatch.setattr(datasets, "probe_return", probe)
+    pick = datasets.medium_pick(_run(at, "crossq"), seed=3)
+    assert pick["picked"] == 3000 and datasets.medium_step(_run(at, "crossq"), 3) == 3000
+    assert {s for s, _ in probed} == {1000, 2000, 3000, 4000, 5000, 6000}
+    assert {seed for _, seed in probed} == {3}
+    assert pick["target_return"] == pytest.approx(score(62), abs=0.01)
+    rows = {r["steps"]: r for r in pick["candidates"]}
+    assert rows[4000]["curve_return"] == pytest.approx(score(64), abs=0.01)
+    assert rows[4000]["data_return"] == pytest.approx(score(80), abs=0.01)
 
 
 def _suite(tmp_path: Path, env: str, **extra) -> Path:

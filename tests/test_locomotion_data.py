@@ -338,7 +338,4 @@ def test_a_kept_row_gets_the_learner_and_d4rls_score_its_row_predates(tmp_path):
     assert rows.loc["hdbench/hopper-medium-cpu-s0-v0", "data_score_d4rl"] == "9.4"  # its own stands
     assert level_row_fill(
         {"dataset_id": new["dataset_id"], "env": "hopper", "level": "expert"}
-    ) == {
-        "learner": "crossq",
-        "d4rl_data_score": 108,
-    }
+    ) == {"learner": "crossq", "d4rl_data_score": 108, "medium_candidates": ""}

@@ -64,7 +64,11 @@ GENERATOR_VERSION = "0"
 # buffer held up to the medium snapshot).
 TIER_STEPS = {"paper": 1_000_000, "cpu": 100_000, "smoke": 2_000}
 # Each level's seed stream: SeedSequence([seed, code]).
-_LEVEL_CODE = {"random": 0, "medium": 1, "expert": 3}
+_LEVEL_CODE = {"random": 0, "medium": 1, "expert": 3, "probe": 4}
+# CrossQ's medium pick: the snapshots nearest the target on the curve, each probed by sampling
+# this many transitions (its own seed stream, so the pick does not read the dataset it makes).
+MEDIUM_CANDIDATES = 6
+PROBE_STEPS = {"paper": 50_000, "cpu": 25_000, "smoke": 500}
 _BEHAVIOUR = {
     "random": "uniform random actions in the action box",
     "medium": "SAC snapshot closest to 1/3 of the final policy's evaluation return; actions "
@@ -72,8 +76,10 @@ _BEHAVIOUR = {
     "medium-replay": "SAC's replay buffer up to the medium snapshot, in collection order "
     "(random warm-up actions, then samples of the learning policy)",
     "expert": "final SAC policy; actions sampled from its squashed-Gaussian policy",
-    "medium-crossq": "CrossQ snapshot whose evaluation score on D4RL's scale is closest to D4RL's "
-    "own medium data's; actions sampled from its squashed-Gaussian policy",
+    "medium-crossq": "CrossQ snapshot whose sampled data's mean episode return, on D4RL's scale, "
+    "is closest to D4RL's own medium data's (probed on a seed stream of its own, among the "
+    f"{MEDIUM_CANDIDATES} snapshots whose evaluation is nearest); actions sampled from its "
+    "squashed-Gaussian policy",
     "medium-expert": "medium data then expert data (half each; each half is that level's "
     "dataset with the same seed)",
 }
@@ -159,8 +165,16 @@ def generate_dataset(
         run = sac.train_sac(env, tier, seed, progress=progress, learner=learner)
         if progress:
             say(f"{dataset_id}: collecting {level} data")
+        pick: dict[str, Any] | None = None
+        medium = None
+        if level.startswith("medium"):
+            if learner == "sac":
+                medium = run.medium_step
+            else:
+                pick = medium_pick(run, seed)
+                medium = int(pick["picked"])
         t0 = time.perf_counter()
-        trajs, snapshot, policy_return = _collect_level(run, level, n, seed)
+        trajs, snapshot, policy_return = _collect_level(run, level, n, seed, medium)
         collect_s = time.perf_counter() - t0
         total = sum(len(t) for t in trajs)
         return Built(
@@ -183,41 +197,85 @@ def generate_dataset(
                 "collect_seconds": round(collect_s, 2),
                 "steps_per_second": round(total / max(collect_s, 1e-9)),
                 "content_sha256": content_hash(trajs),
+                # CrossQ's medium levels: the candidates probed and the one picked.
+                **({"medium_pick": pick} if pick else {}),
             },
         )
 
     return generate_once(dataset_id, want, build)
 
 
-def medium_step(run: sac.SacRun) -> int:
+def medium_target(env: str) -> float:
+    """The return of D4RL's own medium data of `env` (D4RL_DATA_SCORES, off D4RL's scale)."""
+    lo, hi = D4RL_REFS[env]
+    return lo + D4RL_DATA_SCORES[env]["medium"] / 100.0 * (hi - lo)
+
+
+def medium_candidates(run: sac.SacRun) -> list[int]:
+    """Steps of the MEDIUM_CANDIDATES curve snapshots nearest D4RL's medium return (nearest
+    first, the earliest on a tie)."""
+    target = medium_target(run.env)
+    rows = sorted(run.curve, key=lambda r: (abs(r.mean_return - target), r.steps))
+    return [r.steps for r in rows[:MEDIUM_CANDIDATES]]
+
+
+def probe_return(run: sac.SacRun, steps: int, seed: int) -> float:
+    """Mean episode return of PROBE_STEPS transitions sampled from snapshot `steps`, as a
+    dataset would hold them (the last episode cut to fit), on the `probe` seed stream."""
+    trajs = collect(run.env, PROBE_STEPS[run.tier], run.snapshot(steps), seed, "probe")
+    return float(np.mean([t.ret for t in trajs]))
+
+
+def medium_pick(run: sac.SacRun, seed: int) -> dict[str, Any]:
+    """CrossQ's medium snapshot and the evidence for it: each candidate's curve return and
+    probed data return, and the one whose data return is closest to D4RL's medium data's.
+
+    The curve's few deterministic evaluation episodes are a poor guide to the data a snapshot
+    makes: hopper's 45k snapshot evaluated at 1,385 (D4RL's medium data: 1,412) but its sampled
+    100k transitions averaged 1,805, 12 points high; so the data return decides."""
+    target = medium_target(run.env)
+    rows = [
+        {
+            "steps": step,
+            "curve_return": round(run.curve_return(step), 2),
+            "data_return": round(probe_return(run, step, seed), 2),
+        }
+        for step in medium_candidates(run)
+    ]
+    best = min(rows, key=lambda r: (abs(r["data_return"] - target), r["steps"]))
+    return {"target_return": round(target, 2), "candidates": rows, "picked": best["steps"]}
+
+
+def medium_step(run: sac.SacRun, seed: int = 0) -> int:
     """The medium snapshot. SAC's (D4RL's words): the one closest to a third of the final
-    return. CrossQ's: the one whose evaluation score on D4RL's scale is closest to D4RL's own
-    medium data (D4RL_DATA_SCORES), since D4RL's released medium data sit at 40-58% of its
-    expert data's return, not a third (hopper 44 / 108, walker2d 62 / 107, halfcheetah 41 / 88),
-    and a third would put walker2d's ~25 points below D4RL's."""
+    return. CrossQ's: the one whose sampled data (`medium_pick`) sits closest to D4RL's own
+    medium data on D4RL's scale (D4RL_DATA_SCORES), since D4RL's released medium data sit at
+    40-58% of its expert data's return, not a third (hopper 44 / 108, walker2d 62 / 107,
+    halfcheetah 41 / 88), and a third would put walker2d's ~25 points below D4RL's."""
     if run.learner == "sac":
         return run.medium_step
-    lo, hi = D4RL_REFS[run.env]
-    target = lo + D4RL_DATA_SCORES[run.env]["medium"] / 100.0 * (hi - lo)
-    return min(run.curve, key=lambda r: (abs(r.mean_return - target), r.steps)).steps
+    return int(medium_pick(run, seed)["picked"])
 
 
-def _collect_level(run: sac.SacRun, level: str, n: int, seed: int) -> tuple[list, Any, Any]:
-    """(trajectories, learner snapshot step(s) used, their evaluation return(s)) of one level."""
+def _collect_level(
+    run: sac.SacRun, level: str, n: int, seed: int, medium: int | None
+) -> tuple[list, Any, Any]:
+    """(trajectories, learner snapshot step(s) used, their evaluation return(s)) of one level;
+    `medium`: the medium snapshot's steps (None for random and expert, which do not use it)."""
     if level == "random":
         return collect(run.env, n, None, seed, "random"), None, run.random_return
+    final = run.steps
+    if level == "expert":
+        return collect(run.env, n, run.snapshot(final), seed, "expert"), final, run.final_return
+    assert medium is not None
     if level == "medium-replay":
-        step = medium_step(run)
-        return run.replay_until(min(n, step)), step, run.curve_return(step)
-    medium, final = medium_step(run), run.steps
+        return run.replay_until(min(n, medium)), medium, run.curve_return(medium)
     if level == "medium":
         return (
             collect(run.env, n, run.snapshot(medium), seed, "medium"),
             medium,
             run.curve_return(medium),
         )
-    if level == "expert":
-        return collect(run.env, n, run.snapshot(final), seed, "expert"), final, run.final_return
     half = n // 2
     trajs = collect(run.env, half, run.snapshot(medium), seed, "medium") + collect(
         run.env, n - half, run.snapshot(final), seed, "expert"
@@ -377,7 +435,8 @@ def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
     env, level, transitions, episodes, falls, the behaviour policy's evaluation return, the
     data's mean episode return, both on D4RL's scale, the SAC run's final return and the
     content hash that cell records name, the learner that made it, and D4RL's own dataset's score
-    beside ours (D4RL_DATA_SCORES; empty for random). For `hdbench data refs --csv` (the
+    beside ours (D4RL_DATA_SCORES; empty for random), and for CrossQ's medium levels the medium
+    candidates' curve and probed data returns. For `hdbench data refs --csv` (the
     committed record of what the cpu-tier data holds). SAC's rows first, then CrossQ's."""
     rows = []
     for learner, env in ((lrn, env) for lrn in sac.LEARNERS for env in ENVS):
@@ -412,15 +471,33 @@ def level_rows(tier: str, seed: int) -> list[dict[str, Any]]:
                     # The hash cell records name (and model keys hold).
                     "content_hash": generated_digest(dataset_id) or "",
                     "learner": learner,
+                    "medium_candidates": _candidates_text(block.get("medium_pick")),
                 }
             )
     return rows
 
 
+def _candidates_text(pick: dict[str, Any] | None) -> str:
+    """`medium_pick` in one cell: `steps curve/data` per candidate, nearest the curve first,
+    the picked one starred; "" where the medium snapshot was not picked so (SAC, random, expert)."""
+    if not pick:
+        return ""
+    return "; ".join(
+        f"{c['steps']} {c['curve_return']:.0f}/{c['data_return']:.0f}"
+        + ("*" if c["steps"] == pick["picked"] else "")
+        for c in pick["candidates"]
+    )
+
+
 def level_row_fill(row: dict[str, str]) -> dict[str, Any]:
     """The columns of a `level_rows` row that follow from its env, level and id alone (for a
-    row written before they existed): the learner (the id names any but SAC) and D4RL's own
-    data score."""
+    row written before they existed): the learner (the id names any but SAC), D4RL's own
+    data score and no medium candidates."""
     learner = next((lrn for lrn in sac.LEARNERS[1:] if f"-{lrn}-" in row["dataset_id"]), "sac")
     scores = D4RL_DATA_SCORES.get(row.get("env", ""), {})
-    return {"learner": learner, "d4rl_data_score": scores.get(row.get("level", ""), "")}
+    return {
+        "learner": learner,
+        "d4rl_data_score": scores.get(row.get("level", ""), ""),
+        # Rows written before the data-return pick: their medium was picked on the curve alone.
+        "medium_candidates": "",
+    }
