@@ -5,20 +5,24 @@
 name: fig3_kernel_gym
 description: "Impact of kernel size on Diffuser (paper Figure 3, Gym-MuJoCo panel)"
 tier: cpu
+# The data: CrossQ's, at D4RL's levels (results/datasets/locomotion-cpu-s0.csv).
+dataset_learner: crossq
 envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
        hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
        hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
 seeds: [0]
-# Evaluated at half and at the full budget (the models keep a snapshot every 1,000 updates, so
-# the half costs evaluations only): whether a lead at 8k updates is one of learning speed shows
-# in how it moves between the two. Every Gym suite that copies table2_gym's cells says the same.
-eval_checkpoints: [0.5, 1.0]
+episodes: 20
+# Evaluated at the full budget only: 20 episodes of up to 1,000 steps are most of the cost here
+# (`hdbench estimate table2_gym --envs hopper-medium`, 2026-12-24: 10.0 of 12.0 core-hours with
+# the half budget evaluated too, at full-length episodes). The _sac100k suites evaluate both.
+# Every Gym suite that copies table2_gym's cells says the same.
+eval_checkpoints: [1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.01, walker2d-medium: 0.001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
-  - {label: Diffuser-KS13, planner: diffuser, overrides: {kernel_size: 13, guide_scale: {hopper-medium: 0.01, walker2d-medium: 0.001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
-  - {label: Diffuser-KS21, planner: diffuser, overrides: {kernel_size: 21, guide_scale: {hopper-medium: 0.01, walker2d-medium: 0.001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
-  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {hopper-medium: 0.001, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
-  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.001}}}
+  - {label: Diffuser, planner: diffuser}
+  - {label: Diffuser-KS13, planner: diffuser, overrides: {kernel_size: 13}}
+  - {label: Diffuser-KS21, planner: diffuser, overrides: {kernel_size: 21}}
+  - {label: SD-DA, planner: sd_da}
+  - {label: HD-DA, planner: hd_da}
 rows:
   - {id: hopper-medium, label: Medium Hopper, envs: [hopper-medium]}
   - {id: walker2d-medium, label: Medium Walker2d, envs: [walker2d-medium]}
@@ -42,13 +46,13 @@ paper:
 claims:
   - {better: Diffuser-KS13, worse: Diffuser}
   - {better: HD-DA, worse: Diffuser-KS13}
-# A claim's interval needs 20 episodes per dataset and side (the report states the rule): the
-# committed cells' 10 give no verdict.
+# A claim's interval needs 20 episodes per dataset and side (the report states the rule),
+# which is what each cell evaluates.
 min_episodes: 20
 figures:
   - {kind: param, field: kernel_size, labels: [Diffuser, Diffuser-KS13, Diffuser-KS21]}
-  - {kind: budget, claims: true}
 notes:
-  - "The paper draws only the nine-dataset average (the Gym-MuJoCo row), so its claims there are missing until every dataset has all five columns. The per-dataset rows test the same two claims on each dataset where both columns have run (the paper gives no per-dataset values, so their paper difference is blank): kernel 13 has run on hopper-medium only and kernel 21 on none, which is what the budget afforded (table2_gym's compute plan)."
-  - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two or three processes on two cores): hopper-medium's Diffuser-KS13 (`hdbench run fig3_kernel_gym --envs hopper-medium --only Diffuser-KS13 --threads 1`, resumed from update 3,000): 9.1 +/- 0.2 on D4RL's scale at 8k updates (6.7 +/- 0.8 at 4k), beside kernel 5's 8.9 (Diffuser, table2_gym's cell); every 8k episode falls at 111-131 steps. Its recorded training seconds (8,750; 177.7 s per 100 updates, J 24.9) are wall-clock and include about 98 minutes the process was paused (`kill -STOP`, 14:48-15:41 and 15:49-16:34) while other cells ran, so they overstate its cost; the 1.6-2.5 updates per second it showed running beside one or two processes (40-62 s per 100) are the rate to plan with. Evaluation 1,144 s for 10 episodes at 4k and at 8k updates."
-  - "Caveat: the committed cells are on the old SAC-100k data (one 100k-step SAC run per robot at the cpu tier), whose datasets score 0.07-0.50 of D4RL's own data on D4RL's scale (results/datasets/locomotion-cpu-s0.csv against D4RL's approximate data scores; hopper-medium 9.4 against ~44), so every planner sits at its data's level and the claims test the pipeline, not the paper. With 10 evaluation episodes per cell, under the 20 a verdict needs (the rule under Claims), no claim here gets a verdict: the findings in the notes below read the intervals before that rule, so their orderings are ones the Claims no longer decide. Every cell has one training seed. These cells can show how kernel sizes and planners order on this data; they cannot show whether the paper's Gym averages (over D4RL's data) reproduce."
+  - "Caveat: the data are hdbench's CrossQ datasets (`hdbench/<robot>-<level>-cpu-crossq-s0-v0`: one sb3-contrib CrossQ run of 300k env steps per robot, seed 0), made at D4RL's levels on D4RL's scale; results/datasets/locomotion-cpu-s0.csv has each level's data score beside D4RL's own and how its medium snapshot was picked (hopper: expert 104.1 against D4RL's ~108, medium 35.2 against ~44, medium-replay 14.1 against ~15, medium-expert 52.8 against ~65). They are not D4RL's data: one learner run and seed, gymnasium's v5 envs, 100k transitions per level (D4RL's 1M; medium-expert 2M). The planners train 8k updates (the paper 1M) and plan with 8 guided samples, executing 4 actions of each (the cpu tier), at the tier's guide scale until gym_guide_select has chosen on this data, with one training seed so far. So the cells can show how the planners order on data at D4RL's levels at this budget; they cannot show whether the paper's absolute scores reproduce. A claim gets a verdict from 20 episodes per dataset and side (the rule under Claims), the episodes each cell evaluates."
+  - "Guide scales: the tier's for every planner and dataset until gym_guide_select has run on this data; `hdbench results apply-selection gym_guide_select` then writes its choices into this suite's baselines (tests/test_committed.py keeps them equal). The old data's choices (gym_guide_select_sac100k) are not carried over: they were near-ties on data a fifth of D4RL's level."
+  - "Old data: the cells of this suite on the SAC-100k data (datasets a fifth of D4RL's level or less) are in fig3_kernel_gym_sac100k (suite, results and report), labelled as such; none of them is pooled with this suite's cells, whose keys name the CrossQ data."
+  - "Not run yet (hand-written, 2026-12-24): no cell of this suite has run on the CrossQ data. Hopper's five datasets exist (2026-12-24); walker2d's and halfcheetah's wait for their CrossQ runs (`make data-walker2d LEARNER=crossq`, `make data-halfcheetah LEARNER=crossq`, ~2.4 hours each on one core)."

@@ -5,15 +5,19 @@
 name: table4_guidance
 description: "Guidance function learning: J's held-out loss and the score, HD vs HD-DA (paper Table 4)"
 tier: cpu
+# The data: CrossQ's, at D4RL's levels (results/datasets/locomotion-cpu-s0.csv).
+dataset_learner: crossq
 envs: [hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay]
 seeds: [0]
-# Evaluated at half and at the full budget (the models keep a snapshot every 1,000 updates, so
-# the half costs evaluations only): whether a lead at 8k updates is one of learning speed shows
-# in how it moves between the two. Every Gym suite that copies table2_gym's cells says the same.
-eval_checkpoints: [0.5, 1.0]
+episodes: 20
+# Evaluated at the full budget only: 20 episodes of up to 1,000 steps are most of the cost here
+# (`hdbench estimate table2_gym --envs hopper-medium`, 2026-12-24: 10.0 of 12.0 core-hours with
+# the half budget evaluated too, at full-length episodes). The _sac100k suites evaluate both.
+# Every Gym suite that copies table2_gym's cells says the same.
+eval_checkpoints: [1.0]
 baselines:
-  - {label: HD, planner: hd, overrides: {guide_scale: {hopper-medium: 0.001, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.001}}}
-  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.001}}}
+  - {label: HD, planner: hd}
+  - {label: HD-DA, planner: hd_da}
 rows:
   - {id: hopper-medium-replay, label: Hopper, envs: [hopper-medium-replay]}
   - {id: walker2d-medium-replay, label: Walker2d, envs: [walker2d-medium-replay]}
@@ -28,14 +32,13 @@ paper:
   j_loss.halfcheetah-medium-replay: {HD: 228.5, HD-DA: 208.2}
 claims:
   - {better: HD-DA, worse: HD}
-# A claim's interval needs 20 episodes per dataset and side (the report states the rule): the
-# committed cells' 10 give no verdict.
+# A claim's interval needs 20 episodes per dataset and side (the report states the rule),
+# which is what each cell evaluates.
 min_episodes: 20
 figures:
   - {kind: guidance, labels: [HD, HD-DA], lower: [[HD-DA, HD]]}
-  - {kind: budget, claims: true}
 notes:
-  - "Caveat: the committed cells are on the old SAC-100k data (one 100k-step SAC run per robot at the cpu tier), whose datasets score 0.07-0.50 of D4RL's own data on D4RL's scale (results/datasets/locomotion-cpu-s0.csv against D4RL's approximate data scores; hopper-medium 9.4 against ~44), so every planner sits at its data's level and the claims test the pipeline, not the paper. Here the medium-replay data: SAC's early replay buffer (hopper's 10,000 transitions and walker2d's 50,000, data returns 7.0 and 7.4 on D4RL's scale). With 10 evaluation episodes per cell, under the 20 a verdict needs (the rule under Claims), the score claim gets no verdict; the J-loss claims rest on held-out windows, not episodes. Two datasets (hopper- and walker2d-medium-replay) of three and one training seed: the J-loss interval is a paired bootstrap over the held-out windows both J's scored (997 on hopper, 4,997 on walker2d; `hdbench results value-errors table4_guidance` and the copy from table2_gym scored them from the trained models, which gave the recorded losses again), so it covers which windows are held out, not the training seed."
-  - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two or three processes on two cores): hopper-medium-replay's HD and HD-DA, copied from table2_gym (`hdbench run table4_guidance --reuse-only`). Training: HD's high level 28.8 s per 100 updates and its J 26.9; HD-DA's high level 29.3 and its J 26.5; their shared low level 9.7 and 4.9 (~1.9 core-hours for the three models); evaluation 1,224 s (HD) and 945 s (HD-DA) for 10 episodes at 4k and at 8k updates. Walker2d's and HalfCheetah's rows wait for their data and models (~3.5 core-hours per dataset, table2_gym's compute plan)."
-  - "Finding (walker2d-medium-replay): neither claim is decided. J's held-out loss is 8,110.7 for HD's and 8,413.2 for HD-DA's (+302.5 [-30.4, +629.5], inconclusive; paper -33.1), and the score HD-DA > HD is -0.5 [-3.4, +2.2] (inconclusive; paper +6.9): HD 11.0, HD-DA 10.5. On hopper-medium-replay too the loss difference held 0 (+6.1) and HD-DA scored below HD, so on this data dense actions have not lowered J's loss at 4k J updates on either dataset."
-  - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two processes on two cores): walker2d-medium-replay's HD and HD-DA, copied from table2_gym (`hdbench run table4_guidance --envs walker2d-medium-replay --reuse-only`), which scored their J's held-out windows from the trained models on copying (the suite keeps value errors). Training (gym_guide_select's run note): HD's high level 13.3 s per 100 updates and its J 7.8; HD-DA's high level 13.3 and its J 8.1; the shared low level 3.1 and 2.0; evaluation 727 s (HD) and 888 s (HD-DA) for 10 episodes at 4k and at 8k updates. HalfCheetah's row waits for its models (~3.6 core-hours per dataset measured on walker2d-medium-replay, table2_gym's run note, with evaluations ~3-4x longer: its episodes never fall before 1,000 steps)."
+  - "Caveat: the data are hdbench's CrossQ datasets (`hdbench/<robot>-<level>-cpu-crossq-s0-v0`: one sb3-contrib CrossQ run of 300k env steps per robot, seed 0), made at D4RL's levels on D4RL's scale; results/datasets/locomotion-cpu-s0.csv has each level's data score beside D4RL's own and how its medium snapshot was picked (hopper: expert 104.1 against D4RL's ~108, medium 35.2 against ~44, medium-replay 14.1 against ~15, medium-expert 52.8 against ~65). They are not D4RL's data: one learner run and seed, gymnasium's v5 envs, 100k transitions per level (D4RL's 1M; medium-expert 2M). The planners train 8k updates (the paper 1M) and plan with 8 guided samples, executing 4 actions of each (the cpu tier), at the tier's guide scale until gym_guide_select has chosen on this data, with one training seed so far. So the cells can show how the planners order on data at D4RL's levels at this budget; they cannot show whether the paper's absolute scores reproduce. A claim gets a verdict from 20 episodes per dataset and side (the rule under Claims), the episodes each cell evaluates."
+  - "Guide scales: the tier's for every planner and dataset until gym_guide_select has run on this data; `hdbench results apply-selection gym_guide_select` then writes its choices into this suite's baselines (tests/test_committed.py keeps them equal). The old data's choices (gym_guide_select_sac100k) are not carried over: they were near-ties on data a fifth of D4RL's level."
+  - "Old data: the cells of this suite on the SAC-100k data (datasets a fifth of D4RL's level or less) are in table4_guidance_sac100k (suite, results and report), labelled as such; none of them is pooled with this suite's cells, whose keys name the CrossQ data."
+  - "Not run yet (hand-written, 2026-12-24): no cell of this suite has run on the CrossQ data. Hopper's five datasets exist (2026-12-24); walker2d's and halfcheetah's wait for their CrossQ runs (`make data-walker2d LEARNER=crossq`, `make data-halfcheetah LEARNER=crossq`, ~2.4 hours each on one core)."

@@ -4,18 +4,22 @@
 name: table8_k_gym
 description: "Ablation on K for Gym-MuJoCo (paper appendix C, Table 8)"
 tier: cpu
+# The data: CrossQ's, at D4RL's levels (results/datasets/locomotion-cpu-s0.csv).
+dataset_learner: crossq
 envs: [hopper-medium, walker2d-medium, halfcheetah-medium,
        hopper-medium-replay, walker2d-medium-replay, halfcheetah-medium-replay,
        hopper-medium-expert, walker2d-medium-expert, halfcheetah-medium-expert]
 seeds: [0]
-# Evaluated at half and at the full budget (the models keep a snapshot every 1,000 updates, so
-# the half costs evaluations only): whether a lead at 8k updates is one of learning speed shows
-# in how it moves between the two. Every Gym suite that copies table2_gym's cells says the same.
-eval_checkpoints: [0.5, 1.0]
+episodes: 20
+# Evaluated at the full budget only: 20 episodes of up to 1,000 steps are most of the cost here
+# (`hdbench estimate table2_gym --envs hopper-medium`, 2026-12-24: 10.0 of 12.0 core-hours with
+# the half budget evaluated too, at full-length episodes). The _sac100k suites evaluate both.
+# Every Gym suite that copies table2_gym's cells says the same.
+eval_checkpoints: [1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.01, walker2d-medium: 0.001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.1}}}
-  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.001}}}
-  - {label: HD-DA-K8, planner: hd_da, overrides: {K: 8, guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, halfcheetah-medium: 0.1, hopper-medium-replay: 0.1, walker2d-medium-replay: 0.001}}}
+  - {label: Diffuser, planner: diffuser}
+  - {label: HD-DA, planner: hd_da}
+  - {label: HD-DA-K8, planner: hd_da, overrides: {K: 8}}
 rows:
   - {id: halfcheetah-medium-expert, label: Med-Expert HalfCheetah, envs: [halfcheetah-medium-expert]}
   - {id: hopper-medium-expert, label: Med-Expert Hopper, envs: [hopper-medium-expert]}
@@ -32,7 +36,7 @@ rows:
            halfcheetah-medium, hopper-medium, walker2d-medium,
            halfcheetah-medium-replay, hopper-medium-replay, walker2d-medium-replay]
   - id: gym-avg-5
-    label: "Average (5 run: Medium, Med-Replay Hopper / Walker2d)"
+    label: "Average (5: Medium, Med-Replay Hopper / Walker2d)"
     envs: [halfcheetah-medium, hopper-medium, walker2d-medium, hopper-medium-replay, walker2d-medium-replay]
     paper_mean_of_envs: true
 paper_source: "Table 8 (mean ± s.e. over 5 seeds; K1 is Diffuser, K4 HD-DA's default)"
@@ -61,8 +65,8 @@ claims:
     worse: HD-DA-K8
     rows: [halfcheetah-medium-expert, hopper-medium-expert, halfcheetah-medium, hopper-medium,
            hopper-medium-replay, walker2d-medium-replay, gym-avg, gym-avg-5]
-# A claim's interval needs 20 episodes per dataset and side (the report states the rule): the
-# committed cells' 10 give no verdict.
+# A claim's interval needs 20 episodes per dataset and side (the report states the rule),
+# which is what each cell evaluates.
 min_episodes: 20
 # The field's aggregates across datasets (rliable, issue 44): each planner's IQM and the
 # probability of improvement of each claim's pair, over the five datasets run and the nine
@@ -75,10 +79,9 @@ aggregates:
   seed: 0
 figures:
   - {kind: param, field: K, labels: [HD-DA, HD-DA-K8]}
-  - {kind: budget, claims: true}
 notes:
-  - "Rows: `Average (5 run: ...)` is the mean over the five datasets on which table2_gym's four planners have all run (the issue orders medium and medium-replay first; halfcheetah-medium-replay and the three medium-expert datasets are not run at this budget). The paper prints no such row: its paper values there are the mean of the paper's own values on the same five datasets, computed by the report (`paper_mean_of_envs`). A claim on it is a paired bootstrap of the mean of the five datasets' differences, each dataset's episodes resampled alone. The nine-dataset Average stays missing until all nine have run."
-  - "Caveat: the committed cells are on the old SAC-100k data (one 100k-step SAC run per robot at the cpu tier), whose datasets score 0.07-0.50 of D4RL's own data on D4RL's scale (results/datasets/locomotion-cpu-s0.csv against D4RL's approximate data scores; hopper-medium 9.4 against ~44), so every planner sits at its data's level and the claims test the pipeline, not the paper. With 10 evaluation episodes per cell, under the 20 a verdict needs (the rule under Claims), no claim here gets a verdict: the findings in the notes below read the intervals before that rule, so their orderings are ones the Claims no longer decide. One training seed, 8k updates (the paper: 1M); env seeds shared by every column (the claims are paired). Each claim is tested on the rows where the paper's own difference has its sign only (`rows:`): not HD-DA-K8 > Diffuser on hopper-medium-replay (paper -2.3), nor HD-DA > HD-DA-K8 on walker2d-medium (-0.2), walker2d-medium-expert (-0.5) and halfcheetah-medium-replay (-1.4)."
-  - "Finding (hopper-medium-replay, K): HD-DA-K8 scores 10.5 at 8k updates (10.0 at 4k), between HD-DA's K 4 (9.9) and Diffuser (11.5). HD-DA > HD-DA-K8 is not reproduced (-0.5 [-1.1, -0.1]; paper +3.4); HD-DA-K8 trails Diffuser (-1.1 [-1.7, -0.3], from the episodes; not a claim on this row), as in the paper on this dataset (-2.3). Every episode falls at 120-140 steps, so the three differ by about one point of D4RL's scale."
-  - "Finding (hopper-medium, K): HD-DA-K8 scores 9.6 at 8k updates (9.8 at 4k), beside HD-DA's K 4 (9.5) and above Diffuser (8.9). HD-DA-K8 > Diffuser is reproduced (+0.7 [+0.3, +1.1]; paper +12.4); HD-DA > HD-DA-K8 is not (-0.2 [-0.3, -0.1]; paper +12.6). Every episode falls at 126-134 steps, so the three differ by under one point of D4RL's scale, as on hopper-medium-replay."
-  - "Run 2026-12-18 (AMD EPYC with AVX2, one thread per process, two to four processes on two cores): hopper-medium-replay's HD-DA-K8 (`hdbench run table8_k_gym --envs hopper-medium-replay --only HD-DA-K8 --threads 1`): its high level 44.2 s per 100 updates (J 19.3), its low level (9-step segments) 6.6 (J 4.1), 5,022 s of training in all; evaluation 553 s for 10 episodes at 4k and at 8k updates. The other cells are table2_gym's, copied (`--reuse-only`). hopper-medium's HD-DA-K8 (the same command with `--envs hopper-medium`, on a new machine from update 0): its high level 30.2 s per 100 updates (J 10.6), its low level 4.4 (J 2.5), 3,315 s of training in all; evaluation 356 s."
+  - "Rows: `Average (5: ...)` is the mean over the five datasets the issue orders first (hopper's and walker2d's medium and medium-replay, halfcheetah-medium). The paper prints no such row: its paper values there are the mean of the paper's own values on the same five datasets, computed by the report (`paper_mean_of_envs`). A claim on it is a paired bootstrap of the mean of the five datasets' differences, each dataset's episodes resampled alone. The nine-dataset Average stays missing until all nine have run."
+  - "Caveat: the data are hdbench's CrossQ datasets (`hdbench/<robot>-<level>-cpu-crossq-s0-v0`: one sb3-contrib CrossQ run of 300k env steps per robot, seed 0), made at D4RL's levels on D4RL's scale; results/datasets/locomotion-cpu-s0.csv has each level's data score beside D4RL's own and how its medium snapshot was picked (hopper: expert 104.1 against D4RL's ~108, medium 35.2 against ~44, medium-replay 14.1 against ~15, medium-expert 52.8 against ~65). They are not D4RL's data: one learner run and seed, gymnasium's v5 envs, 100k transitions per level (D4RL's 1M; medium-expert 2M). The planners train 8k updates (the paper 1M) and plan with 8 guided samples, executing 4 actions of each (the cpu tier), at the tier's guide scale until gym_guide_select has chosen on this data, with one training seed so far. So the cells can show how the planners order on data at D4RL's levels at this budget; they cannot show whether the paper's absolute scores reproduce. A claim gets a verdict from 20 episodes per dataset and side (the rule under Claims), the episodes each cell evaluates."
+  - "Guide scales: the tier's for every planner and dataset until gym_guide_select has run on this data; `hdbench results apply-selection gym_guide_select` then writes its choices into this suite's baselines (tests/test_committed.py keeps them equal). The old data's choices (gym_guide_select_sac100k) are not carried over: they were near-ties on data a fifth of D4RL's level."
+  - "Old data: the cells of this suite on the SAC-100k data (datasets a fifth of D4RL's level or less) are in table8_k_gym_sac100k (suite, results and report), labelled as such; none of them is pooled with this suite's cells, whose keys name the CrossQ data."
+  - "Not run yet (hand-written, 2026-12-24): no cell of this suite has run on the CrossQ data. Hopper's five datasets exist (2026-12-24); walker2d's and halfcheetah's wait for their CrossQ runs (`make data-walker2d LEARNER=crossq`, `make data-halfcheetah LEARNER=crossq`, ~2.4 hours each on one core)."
