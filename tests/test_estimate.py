@@ -255,6 +255,11 @@ def test_a_saved_estimate_keeps_unfinished_cells_and_the_report_shows_them(tmp_p
     assert f"| {hours:,.1f} |" in row and "--only 'HD'" in row
     assert "| HD / maze2d-umaze / seed 1 | not estimated | - | - | - |" in lines
     assert missing_costs([hd], load_estimate(tmp_path / "none")) == []
+    assert "measured" in lines[0] and "1-minute load" in lines[0]
+    # `--device none` times nothing: the caption says so instead of a machine and a load.
+    untimed = missing_costs([hd], est.assign(device="none"))[0]
+    assert "--device none" in untimed and "nothing was timed here" in untimed
+    assert "measured" not in untimed and "load" not in untimed
 
 
 def test_save_refuses_another_tier(capsys, tmp_path) -> None:

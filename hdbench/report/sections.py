@@ -442,10 +442,19 @@ def missing_costs(missing: list, est: pd.DataFrame) -> list[str]:
     if all(r is None for _, r in rows):
         return []
     first = next(r for _, r in rows if r is not None)
+    if str(first.device) == "none":  # `--device none`: nothing timed on this machine
+        source = (
+            f"`hdbench estimate --device none --save`, {first.measured}: the paper's GPU rates "
+            "only, no CPU-hours (nothing was timed here)"
+        )
+    else:
+        source = (
+            f"`hdbench estimate --save`, measured {first.measured} on {first.machine}, "
+            f"{first.device}, {first.threads} torch thread(s), 1-minute load {first.load_1min}"
+        )
     lines = [
-        f"What computing them costs (`hdbench estimate --save`, measured {first.measured} on "
-        f"{first.machine}, {first.device}, {first.threads} torch thread(s), 1-minute load "
-        f"{first.load_1min}; a shared model is charged to the first cell that trains it):",
+        f"What computing them costs ({source}; a shared model is charged to the first cell "
+        "that trains it):",
         "",
         "| cell | updates to train | CPU-hours here (train + eval) | GPU-hours at the paper's "
         "Table 6 rates | command |",

@@ -111,15 +111,17 @@ class LocomotionFamily(MinariFamily):
             "published reference returns (hopper -20.27 / 3234.3, walker2d 1.63 / 4592.3, "
             "halfcheetah -280.18 / 12135.0), as the paper reports. Comparable in definition; "
             "what differs is the data: D4RL's datasets were made by its own SAC runs in the "
-            "MuJoCo-v2 envs (mujoco-py), hdbench's by a shorter SAC run here in the gymnasium v5 "
-            "envs, so a level's behaviour policy need not score what D4RL's does",
+            "MuJoCo-v2 envs (mujoco-py), hdbench's by a shorter learner run here (SAC, or CrossQ "
+            "under `dataset_learner: crossq`; the Data table names each dataset) in the gymnasium "
+            "v5 envs, so a level's behaviour policy need not score what D4RL's does",
             paper=True,
         ),
         ScoreScale(
             "score_own",
             "hdbench's own scale",
-            "hdbench's own references: uniform random actions = 0, the final SAC policy that "
-            "generated the data = 100 (both measured here); not comparable with the paper",
+            "hdbench's own references: uniform random actions = 0, the final policy of the "
+            "learner run that generated the data = 100 (both measured here); not comparable with "
+            "the paper",
             paper=False,
         ),
     )
