@@ -284,17 +284,24 @@ def test_every_gym_suite_has_a_written_caveat(name):
     loaded = load_suite(ROOT / "suites" / f"{name}.yaml", missing_data_ok=True)
     assert any(n.startswith("Caveat:") for n in loaded.suite.notes)
     assert not caveat(loaded).lower().startswith(("none", "not written"))
-    if (ROOT / "reports" / name).is_dir():
+    said = caveat(loaded)
+    if loaded.suite.dataset_learner == "crossq":
+        # D4RL's levels but not D4RL's data: the caveat says which data and that it is not it.
+        assert "CrossQ datasets" in said and "not D4RL's data" in said.replace("not on ", "not ")
+    elif (ROOT / "reports" / name).is_dir():
         # The committed cells are on the old data: the caveat says so and what it means.
-        assert "old SAC-100k data" in caveat(loaded) and "not the paper" in caveat(loaded)
+        assert "old SAC-100k data" in said and "not the paper" in said
 
 
 @pytest.mark.parametrize("name", [n for n in GYM if (ROOT / "reports" / n).is_dir()])
 def test_every_rendered_gym_report_shows_its_caveat_and_rule(name):
     text = (ROOT / "reports" / name / "README.md").read_text()
     line = next(x for x in text.splitlines() if x.startswith("- **Caveat**: "))
-    assert "none" not in line.split(":", 1)[1][:12] and "old SAC-100k data" in line
-    if load_suite(ROOT / "suites" / f"{name}.yaml", missing_data_ok=True).suite.claims:
+    suite = load_suite(ROOT / "suites" / f"{name}.yaml", missing_data_ok=True).suite
+    # The caveat names the data the cells are on: CrossQ's, or the old SAC-100k data.
+    data = "CrossQ datasets" if suite.dataset_learner == "crossq" else "old SAC-100k data"
+    assert "none" not in line.split(":", 1)[1][:12] and data in line
+    if suite.claims:
         assert "Episodes: a verdict needs at least 20 episodes per env on each side" in text
 
 
