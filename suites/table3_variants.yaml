@@ -34,7 +34,7 @@ floors:
 figures:
   - {kind: budget}
 notes:
-  - "Caveat: scores are on D4RL's scale (as the paper's) but every planner has 8k updates against the paper's 2M, and so far one training seed; see reports/table1_maze2d for the scales, the pairing and the budget."
+  - "Caveat: scores are on D4RL's scale (as the paper's) but every planner has 8k updates against the paper's 2M; SD and HD pool training seeds 0 and 1 on every env, Diffuser on U-Maze only (its seed 1 on Medium and Large has not run: rows marked '1 of 2 seeds'); see reports/table1_maze2d for the scales, the pairing and the budget."
   - "Every cell here is table1_maze2d's (same config, env, seed and evaluation, so the same key), copied with `hdbench run table3_variants --reuse-only`: nothing is trained twice. The budget, the plan figures and the findings on convergence are in reports/table1_maze2d."
   - "The paper's Table 3 reports only the Maze2D and Multi2D averages; the per-maze rows show what each average is made of. An average is missing until all three mazes have a result for that column."
   - "Which SD: the SD column is the waypoint SD (states only, one plan per episode, its subgoals handed to the maze controller as waypoints, sharing HD's high level), not the paper's closed-loop SD of section 3.1 (actions at the sparse steps, replanning every step); reports/sd_variants compares the two."
