@@ -89,7 +89,7 @@ def test_crossq_datasets_have_their_own_ids_and_provenance(tiny) -> None:
     pick = block["medium_pick"]
     assert block["sac_snapshot_step"] == pick["picked"]
     assert pick["picked"] in [c["steps"] for c in pick["candidates"]]
-    # The probe reads its own seed stream, not the dataset it picks for.
+    # medium-replay cuts the buffer at the same picked snapshot.
     assert read_local_metadata(replay)["hdbench"]["sac_snapshot_step"] == pick["picked"]
     rows = {(r["learner"], r["level"]): r for r in datasets.level_rows("smoke", 0)}
     assert rows[("crossq", "medium")]["d4rl_data_score"] == 44
