@@ -165,14 +165,7 @@ def generate_dataset(
         run = sac.train_sac(env, tier, seed, progress=progress, learner=learner)
         if progress:
             say(f"{dataset_id}: collecting {level} data")
-        pick: dict[str, Any] | None = None
-        medium = None
-        if level.startswith("medium"):
-            if learner == "sac":
-                medium = run.medium_step
-            else:
-                pick = medium_pick(run, seed)
-                medium = int(pick["picked"])
+        medium, pick = _medium(run, seed) if level.startswith("medium") else (None, None)
         t0 = time.perf_counter()
         trajs, snapshot, policy_return = _collect_level(run, level, n, seed, medium)
         collect_s = time.perf_counter() - t0
@@ -252,9 +245,15 @@ def medium_step(run: sac.SacRun, seed: int = 0) -> int:
     medium data on D4RL's scale (D4RL_DATA_SCORES), since D4RL's released medium data sit at
     40-58% of its expert data's return, not a third (hopper 44 / 108, walker2d 62 / 107,
     halfcheetah 41 / 88), and a third would put walker2d's ~25 points below D4RL's."""
+    return _medium(run, seed)[0]
+
+
+def _medium(run: sac.SacRun, seed: int) -> tuple[int, dict[str, Any] | None]:
+    """(the medium snapshot's steps, CrossQ's `medium_pick` evidence; None for SAC)."""
     if run.learner == "sac":
-        return run.medium_step
-    return int(medium_pick(run, seed)["picked"])
+        return run.medium_step, None
+    pick = medium_pick(run, seed)
+    return int(pick["picked"]), pick
 
 
 def _collect_level(
