@@ -6,8 +6,8 @@ Layout (everything a report needs; small enough to commit):
     results/<suite>/episodes/<key>.csv     one row per (evaluation checkpoint, episode)
     results/<suite>/plans/<key>/<updates>.npz  a small batch of saved plans (starts, goals, plans)
     results/<suite>/value_errors/<key>.csv J's squared error per held-out window, per component
-    results/<suite>/cells.csv              all cell records, one row each (config as cfg_* columns)
-    results/<suite>/episodes.csv           all episode rows, one row per episode
+    results/<suite>/cells.csv              settled (not running) cell records, one row each
+    results/<suite>/episodes.csv           the settled cells' episode rows, one row per episode
     results/<suite>/.locks/<key>.lock      a cell's file lock: held by the process computing it
 
 The per-cell files are the source of truth; every file is written atomically (a temporary name,
@@ -253,23 +253,29 @@ class ResultStore:
         return path
 
     def consolidate(self) -> None:
-        """Rebuild cells.csv and episodes.csv from the per-cell files."""
-        cells = load_cell_records(self.root)
+        """Rebuild cells.csv and episodes.csv from the per-cell files of settled cells.
+
+        A running cell is left out of both (its per-cell files hold its progress): the CSVs are
+        what gets committed and read as results, and a commit made while a run goes on must not
+        carry a half-evaluated cell's episodes."""
+        cells = [r for r in load_cell_records(self.root) if r["status"] != "running"]
         if cells:
             _atomic_write(self.root / "cells.csv", flatten_records(cells).to_csv(index=False))
-        frames = _read_csvs(self.root / "episodes")
+        settled = {r["key"] for r in cells}
+        frames = [f for path, f in _read_csvs(self.root / "episodes") if path.stem in settled]
         if frames:
             _atomic_write(
                 self.root / "episodes.csv", pd.concat(frames, ignore_index=True).to_csv(index=False)
             )
 
 
-def _read_csvs(folder: Path) -> list[pd.DataFrame]:
+def _read_csvs(folder: Path) -> list[tuple[Path, pd.DataFrame]]:
+    """Every CSV of `folder` with its path, sorted by name."""
     # A file another process removes between the listing and the read is skipped.
     frames = []
     for path in sorted(Path(folder).glob("*.csv")):
         try:
-            frames.append(pd.read_csv(path))
+            frames.append((path, pd.read_csv(path)))
         except FileNotFoundError:
             continue
     return frames
@@ -322,7 +328,7 @@ def load_cells(root: Path) -> pd.DataFrame:
 def load_episodes(root: Path) -> pd.DataFrame:
     """episodes.csv of a results directory (or the per-cell files), empty if nothing ran."""
     root = Path(root)
-    frames = _read_csvs(root / "episodes")
+    frames = [f for _, f in _read_csvs(root / "episodes")]
     if frames:
         return pd.concat(frames, ignore_index=True)
     if (root / "episodes.csv").is_file():

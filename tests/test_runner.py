@@ -232,6 +232,32 @@ def test_killed_run_resumes_from_checkpoint(tmp_path):
     assert len(eps) == 3
 
 
+def test_consolidated_csvs_hold_settled_cells_only(tmp_path):
+    # A commit made while a run goes on takes cells.csv / episodes.csv as they stand: a running
+    # cell's record and the episodes it has saved so far must not be among them.
+    store = ResultStore(tmp_path / "results")
+
+    def episodes(key: str, n: int) -> pd.DataFrame:
+        row = {c: 0 for c in ("seed", "updates", "return", "score")}
+        row |= {"suite": "s", "label": key, "kind": "planner", "planner": "p"}
+        row |= {"family": "f", "env": "e", "tier": "smoke", "cell_key": key}
+        return pd.DataFrame([{**row, "episode": i} for i in range(n)])
+
+    for key, status, n in (("done", "finished", 3), ("going", "running", 2), ("bad", "failed", 0)):
+        store.write_record({"key": key, "status": status, "error": ""})
+        if n:
+            store.write_episodes(key, episodes(key, n))
+    store.consolidate()
+    cells = pd.read_csv(store.root / "cells.csv")
+    assert sorted(cells.key) == ["bad", "done"]
+    eps = pd.read_csv(store.root / "episodes.csv")
+    assert set(eps.cell_key) == {"done"} and len(eps) == 3
+    # The per-cell files keep the running cell's progress, and it joins the CSVs once settled.
+    store.write_record({"key": "going", "status": "finished", "error": ""})
+    store.consolidate()
+    assert set(pd.read_csv(store.root / "episodes.csv").cell_key) == {"done", "going"}
+
+
 class _ResumableBackend(FakeBackend):
     """A family whose evaluation takes a checkpoint: its first evaluation saves progress (env
     step 7) and dies; later ones resume what they find."""
