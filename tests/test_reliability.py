@@ -110,7 +110,7 @@ class Setup:
         """Run until the process pauses at `point` (`name[:n]`), then SIGKILL it."""
         mark = self.tmp / "paused"
         proc = self.start("killed.log", *extra, FAKE_PAUSE_AT=point, FAKE_PAUSE_MARK=str(mark))
-        deadline = time.time() + 60
+        deadline = time.time() + 300  # a hang guard; a loaded machine starts processes slowly
         while not mark.exists():
             assert proc.poll() is None, f"exited before {point}:\n{self.output('killed.log')}"
             assert time.time() < deadline, f"never reached {point}"
@@ -289,7 +289,7 @@ def test_seed_split_on_a_new_suite_and_new_dataset(tmp_path):
     }
     a = setup.start("a.log", "--seeds", "0", **pause)
     b = setup.start("b.log", "--seeds", "1", **pause)
-    deadline = time.time() + 60
+    deadline = time.time() + 300  # a hang guard; a loaded machine starts processes slowly
     while not any(
         "another process is generating it; waiting" in setup.output(log)
         for log in ("a.log", "b.log")
