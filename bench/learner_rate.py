@@ -24,6 +24,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import gymnasium as gym  # noqa: E402
 
 LEARNING_STARTS = 1000
+# The cpu tier's CrossQ nets (sac.CROSSQ_KWARGS["cpu"]), copied rather than imported so that this
+# runs in an environment with sbx-rl but without hdbench's own dependencies.
 NETS_256 = {"net_arch": {"pi": [256, 256], "qf": [256, 256]}}
 
 
