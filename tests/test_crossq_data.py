@@ -1,11 +1,12 @@
 """Locomotion data made by CrossQ (sb3-contrib): a tiny run (400 steps, checkpoints every 200,
 killed once at 200 and resumed) equals an uninterrupted one, its numpy actor is the torch actor,
-its medium snapshot is picked by its data's return on D4RL's scale, and a suite's
-`dataset_learner` reaches the cells (their keys and dataset ids) or is refused where no learner
-makes the data."""
+its medium snapshot is picked by its data's return on D4RL's scale, bench/learner_extend.py
+continues a finished run as a longer run would, and a suite's `dataset_learner` reaches the
+cells (their keys and dataset ids) or is refused where no learner makes the data."""
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 from pathlib import Path
 
@@ -74,6 +75,60 @@ def test_crossq_snapshot_acts_as_the_torch_actor_in_eval_mode(tiny) -> None:
     got = policy.act(obs)
     scaled = 2.0 * (got - policy.low) / (policy.high - policy.low) - 1.0
     np.testing.assert_allclose(scaled, expected, atol=1e-5)
+
+
+def _learner_extend():
+    import importlib.util
+
+    from hdbench.paths import project_root
+
+    path = project_root() / "bench" / "learner_extend.py"
+    spec = importlib.util.spec_from_file_location("bench_learner_extend", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+def test_extended_crossq_run_is_the_longer_run_and_leaves_the_run_alone(tiny, tmp_path) -> None:
+    # bench/learner_extend.py (issue 44's halfcheetah question): the run's 400 steps continued to
+    # 600 must be what a 600-step run is, and the run's own files must not change.
+    import torch
+    from sb3_contrib import CrossQ
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    run = tiny["run"]
+    before = {f.name: f.read_bytes() for f in sorted(run.path.rglob("*")) if f.is_file()}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setitem(sac.CROSSQ_STEPS, "smoke", {env: RUN + EVERY for env in ENVS})
+        mp.setitem(sac.CHECKPOINT_EVERY, "smoke", EVERY)
+        longer = sac.train_sac(
+            "hopper", "smoke", 0, progress=False, learner="crossq", root=tmp_path / "long"
+        )
+    threads = torch.get_num_threads()
+    try:
+        out = tmp_path / "extension.csv"
+        argv = [str(run.path), "--to", str(RUN + EVERY), "--every", str(EVERY)]
+        _learner_extend().main([*argv, "--scratch", str(tmp_path / "x"), "--csv", str(out)])
+    finally:
+        torch.set_num_threads(threads)
+    after = {f.name: f.read_bytes() for f in sorted(run.path.rglob("*")) if f.is_file()}
+    assert after == before
+    rows = list(csv.DictReader(out.open()))
+    assert [(r["steps"], r["kind"]) for r in rows] == [
+        (str(RUN + EVERY), "curve"),
+        (str(RUN + EVERY), "final"),
+    ]
+    assert float(rows[0]["mean_return"]) == pytest.approx(longer.curve[-1].mean_return, abs=0.01)
+    model = CrossQ.load(tmp_path / "x" / "ckpt" / "model.zip", device="cpu")
+    ours = sac._actor(model).state_dict()
+    theirs = longer.snapshot(RUN + EVERY).state_dict()
+    assert all(np.array_equal(ours[k], theirs[k]) for k in theirs)
+    # The grown buffer holds the run's transitions first, then the extension's: the longer run's.
+    ours_buf = load_from_pkl(tmp_path / "x" / "ckpt" / "replay.pkl")
+    theirs_buf = load_from_pkl(longer.path / f"ckpt-{RUN + EVERY}" / "replay.pkl")
+    for name in ("observations", "actions", "rewards", "dones"):
+        np.testing.assert_array_equal(getattr(ours_buf, name), getattr(theirs_buf, name))
 
 
 @pytest.mark.slow
