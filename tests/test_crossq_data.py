@@ -98,7 +98,9 @@ def test_extended_crossq_run_is_the_longer_run_and_leaves_the_run_alone(tiny, tm
     from stable_baselines3.common.save_util import load_from_pkl
 
     run = tiny["run"]
-    before = {f.name: f.read_bytes() for f in sorted(run.path.rglob("*")) if f.is_file()}
+    before = {
+        str(f.relative_to(run.path)): f.read_bytes() for f in run.path.rglob("*") if f.is_file()
+    }
     with pytest.MonkeyPatch.context() as mp:
         mp.setitem(sac.CROSSQ_STEPS, "smoke", {env: RUN + EVERY for env in ENVS})
         mp.setitem(sac.CHECKPOINT_EVERY, "smoke", EVERY)
@@ -112,7 +114,9 @@ def test_extended_crossq_run_is_the_longer_run_and_leaves_the_run_alone(tiny, tm
         _learner_extend().main([*argv, "--scratch", str(tmp_path / "x"), "--csv", str(out)])
     finally:
         torch.set_num_threads(threads)
-    after = {f.name: f.read_bytes() for f in sorted(run.path.rglob("*")) if f.is_file()}
+    after = {
+        str(f.relative_to(run.path)): f.read_bytes() for f in run.path.rglob("*") if f.is_file()
+    }
     assert after == before
     rows = list(csv.DictReader(out.open()))
     assert [(r["steps"], r["kind"]) for r in rows] == [
