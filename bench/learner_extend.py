@@ -30,7 +30,7 @@ import torch  # noqa: E402
 
 from hdbench.families.locomotion import sac  # noqa: E402
 from hdbench.families.locomotion.envs import D4RL_REFS  # noqa: E402
-from hdbench.families.locomotion.sac_state import restore, resume_state  # noqa: E402
+from hdbench.families.locomotion.sac_state import restore  # noqa: E402
 
 
 def _grow_buffer(model, size: int) -> None:
@@ -64,15 +64,7 @@ def _load(scratch: Path, config: dict, to: int):
 
 
 def _save(scratch: Path, model, rows: list[dict]) -> None:
-    tmp = scratch / ".ckpt.tmp"
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir()
-    model.save(tmp / "model.zip")
-    model.save_replay_buffer(tmp / "replay.pkl")
-    with open(tmp / "resume.pkl", "wb") as f:
-        pickle.dump(resume_state(model), f)
-    shutil.rmtree(scratch / "ckpt", ignore_errors=True)
-    os.replace(tmp, scratch / "ckpt")
+    sac.write_checkpoint_folder(model, scratch / "ckpt", scratch / ".ckpt.tmp")
     with open(scratch / "curve.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=["steps", "mean_return", "std_return", "wall_seconds"])
         w.writeheader()

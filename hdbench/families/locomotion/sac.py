@@ -509,22 +509,28 @@ def _train(path: Path, config: dict[str, Any], progress: bool) -> None:
     _finish(path, config, state, model, env)
 
 
-def _checkpoint(path: Path, model, state: dict[str, Any], curve: list[CurveRow]) -> None:
-    """Write checkpoint `model.num_timesteps`; state.json, written last, makes it the one a
-    resume starts from."""
+def write_checkpoint_folder(model, folder: Path, tmp: Path) -> None:
+    """Write what resumes `model` exactly (model.zip, replay.pkl, resume.pkl) into `tmp`, then
+    put it in place of `folder` (a folder is never left half written)."""
     from hdbench.families.locomotion.sac_state import resume_state  # lazy: as in _resume_model
 
-    n = model.num_timesteps
-    name = f"ckpt-{n}"
-    tmp = path / f".{name}.tmp"
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir()
     model.save(tmp / "model.zip")
     model.save_replay_buffer(tmp / "replay.pkl")
     with open(tmp / "resume.pkl", "wb") as f:
         pickle.dump(resume_state(model), f)
-    shutil.rmtree(path / name, ignore_errors=True)  # a killed process's, never state's
-    os.replace(tmp, path / name)
+    shutil.rmtree(folder, ignore_errors=True)
+    os.replace(tmp, folder)
+
+
+def _checkpoint(path: Path, model, state: dict[str, Any], curve: list[CurveRow]) -> None:
+    """Write checkpoint `model.num_timesteps`; state.json, written last, makes it the one a
+    resume starts from."""
+    n = model.num_timesteps
+    name = f"ckpt-{n}"
+    # A folder of that name is a killed process's, never state's.
+    write_checkpoint_folder(model, path / name, path / f".{name}.tmp")
     actor = _actor(model)
     snap = path / f".policy_{n}.tmp.npz"
     np.savez(snap, **actor.state_dict(), low=actor.low, high=actor.high)
