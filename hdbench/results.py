@@ -68,6 +68,11 @@ def _keyed(root: Path, folder: str, key: str, suffix: str = "") -> Path:
     return path.with_name(path.name + suffix)
 
 
+# A cell key is 16 hex digits, so pandas would read one like "58e6069550587289" as a float (inf)
+# and an all-digit one as an int: every reader of a results CSV takes the key columns as text.
+KEY_DTYPES = {"key": str, "cell_key": str}
+
+
 def _atomic_write(path: Path, text: str) -> None:
     # Write then rename, so a killed process never leaves a half-written record behind.
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -130,7 +135,7 @@ class ResultStore:
     def episodes(self, key: str) -> pd.DataFrame | None:
         """A cell's episode rows, or None when it has none stored."""
         path = self._episodes_path(key)
-        return pd.read_csv(path) if path.is_file() else None
+        return pd.read_csv(path, dtype=KEY_DTYPES) if path.is_file() else None
 
     def plans(self, key: str) -> dict[int, dict[str, np.ndarray]]:
         """Saved plans of one cell: updates -> {starts, goals, plans}."""
@@ -275,7 +280,7 @@ def _read_csvs(folder: Path) -> list[tuple[Path, pd.DataFrame]]:
     frames = []
     for path in sorted(Path(folder).glob("*.csv")):
         try:
-            frames.append((path, pd.read_csv(path)))
+            frames.append((path, pd.read_csv(path, dtype=KEY_DTYPES)))
         except FileNotFoundError:
             continue
     return frames
@@ -321,7 +326,7 @@ def load_cells(root: Path) -> pd.DataFrame:
         if records:
             return flatten_records(records)
     if (root / "cells.csv").is_file():
-        return pd.read_csv(root / "cells.csv")
+        return pd.read_csv(root / "cells.csv", dtype=KEY_DTYPES)
     return pd.DataFrame()
 
 
@@ -332,7 +337,7 @@ def load_episodes(root: Path) -> pd.DataFrame:
     if frames:
         return pd.concat(frames, ignore_index=True)
     if (root / "episodes.csv").is_file():
-        return pd.read_csv(root / "episodes.csv")
+        return pd.read_csv(root / "episodes.csv", dtype=KEY_DTYPES)
     return pd.DataFrame(columns=EPISODE_COLUMNS)
 
 
@@ -350,4 +355,4 @@ def load_estimate(root: Path) -> pd.DataFrame:
     path = Path(root) / ESTIMATE_FILE
     if not path.exists():
         return pd.DataFrame(columns=list(ESTIMATE_COLUMNS))
-    return pd.read_csv(path, dtype={"key": str, "label": str, "env": str})
+    return pd.read_csv(path, dtype={**KEY_DTYPES, "label": str, "env": str})

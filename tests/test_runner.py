@@ -258,6 +258,30 @@ def test_consolidated_csvs_hold_settled_cells_only(tmp_path):
     assert set(pd.read_csv(store.root / "episodes.csv").cell_key) == {"done", "going"}
 
 
+def test_keys_that_read_as_numbers_stay_keys(tmp_path):
+    # A key is 16 hex digits: "58e6069550587289" parses as a float (inf) and "0123456789012345"
+    # as an int without its leading 0, so a cell with such a key lost its episodes from the
+    # consolidated CSV and from every report that reads them.
+    from hdbench.results import load_cells, load_episodes
+
+    store = ResultStore(tmp_path / "results")
+    keys = ["58e6069550587289", "0123456789012345", "a67aeabcac1eceb7"]
+    for key in keys:
+        store.write_record({"key": key, "status": "finished", "error": ""})
+        row = {c: 0 for c in ("seed", "updates", "return", "score", "episode")}
+        row |= {"suite": "s", "label": "l", "kind": "planner", "planner": "p"}
+        row |= {"family": "f", "env": "e", "tier": "smoke", "cell_key": key}
+        store.write_episodes(key, pd.DataFrame([row]))
+    store.consolidate()
+    assert sorted(load_episodes(store.root)["cell_key"]) == sorted(keys)
+    assert list(store.episodes(keys[0])["cell_key"]) == [keys[0]]
+    # Only the consolidated CSVs (a results folder as committed without per-cell files).
+    shutil.rmtree(store.root / "cells")
+    shutil.rmtree(store.root / "episodes")
+    assert sorted(load_cells(store.root)["key"]) == sorted(keys)
+    assert sorted(load_episodes(store.root)["cell_key"]) == sorted(keys)
+
+
 class _ResumableBackend(FakeBackend):
     """A family whose evaluation takes a checkpoint: its first evaluation saves progress (env
     step 7) and dies; later ones resume what they find."""

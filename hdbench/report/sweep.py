@@ -24,7 +24,7 @@ import pandas as pd
 from hdbench.report.plots import budget_axis
 from hdbench.report.section import Section
 from hdbench.report.tables import fmt, md_table
-from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE, ResultStore
+from hdbench.results import KEY_DTYPES, SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE, ResultStore
 from hdbench.stats import mean_se
 from hdbench.suites import LoadedSuite
 from hdbench.suites.cells import resolve_config
@@ -48,7 +48,9 @@ def _budget(loaded: LoadedSuite) -> int:
 
 def _read_trials(folder: Path) -> tuple[pd.DataFrame, int]:
     """trials.csv without the proposals that repeated an earlier trial -> (trials, repeats)."""
-    trials = pd.read_csv(folder / SWEEP_TRIALS_FILE, keep_default_na=False, na_values=[""])
+    trials = pd.read_csv(
+        folder / SWEEP_TRIALS_FILE, keep_default_na=False, na_values=[""], dtype=KEY_DTYPES
+    )
     if "repeat_of" not in trials.columns:  # a study exported before repeats were marked
         return trials, 0
     repeat = trials["repeat_of"].notna()
