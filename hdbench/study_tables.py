@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from hdbench.errors import ConfigError
-from hdbench.results import SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE
+from hdbench.results import KEY_DTYPES, SWEEP_CURVES_FILE, SWEEP_TRIALS_FILE
 
 if TYPE_CHECKING:  # optuna is imported when a sweep runs, not with this module
     import optuna
@@ -132,7 +132,7 @@ def _number(value: Any) -> int | None:
 
 def _read_rows(path: Path, space: Mapping[str, Any]) -> pd.DataFrame:
     """trials.csv, checked to be an export of a study over `space` (ConfigError if not)."""
-    rows = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    rows = pd.read_csv(path, keep_default_na=False, na_values=[""], dtype=KEY_DTYPES)
     missing = {"trial", "state", *space} - set(rows.columns)
     if missing:
         raise ConfigError(

@@ -232,21 +232,22 @@ def test_killed_run_resumes_from_checkpoint(tmp_path):
     assert len(eps) == 3
 
 
+def _episode_rows(key: str, n: int) -> pd.DataFrame:
+    """n episode rows of cell `key`, every other column a placeholder."""
+    row = {c: 0 for c in ("seed", "updates", "return", "score")}
+    row |= {"suite": "s", "label": key, "kind": "planner", "planner": "p"}
+    row |= {"family": "f", "env": "e", "tier": "smoke", "cell_key": key}
+    return pd.DataFrame([{**row, "episode": i} for i in range(n)])
+
+
 def test_consolidated_csvs_hold_settled_cells_only(tmp_path):
     # A commit made while a run goes on takes cells.csv / episodes.csv as they stand: a running
     # cell's record and the episodes it has saved so far must not be among them.
     store = ResultStore(tmp_path / "results")
-
-    def episodes(key: str, n: int) -> pd.DataFrame:
-        row = {c: 0 for c in ("seed", "updates", "return", "score")}
-        row |= {"suite": "s", "label": key, "kind": "planner", "planner": "p"}
-        row |= {"family": "f", "env": "e", "tier": "smoke", "cell_key": key}
-        return pd.DataFrame([{**row, "episode": i} for i in range(n)])
-
     for key, status, n in (("done", "finished", 3), ("going", "running", 2), ("bad", "failed", 0)):
         store.write_record({"key": key, "status": status, "error": ""})
         if n:
-            store.write_episodes(key, episodes(key, n))
+            store.write_episodes(key, _episode_rows(key, n))
     store.consolidate()
     cells = pd.read_csv(store.root / "cells.csv")
     assert sorted(cells.key) == ["bad", "done"]
@@ -268,10 +269,7 @@ def test_keys_that_read_as_numbers_stay_keys(tmp_path):
     keys = ["58e6069550587289", "0123456789012345", "a67aeabcac1eceb7"]
     for key in keys:
         store.write_record({"key": key, "status": "finished", "error": ""})
-        row = {c: 0 for c in ("seed", "updates", "return", "score", "episode")}
-        row |= {"suite": "s", "label": "l", "kind": "planner", "planner": "p"}
-        row |= {"family": "f", "env": "e", "tier": "smoke", "cell_key": key}
-        store.write_episodes(key, pd.DataFrame([row]))
+        store.write_episodes(key, _episode_rows(key, 1))
     store.consolidate()
     assert sorted(load_episodes(store.root)["cell_key"]) == sorted(keys)
     assert list(store.episodes(keys[0])["cell_key"]) == [keys[0]]

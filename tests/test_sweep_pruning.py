@@ -617,3 +617,17 @@ def test_a_sweep_without_its_study_database_continues_the_committed_trials(tmp_p
     committed.drop(columns="state").to_csv(tmp_path / "bad" / SWEEP_TRIALS_FILE, index=False)
     with pytest.raises(ConfigError, match=r"trials.csv: no column \['state'\]"):
         restore_study(empty, {"K": [8, 10, 12, 15]}, tmp_path / "bad")
+
+
+def test_a_restored_trial_keeps_a_key_that_reads_as_a_number(tmp_path):
+    # "58e6069550587289" is a cell key pandas would read as a float (inf): the restored trial
+    # must still name its cell.
+    from hdbench.results import SWEEP_TRIALS_FILE
+    from hdbench.study_tables import restore_study
+
+    key = "58e6069550587289"
+    row = {"trial": 0, "state": "COMPLETE", "K": 8, "value": 1.0, "cell_key": key}
+    pd.DataFrame([row]).to_csv(tmp_path / SWEEP_TRIALS_FILE, index=False)
+    study = optuna.create_study(direction="maximize")
+    assert restore_study(study, {"K": [8, 10]}, tmp_path) == 1
+    assert study.trials[0].user_attrs["cell_key"] == key
