@@ -2,7 +2,7 @@
 # ran at the cpu tier's guide scale (0.1; halfcheetah's 0.001) before gym_guide_select had chosen
 # any, and every planner that acts through a dense diffusion model sat at or under its data's
 # level. gym_guide_select's validation episodes then picked a smaller scale for Diffuser on
-# hopper (its four candidates rise as the scale falls). This suite tests that cause on Table 2's
+# hopper (the tier's 0.1 scored lowest of its four candidates). This suite tests that cause on Table 2's
 # own episodes (env seeds 0-19, the same starts): the tier's scale against the chosen one, the
 # same trained models (guidance changes sampling only: nothing trains here). The chosen cells are
 # table2_gym's own (copied by key); the tier's are the cells table2_gym held before the choice.
