@@ -77,6 +77,8 @@ reproduce-table6_wallclock: $(STAMP)
 # on one thread (a killed one resumes exactly), then its five levels; then the dataset table,
 # which lists every dataset whose content differs from its committed row: a suite's cells stored
 # on the old content refuse the new one (a run says so before it trains).
+# The committed CrossQ medium / medium-replay levels alone, in minutes rather than hours:
+# `hdbench data rebuild <robot>-medium-replay` (docs/data.md).
 ROBOTS := hopper walker2d halfcheetah
 LEVELS := medium medium-replay medium-expert expert random
 TIER   ?= cpu

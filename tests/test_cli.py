@@ -160,3 +160,16 @@ def test_every_command_has_a_handler() -> None:
     found = list(leaves(build_parser(), ()))
     assert len(found) > 10
     assert [" ".join(p) for p, parser in found if parser.get_default("func") is None] == []
+
+
+def test_data_rebuild_names_the_table_and_the_dataset_it_lacks(tmp_path, capsys) -> None:
+    table = tmp_path / "locomotion-cpu-s0.csv"
+    table.write_text(
+        "dataset_id,content_hash,medium_candidates,sac_final_return\n"
+        "hdbench/hopper-medium-cpu-crossq-s0-v0,eb0a93c55f46ebb0,40000 918/1139*,3348.37\n"
+    )
+    assert main(["data", "rebuild", "walker2d-medium-replay", "--table", str(table)]) == 2
+    err = capsys.readouterr().err
+    assert str(table) in err and "no row for 'hdbench/walker2d-medium-replay-cpu-crossq" in err
+    assert main(["data", "rebuild", "hopper-expert", "--table", str(table)]) == 2
+    assert "expert needs the whole run" in capsys.readouterr().err

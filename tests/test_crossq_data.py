@@ -1,7 +1,8 @@
 """Locomotion data made by CrossQ (sb3-contrib): a tiny run (400 steps, checkpoints every 200,
 killed once at 200 and resumed) equals an uninterrupted one, its numpy actor is the torch actor,
 its medium snapshot is picked by its data's return on D4RL's scale, bench/learner_extend.py
-continues a finished run as a longer run would, and a suite's `dataset_learner` reaches the
+continues a finished run as a longer run would, a medium level rebuilt from the run cut at its
+pick is the full run's (`hdbench data rebuild`), and a suite's `dataset_learner` reaches the
 cells (their keys and dataset ids) or is refused where no learner makes the data."""
 
 from __future__ import annotations
@@ -11,12 +12,13 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
 from hdbench.data.minari_io import read_local_metadata
-from hdbench.errors import ConfigError
-from hdbench.families.locomotion import datasets, sac
+from hdbench.errors import ConfigError, HdbenchError
+from hdbench.families.locomotion import datasets, rebuild, sac
 from hdbench.families.locomotion.envs import D4RL_REFS, ENVS, dims
 from hdbench.families.locomotion.sac import CurveRow, SacRun
 from hdbench.suites.cells import expand
@@ -156,6 +158,63 @@ def test_crossq_datasets_have_their_own_ids_and_provenance(tiny) -> None:
     assert rows[("crossq", "medium-replay")]["sac_steps"] == RUN
     with pytest.raises(ConfigError, match="unknown learner 'td3'"):
         datasets.generate_dataset("hopper-medium", tier="smoke", learner="td3")
+
+
+@pytest.mark.slow
+def test_a_medium_level_rebuilt_from_the_cut_run_is_the_committed_one(
+    tiny, monkeypatch, tmp_path
+) -> None:
+    # The full run picked its first checkpoint, so the rebuild trains a run of half its length.
+    full_pick = datasets.medium_pick
+
+    def pick_first(run, seed):
+        pick = full_pick(run, seed)
+        return {**pick, "picked": EVERY}
+
+    monkeypatch.setattr(datasets, "cached_medium_pick", pick_first)
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "full"))
+    for level in rebuild.REBUILDABLE:
+        datasets.generate_dataset(f"hopper-{level}", tier="smoke", progress=False, learner="crossq")
+    table = tmp_path / "table.csv"
+    full_rows = [r for r in datasets.level_rows("smoke", 0) if r["learner"] == "crossq"]
+    pd.DataFrame(full_rows).to_csv(table, index=False)
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "rebuilt"))
+    for level in rebuild.REBUILDABLE:
+        rebuild.rebuild_dataset(f"hopper-{level}", table, tier="smoke", progress=False)
+    assert (tiny["root"] / "sac" / f"crossq-hopper-smoke-n{EVERY}-s0" / "done.json").exists()
+    rebuilt_rows = [r for r in datasets.level_rows("smoke", 0) if r["learner"] == "crossq"]
+    assert rebuilt_rows == full_rows  # same content hash, sizes, returns, pick and references
+    block = read_local_metadata("hdbench/hopper-medium-smoke-crossq-s0-v0")["hdbench"]
+    assert block["rebuilt"]["cut_run_steps"] == EVERY
+
+    # A hash the cut run does not reproduce: refused, nothing written.
+    wrong = pd.read_csv(table, dtype=str, keep_default_na=False)
+    wrong["content_hash"] = "0" * 16
+    wrong.to_csv(tmp_path / "wrong.csv", index=False)
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "refused"))
+    with pytest.raises(HdbenchError, match=r"wrong\.csv records: the cut run did not reproduce"):
+        rebuild.rebuild_dataset(
+            "hopper-medium", tmp_path / "wrong.csv", tier="smoke", progress=False
+        )
+    assert read_local_metadata("hdbench/hopper-medium-smoke-crossq-s0-v0") is None
+    with pytest.raises(ConfigError, match="expert needs the whole run"):
+        rebuild.rebuild_dataset("hopper-expert", table, tier="smoke")
+    with pytest.raises(ConfigError, match="no row for 'hdbench/walker2d-medium-smoke-crossq"):
+        rebuild.rebuild_dataset("walker2d-medium", table, tier="smoke")
+
+
+def test_a_table_row_without_a_starred_pick_cannot_be_rebuilt(tmp_path) -> None:
+    row = {"dataset_id": "hdbench/hopper-medium-cpu-s0-v0", "medium_candidates": ""}
+    with pytest.raises(ConfigError, match="names no picked snapshot"):
+        rebuild.committed_pick(row, tmp_path / "t.csv")
+    row["medium_candidates"] = "45000 1385/1710; 40000 918/1139*"
+    pick = rebuild.committed_pick(row, tmp_path / "t.csv")
+    assert pick["picked"] == 40000
+    assert datasets._candidates_text(pick) == row["medium_candidates"]
+    row["medium_candidates"] = "45000 about 1385"
+    with pytest.raises(ConfigError, match="entry '45000 about 1385' is not"):
+        rebuild.committed_pick(row, tmp_path / "t.csv")
 
 
 def _run(returns: list[float], learner: str) -> SacRun:

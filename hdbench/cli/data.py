@@ -32,6 +32,19 @@ def _cmd_data_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_data_rebuild(args: argparse.Namespace) -> int:
+    from hdbench import families
+    from hdbench.families.locomotion import rebuild
+
+    _family_for_dataset(args.name)  # an unknown name fails here, naming the allowed ones
+    families.pin(["locomotion"])  # the cut learner run takes minutes to an hour
+    dataset_id = rebuild.rebuild_dataset(
+        args.name, args.table, tier=args.tier, seed=args.seed, learner=args.learner
+    )
+    print(f"wrote {dataset_id} (content hash as {args.table} records)")
+    return 0
+
+
 def _cmd_data_info(args: argparse.Namespace) -> int:
     from hdbench.data.minari_io import dataset_info
 
@@ -62,7 +75,7 @@ def _cmd_data_refs(args: argparse.Namespace) -> int:
 
 
 def add_data_commands(sub: argparse._SubParsersAction) -> None:
-    """`data generate | info | refs`."""
+    """`data generate | rebuild | info | refs`."""
     data = sub.add_parser(
         "data",
         help="generate and inspect Minari datasets",
@@ -82,6 +95,26 @@ def add_data_commands(sub: argparse._SubParsersAction) -> None:
         "(locomotion: crossq, D4RL's levels; default: the family's own, SAC)",
     )
     gen.set_defaults(func=_cmd_data_generate)
+    reb = data_sub.add_parser(
+        "rebuild",
+        help="remake a committed locomotion medium / medium-replay level from the start of its "
+        "learner run",
+        description="Remake a locomotion medium or medium-replay dataset that the committed "
+        "dataset table records, training the learner only up to the medium snapshot the table "
+        "names as picked (minutes instead of the whole run's hours), and publish it only if its "
+        "content hash is the table's.",
+    )
+    reb.add_argument("name", help="e.g. walker2d-medium-replay")
+    reb.add_argument(
+        "--table",
+        type=Path,
+        default=Path("results/datasets/locomotion-cpu-s0.csv"),
+        help="the committed dataset table holding the level's row (default: %(default)s)",
+    )
+    reb.add_argument("--tier", default="cpu")
+    reb.add_argument("--seed", type=int, default=0)
+    reb.add_argument("--learner", default="crossq", help="the learner whose run made the data")
+    reb.set_defaults(func=_cmd_data_rebuild)
     info = data_sub.add_parser("info", help="print a dataset's size, reference scores, provenance")
     info.add_argument("dataset_id")
     info.set_defaults(func=_cmd_data_info)
