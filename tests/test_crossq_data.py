@@ -203,6 +203,12 @@ def test_a_medium_level_rebuilt_from_the_cut_run_is_the_committed_one(
     with pytest.raises(ConfigError, match="no row for 'hdbench/walker2d-medium-smoke-crossq"):
         rebuild.rebuild_dataset("walker2d-medium", table, tier="smoke")
 
+    # A run asking for a rebuilt level takes the copy as its own: nothing trains again.
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "rebuilt"))
+    monkeypatch.setattr(sac, "train_sac", lambda *a, **k: pytest.fail("trained again"))
+    for level in rebuild.REBUILDABLE:
+        datasets.generate_dataset(f"hopper-{level}", tier="smoke", progress=False, learner="crossq")
+
 
 def test_a_table_row_without_a_starred_pick_cannot_be_rebuilt(tmp_path) -> None:
     row = {"dataset_id": "hdbench/hopper-medium-cpu-s0-v0", "medium_candidates": ""}

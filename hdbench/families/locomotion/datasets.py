@@ -136,6 +136,23 @@ def _provenance(
     return {**common, "learner": learner, "learner_steps": sac.default_steps(env, tier, learner)}
 
 
+def dataset_spec(
+    name: str, tier: str, seed: int, steps: int | None, learner: str
+) -> tuple[str, int, dict[str, Any]]:
+    """(Minari id, transition count, provenance) of the dataset `generate_dataset` makes for
+    these arguments: a copy is reused only where its stored provenance equals this one."""
+    _, level = _check(name, tier)
+    if learner not in sac.LEARNERS:
+        raise ConfigError(f"unknown learner {learner!r}; expected one of {', '.join(sac.LEARNERS)}")
+    default = tier_steps(name, tier, learner)
+    n = default if steps is None else int(steps)
+    if n < (2 if level == "medium-expert" else 1):
+        raise ConfigError(f"steps must be at least {2 if level == 'medium-expert' else 1}, got {n}")
+    requested = None if level == "medium-replay" and n == default else n
+    dataset_id = dataset_id_for(name, tier, seed, n, learner)
+    return dataset_id, n, _provenance(name, tier, seed, requested, learner)
+
+
 def generate_dataset(
     name: str,
     tier: str = "cpu",
@@ -151,15 +168,7 @@ def generate_dataset(
     existing dataset with matching provenance is returned as is; one with other settings raises
     HdbenchError."""
     env, level = _check(name, tier)
-    if learner not in sac.LEARNERS:
-        raise ConfigError(f"unknown learner {learner!r}; expected one of {', '.join(sac.LEARNERS)}")
-    default = tier_steps(name, tier, learner)
-    n = default if steps is None else int(steps)
-    if n < (2 if level == "medium-expert" else 1):
-        raise ConfigError(f"steps must be at least {2 if level == 'medium-expert' else 1}, got {n}")
-    requested = None if level == "medium-replay" and n == default else n
-    dataset_id = dataset_id_for(name, tier, seed, n, learner)
-    want = _provenance(name, tier, seed, requested, learner)
+    dataset_id, n, want = dataset_spec(name, tier, seed, steps, learner)
 
     def build() -> Built:
         run = sac.train_sac(env, tier, seed, progress=progress, learner=learner)

@@ -101,12 +101,10 @@ def rebuild_dataset(
             f"{name}: only the {' and '.join(REBUILDABLE)} levels can be rebuilt from the start "
             f"of their learner run; {level} needs the whole run (`hdbench data generate {name}`)"
         )
-    if learner not in sac.LEARNERS:
-        raise ConfigError(f"unknown learner {learner!r}; expected one of {', '.join(sac.LEARNERS)}")
-    dataset_id = datasets.dataset_id_for(name, tier, seed, learner=learner)
+    # The id and provenance `generate_dataset` would give, so a run finds this copy its own.
+    dataset_id, n, want = datasets.dataset_spec(name, tier, seed, None, learner)
     row = committed_row(table, dataset_id)
     pick = committed_pick(row, table)
-    want = datasets._provenance(name, tier, seed, None, learner)
 
     def build() -> Built:
         cut = sac.train_sac(
@@ -118,7 +116,6 @@ def rebuild_dataset(
         if progress:
             say(f"{dataset_id}: collecting {level} data from {cut.path.name}")
         t0 = time.perf_counter()
-        n = datasets.tier_steps(name, tier, learner)
         trajs, snapshot, policy_return = datasets._collect_level(
             run, level, n, seed, pick["picked"]
         )
