@@ -210,6 +210,23 @@ def test_a_medium_level_rebuilt_from_the_cut_run_is_the_committed_one(
         datasets.generate_dataset(f"hopper-{level}", tier="smoke", progress=False, learner="crossq")
 
 
+def test_generating_a_medium_level_without_its_run_names_the_rebuild(
+    monkeypatch, tmp_path, capsys
+) -> None:
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    monkeypatch.setattr(sac, "runs_dir", lambda: tmp_path / "sac")
+
+    def stop(*args, **kwargs):
+        raise HdbenchError("stopped before training")
+
+    monkeypatch.setattr(sac, "train_sac", stop)
+    for level, hinted in (("medium-replay", True), ("expert", False)):
+        with pytest.raises(HdbenchError, match="stopped before training"):
+            datasets.generate_dataset(f"hopper-{level}", tier="smoke", learner="crossq")
+        err = capsys.readouterr().err
+        assert (f"hdbench data rebuild hopper-{level}" in err) is hinted, err
+
+
 def test_a_table_row_without_a_starred_pick_cannot_be_rebuilt(tmp_path) -> None:
     row = {"dataset_id": "hdbench/hopper-medium-cpu-s0-v0", "medium_candidates": ""}
     with pytest.raises(ConfigError, match="names no picked snapshot"):

@@ -60,6 +60,8 @@ from hdbench.families.locomotion.envs import (
 )
 
 GENERATOR_VERSION = "0"
+# The levels `hdbench data rebuild` can remake from the start of their learner run (rebuild.py).
+REBUILT_LEVELS = ("medium", "medium-replay")
 # Transitions per level and tier (medium-expert holds twice this; medium-replay what the replay
 # buffer held up to the medium snapshot).
 TIER_STEPS = {"paper": 1_000_000, "cpu": 100_000, "smoke": 2_000}
@@ -171,6 +173,13 @@ def generate_dataset(
     dataset_id, n, want = dataset_spec(name, tier, seed, steps, learner)
 
     def build() -> Built:
+        whole = sac.runs_dir() / sac.run_name(env, tier, seed, learner=learner) / "done.json"
+        if progress and learner != "sac" and level in REBUILT_LEVELS and not whole.exists():
+            say(
+                f"{dataset_id}: training the whole {learner} run first; where the committed "
+                f"dataset table has this level, `hdbench data rebuild {name}` needs only the "
+                "run's start (docs/data.md)"
+            )
         run = sac.train_sac(env, tier, seed, progress=progress, learner=learner)
         if progress:
             say(f"{dataset_id}: collecting {level} data")

@@ -28,7 +28,7 @@ from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.locomotion import datasets, sac
 from hdbench.families.locomotion.envs import D4RL_REFS, split_name
 
-REBUILDABLE = ("medium", "medium-replay")
+REBUILDABLE = datasets.REBUILT_LEVELS
 # One candidate of the table's medium_candidates cell: `<steps> <curve>/<data>[*]`.
 _CANDIDATE = re.compile(r"^(\d+) (-?\d+)/(-?\d+)(\*?)$")
 
