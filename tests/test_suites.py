@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 
 from hdbench import families
 from hdbench.errors import ConfigError
@@ -274,4 +275,31 @@ def test_a_subset_average_with_typed_paper_values_is_refused(tmp_path):
         SUBSET_AVERAGE.replace("  maze2d-large: {", "  two-run: {HD: 1.0}\n  maze2d-large: {")
     )
     with pytest.raises(ConfigError, match="two-run.*paper_mean_of_envs"):
+        load_suite(path)
+
+
+def test_a_baseline_limited_to_some_envs_has_cells_on_those_only(tmp_path):
+    raw = {
+        "name": "envs_probe",
+        "tier": "smoke",
+        "envs": ["maze2d-umaze", "maze2d-medium"],
+        "baselines": [
+            {"label": "HD", "planner": "hd"},
+            {"label": "HD g2", "planner": "hd", "overrides": {"horizon": 60}},
+        ],
+    }
+    path = tmp_path / "envs_probe.yaml"
+    raw["baselines"][1]["envs"] = ["maze2d-umaze"]
+    path.write_text(yaml.safe_dump(raw))
+    cells = expand(load_suite(path))
+    assert sorted((c.label, c.env) for c in cells) == [
+        ("HD", "maze2d-medium"),
+        ("HD", "maze2d-umaze"),
+        ("HD g2", "maze2d-umaze"),
+    ]
+    raw["baselines"][1]["envs"] = ["maze2d-large"]
+    path.write_text(yaml.safe_dump(raw))
+    with pytest.raises(
+        ConfigError, match=r"baselines\[HD g2\]\.envs: 'maze2d-large' is not one of"
+    ):
         load_suite(path)

@@ -208,6 +208,8 @@ def expand(loaded: LoadedSuite) -> list[Cell]:
             eval_seed=suite.eval_seed,
         )
         for baseline in suite.baselines:
+            if baseline.envs is not None and env not in baseline.envs:
+                continue
             for seed in suite.seeds:
                 config = resolve_config(loaded, baseline, env, seed)
                 cells.append(

@@ -101,13 +101,16 @@ class Baseline(Strict):
 
     An override value may be a mapping from env or env group to a value, for hyperparameters
     that differ per group (e.g. `horizon: {<group>: 126, <other group>: 252}`). `eval`
-    overrides the suite's evaluation protocol for this baseline.
+    overrides the suite's evaluation protocol for this baseline. `envs` (default: all of the
+    suite's) limits the baseline to some of the suite's envs: a diagnostic column that has no
+    cell of its own on the others.
     """
 
     label: str
     planner: str
     overrides: dict[str, Any] = Field(default_factory=dict)
     eval: EvalOverride | None = None
+    envs: list[str] | None = None
 
     @field_validator("label")
     @classmethod
@@ -344,6 +347,18 @@ class Suite(Strict):
         if fractions is not None and not all(0 < f <= 1 for f in fractions):
             raise ValueError("eval_checkpoints are fractions of train_steps in (0, 1]")
         return fractions
+
+    @model_validator(mode="after")
+    def _baseline_envs(self) -> Suite:
+        """A baseline's `envs` name envs of the suite."""
+        for baseline in self.baselines:
+            for env in baseline.envs or []:
+                if env not in self.envs:
+                    raise ValueError(
+                        f"baselines[{baseline.label}].envs: {short(env)} is not one of the "
+                        f"suite's envs; allowed: {', '.join(self.envs)}{suggest(env, self.envs)}"
+                    )
+        return self
 
     @model_validator(mode="after")
     def _baselines_fit(self) -> Suite:
