@@ -205,12 +205,13 @@ def test_reporting_suites_hold_exactly_the_committed_choices(suite):
 
 def test_the_guide_effect_suites_chosen_cells_are_table2s():
     """gym_guide_effect's `<planner> (chosen)` baselines hold table2_gym's guide scales on its
-    envs, so its chosen cells are Table 2's own (the same keys) and the test reads them."""
+    envs (those a baseline's `envs` limits it to), so its chosen cells are Table 2's own (the same
+    keys) and the test reads them."""
     effect, table2 = load_suite("gym_guide_effect").suite, load_suite("table2_gym").suite
     reported = {b.label: b for b in table2.baselines}
     chosen = [b for b in effect.baselines if b.label.endswith(" (chosen)")]
     assert chosen
     for b in chosen:
         theirs = reported[b.label.removesuffix(" (chosen)")].overrides.get("guide_scale") or {}
-        want = {env: theirs.get(env) for env in effect.envs}
+        want = {env: theirs.get(env) for env in b.envs or effect.envs}
         assert b.overrides["guide_scale"] == want, b.label

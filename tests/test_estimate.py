@@ -1,18 +1,16 @@
 """`hdbench estimate`: the pure cost table (shared models once, finished cells 0), tiers, the
-paper's GPU rates, and the estimate against the compute committed cells recorded."""
+paper's GPU rates. How far the timed estimate is from what committed cells recorded is a
+timing, so bench/estimate_vs_records.py prints it instead of a test asserting it."""
 
 from __future__ import annotations
 
 import argparse
 import functools
-import json
-import os
 from pathlib import Path
 
 import pytest
 
 from hdbench.estimate import CellWork, ModelUse, Timings, cost_table, estimate, main, totals
-from hdbench.paths import project_root
 from hdbench.suites import load_suite
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -137,35 +135,6 @@ def test_a_finished_suite_costs_nothing_and_says_so(capsys) -> None:
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "| finished |" in out and "Total: 0 updates" in out
-
-
-def _recorded_seconds(suite: str, cells) -> float:
-    """Training plus evaluation seconds the committed records of `cells` hold."""
-    root = project_root() / "results" / suite / "cells"
-    total = 0.0
-    for cell in cells:
-        record = json.loads(Path(root / f"{cell.key}.json").read_text())
-        total += record["train_seconds"] + record["eval_seconds"]
-    return total
-
-
-@pytest.mark.slow
-def test_the_estimate_is_within_2x_of_the_recorded_compute(capsys) -> None:
-    # SD and HD on U-Maze, seed 1: trained from scratch (SD the shared high level, 1,462 s;
-    # HD its low level, 915 s) with one torch thread; the records hold both.
-    import torch
-
-    torch.set_num_threads(1)
-    loaded = load_suite("table1_maze2d")
-    picked = dict(only=["SD", "HD"], seeds=[1], envs=["maze2d-umaze"])
-    rows, _ = estimate(loaded, ignore_finished=True, updates=20, **picked)
-    recorded_h = _recorded_seconds(loaded.name, [r.cell for r in rows]) / 3600
-    estimated_h = totals(rows)["hours"]
-    # The timing measures the machine as it is now: with more runnable jobs than cores each
-    # gets its share of them, so the 2x bound widens by that factor (1 on an idle machine).
-    busy = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
-    bound = 2 * busy
-    assert recorded_h / bound < estimated_h < bound * recorded_h, (estimated_h, recorded_h, busy)
 
 
 def test_run_at_a_terminal_asks_past_the_threshold(monkeypatch, capsys) -> None:
