@@ -303,3 +303,7 @@ def test_a_baseline_limited_to_some_envs_has_cells_on_those_only(tmp_path):
         ConfigError, match=r"baselines\[HD g2\]\.envs: 'maze2d-large' is not one of"
     ):
         load_suite(path)
+    raw["baselines"][1]["envs"] = []
+    path.write_text(yaml.safe_dump(raw))
+    with pytest.raises(ConfigError, match=r"envs: List should have at least 1 item"):
+        load_suite(path)

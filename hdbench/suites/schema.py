@@ -110,7 +110,7 @@ class Baseline(Strict):
     planner: str
     overrides: dict[str, Any] = Field(default_factory=dict)
     eval: EvalOverride | None = None
-    envs: list[str] | None = None
+    envs: list[str] | None = Field(default=None, min_length=1)
 
     @field_validator("label")
     @classmethod
