@@ -12,22 +12,28 @@ name: gym_guide_effect
 description: "Gym guide scale: the cpu tier's against the one chosen on validation episodes, on Table 2's episodes (diagnostic)"
 tier: cpu
 dataset_learner: crossq
-envs: [hopper-medium, hopper-medium-replay]
+envs: [hopper-medium, hopper-medium-replay, walker2d-medium-replay]
 seeds: [0]
 episodes: 20
 eval_checkpoints: [1.0]
 baselines:
   # The `(chosen)` ones hold table2_gym's scales on these envs (gym_guide_select's choices; a
   # test checks it), so their cells are Table 2's own.
-  - {label: Diffuser g0.1 (tier), planner: diffuser, overrides: {guide_scale: 0.1}}
-  - {label: Diffuser (chosen), planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}}
+  - {label: Diffuser g0.1 (tier), planner: diffuser, overrides: {guide_scale: 0.1}, envs: [hopper-medium, hopper-medium-replay]}
+  - {label: Diffuser (chosen), planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}, envs: [hopper-medium, hopper-medium-replay]}
   - {label: HD-DA g0.1 (tier), planner: hd_da, overrides: {guide_scale: 0.1}, envs: [hopper-medium-replay]}
   - {label: HD-DA (chosen), planner: hd_da, overrides: {guide_scale: {hopper-medium-replay: 0.0001}}, envs: [hopper-medium-replay]}
+  - {label: SD-DA g0.1 (tier), planner: sd_da, overrides: {guide_scale: 0.1}, envs: [walker2d-medium-replay]}
+  - {label: SD-DA (chosen), planner: sd_da, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}, envs: [walker2d-medium-replay]}
+  - {label: HD g0.1 (tier), planner: hd, overrides: {guide_scale: 0.1}, envs: [walker2d-medium-replay]}
+  - {label: HD (chosen), planner: hd, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}, envs: [walker2d-medium-replay]}
 claims:
   # Reproduced = the chosen scale scores higher than the tier's on the same episodes.
   - {better: Diffuser (chosen), worse: Diffuser g0.1 (tier)}
   - {better: HD-DA (chosen), worse: HD-DA g0.1 (tier)}
+  - {better: SD-DA (chosen), worse: SD-DA g0.1 (tier)}
+  - {better: HD (chosen), worse: HD g0.1 (tier)}
 min_episodes: 20
 notes:
   - "Caveat: the cells are on hdbench's CrossQ datasets (results/datasets/locomotion-cpu-s0.csv, each level beside D4RL's own score), not on D4RL's data; one training seed at the cpu tier's 8k updates. A diagnostic of why Table 2's dense planners sit at or under their data here, not a paper result: it can show what the tier's guide scale costs these models, not what it costs the paper's."
-  - "Run (hand-written, 2026-12-24/25): nothing trains or evaluates here; `hdbench run gym_guide_effect --reuse-only` copies both sides by key. The tier's cells are the ones table2_gym evaluated at 0.1 before gym_guide_select had chosen; the chosen ones are table2_gym's re-evaluations of the same models on the same 20 env seeds (its run note gives both costs). hopper-medium-replay: Diffuser 5.9 at 0.1 against 25.1 at 0.01, every episode falling either way but at 157-302 steps instead of 12-174; HD-DA 10.6 at 0.1 against 13.5 at 0.0001. So on this dataset the tier's guide scale, not the dense model alone, holds Diffuser under its data's 14.1: at the scale chosen on validation episodes it is above it. HD-DA's three smaller scales were within their noise of one another on validation episodes (14.5-19.5, s.e. 4-8; 0.1 read 11.1), and the chosen one moves it less (the interval under Claims). hopper-medium (2026-12-24/25): Diffuser 30.4 at 0.1 against 46.5 at 0.0001 on the same 20 env seeds (every episode falls either way, at 153-475 steps against 289-853), now above its data's 35.2; the 0.0001 cell is table2_gym's re-evaluation on a model trained again on a new machine from the same config and data (gym_guide_select's notes), the 0.1 cell the first machine's. HD-DA has no pair there (its choice is the tier's own 0.1, so the two columns would be one cell; `envs:` limits its two columns to hopper-medium-replay). Not here yet: every other dataset and planner until gym_guide_select has run there."
+  - "Run (hand-written, 2026-12-24/25): nothing trains or evaluates here; `hdbench run gym_guide_effect --reuse-only` copies both sides by key. The tier's cells are the ones table2_gym evaluated at 0.1 before gym_guide_select had chosen; the chosen ones are table2_gym's re-evaluations of the same models on the same 20 env seeds (its run note gives both costs). hopper-medium-replay: Diffuser 5.9 at 0.1 against 25.1 at 0.01, every episode falling either way but at 157-302 steps instead of 12-174; HD-DA 10.6 at 0.1 against 13.5 at 0.0001. So on this dataset the tier's guide scale, not the dense model alone, holds Diffuser under its data's 14.1: at the scale chosen on validation episodes it is above it. HD-DA's three smaller scales were within their noise of one another on validation episodes (14.5-19.5, s.e. 4-8; 0.1 read 11.1), and the chosen one moves it less (the interval under Claims). hopper-medium (2026-12-24/25): Diffuser 30.4 at 0.1 against 46.5 at 0.0001 on the same 20 env seeds (every episode falls either way, at 153-475 steps against 289-853), now above its data's 35.2; the 0.0001 cell is table2_gym's re-evaluation on a model trained again on a new machine from the same config and data (gym_guide_select's notes), the 0.1 cell the first machine's. HD-DA has no pair there (its choice is the tier's own 0.1, so the two columns would be one cell; `envs:` limits its two columns to hopper-medium-replay). walker2d-medium-replay (2026-12-25): SD-DA 6.0 at 0.1 against 16.7 at 0.001, HD 3.1 at 0.1 against 17.8 at 0.001, on the same models (trained that day) and 20 env seeds; Diffuser and HD-DA have no pair there yet (their candidates have not run; `envs:` limits their columns to the hopper datasets). Not here yet: every other dataset and planner until gym_guide_select has run there."
