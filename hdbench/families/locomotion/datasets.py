@@ -187,33 +187,49 @@ def generate_dataset(
         t0 = time.perf_counter()
         trajs, snapshot, policy_return = _collect_level(run, level, n, seed, medium)
         collect_s = time.perf_counter() - t0
-        total = sum(len(t) for t in trajs)
         return Built(
             write=lambda: _write(dataset_id, env, level, trajs, run),
             block={
-                "steps": total,
-                "episodes": len(trajs),
-                "terminated_episodes": sum(t.terminated for t in trajs),
-                "sac_run": run.path.name,
-                "sac_resumed_at": run.resumed_at,
-                # Resumes that reset the env (old checkpoints): data unlike an unbroken run's.
-                "sac_resets_at": run.resets_at,
-                "sac_snapshot_step": snapshot,
-                "policy_return": policy_return,
-                "dataset_return": float(np.mean([t.ret for t in trajs])),
-                "own_random_return": run.random_return,
-                "own_final_return": run.final_return,
-                "d4rl_ref_min": D4RL_REFS[env][0],
-                "d4rl_ref_max": D4RL_REFS[env][1],
-                "collect_seconds": round(collect_s, 2),
-                "steps_per_second": round(total / max(collect_s, 1e-9)),
-                "content_sha256": content_hash(trajs),
+                **level_block(run, trajs, snapshot, policy_return, collect_s, content_hash(trajs)),
                 # CrossQ's medium levels: the candidates probed and the one picked.
                 **({"medium_pick": pick} if pick else {}),
             },
         )
 
     return generate_once(dataset_id, want, build)
+
+
+def level_block(
+    run: sac.SacRun,
+    trajs: list[Trajectory],
+    snapshot: Any,
+    policy_return: Any,
+    collect_s: float,
+    digest: str,
+) -> dict[str, Any]:
+    """The provenance a level stores of its data and the learner `run` that made it (its own
+    references, the snapshot(s) and their returns, the collection's speed, `digest`: the
+    content's sha256)."""
+    total = sum(len(t) for t in trajs)
+    return {
+        "steps": total,
+        "episodes": len(trajs),
+        "terminated_episodes": sum(t.terminated for t in trajs),
+        "sac_run": run.path.name,
+        "sac_resumed_at": run.resumed_at,
+        # Resumes that reset the env (old checkpoints): data unlike an unbroken run's.
+        "sac_resets_at": run.resets_at,
+        "sac_snapshot_step": snapshot,
+        "policy_return": policy_return,
+        "dataset_return": float(np.mean([t.ret for t in trajs])),
+        "own_random_return": run.random_return,
+        "own_final_return": run.final_return,
+        "d4rl_ref_min": D4RL_REFS[run.env][0],
+        "d4rl_ref_max": D4RL_REFS[run.env][1],
+        "collect_seconds": round(collect_s, 2),
+        "steps_per_second": round(total / max(collect_s, 1e-9)),
+        "content_sha256": digest,
+    }
 
 
 def medium_target(env: str) -> float:

@@ -20,13 +20,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from hdbench.data.publish import Built, generate_once, say
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.locomotion import datasets, sac
-from hdbench.families.locomotion.envs import D4RL_REFS, split_name
+from hdbench.families.locomotion.envs import split_name
 
 REBUILDABLE = datasets.REBUILT_LEVELS
 # One candidate of the table's medium_candidates cell: `<steps> <curve>/<data>[*]`.
@@ -128,26 +127,11 @@ def rebuild_dataset(
                 f"committed one here; nothing was written. Generate it in full: `hdbench data "
                 f"generate {name} --tier {tier} --seed {seed} --learner {learner}`"
             )
-        total = sum(len(t) for t in trajs)
         return Built(
             write=lambda: datasets._write(dataset_id, env, level, trajs, run),
             block={
-                "steps": total,
-                "episodes": len(trajs),
-                "terminated_episodes": sum(t.terminated for t in trajs),
-                "sac_run": cut.path.name,
-                "sac_resumed_at": cut.resumed_at,
-                "sac_resets_at": cut.resets_at,
-                "sac_snapshot_step": snapshot,
-                "policy_return": policy_return,
-                "dataset_return": float(np.mean([t.ret for t in trajs])),
-                "own_random_return": cut.random_return,
-                "own_final_return": run.final_return,
-                "d4rl_ref_min": D4RL_REFS[env][0],
-                "d4rl_ref_max": D4RL_REFS[env][1],
-                "collect_seconds": round(collect_s, 2),
-                "steps_per_second": round(total / max(collect_s, 1e-9)),
-                "content_sha256": digest,
+                # `run` is the cut run with the full run's final return: the block names the cut.
+                **datasets.level_block(run, trajs, snapshot, policy_return, collect_s, digest),
                 "medium_pick": pick,
                 # What differs from a dataset generated in full: the run it came from was cut.
                 "rebuilt": {"table": str(table), "cut_run_steps": cut.steps},
