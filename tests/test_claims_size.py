@@ -143,3 +143,22 @@ def test_demo_flags_the_sides_the_report_flags(hd, diffuser, flagged):
         assert line.endswith(f"; {row['level']}: under 50% of it")
     else:
         assert "far below" not in line and line.endswith("(paper: +14.5)")
+
+
+def test_a_claim_skips_rows_a_sides_envs_leave_out_and_keeps_missing_ones(tmp_path):
+    """HD limited to maze2d-umaze by `envs:` has no claim on multi2d-umaze (it can never have
+    cells there); unlimited, the same row with no HD episodes reads `missing`."""
+    text = (FIXTURES / "fake_suite.yaml").read_text()
+    limited = text.replace(
+        "{label: HD, planner: hd,", "{label: HD, planner: hd, envs: [maze2d-umaze],"
+    )
+    assert limited != text
+    (tmp_path / "fake.yaml").write_text(limited)
+    final = _final(120.0, 100.0)
+    table = claims_mod.claims_table(load_suite(tmp_path / "fake.yaml"), final)
+    assert list(table["row"]) == ["maze2d-umaze"]
+    assert _row(table, "maze2d-umaze")["verdict"] == "reproduced"
+
+    no_hd_there = final[~((final["label"] == "HD") & (final["env"] == "multi2d-umaze"))]
+    table = claims_mod.claims_table(load_suite(FIXTURES / "fake_suite.yaml"), no_hd_there)
+    assert _row(table, "multi2d-umaze")["verdict"] == "missing"

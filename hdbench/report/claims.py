@@ -33,7 +33,7 @@ import pandas as pd
 from scipy import stats
 
 from hdbench.report.tables import score_table
-from hdbench.suites import LoadedSuite
+from hdbench.suites import LoadedSuite, Suite
 
 CONFIDENCE = 0.95
 N_RESAMPLES = 9999
@@ -251,6 +251,14 @@ def too_few(episodes: int, minimum: int) -> str:
     return f"too few episodes (n = {episodes} < {minimum})" if episodes < minimum else ""
 
 
+def covers(suite: Suite, labels: Iterable[str], envs: Iterable[str]) -> bool:
+    """Whether every baseline of `labels` is run on every env of `envs`: a baseline whose `envs:`
+    leaves one out never has a cell there, so a claim on that row is not waiting for results,
+    it does not exist (labels that are no baseline, e.g. references, count as covering)."""
+    limits = {b.label: b.envs for b in suite.baselines}
+    return all(limits.get(label) is None or set(envs) <= set(limits[label]) for label in labels)
+
+
 def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
     """One row per (table row, claim): ours and the paper's difference, CI, verdict, and
     `level` (`level_flag` of its two sides; '' where neither is far below the paper)."""
@@ -260,6 +268,8 @@ def claims_table(loaded: LoadedSuite, final: pd.DataFrame) -> pd.DataFrame:
     for row in suite.table_rows():
         for claim in suite.claims:
             if claim.rows is not None and row.id not in claim.rows:
+                continue
+            if not covers(suite, (claim.better, claim.worse), row.envs):
                 continue
             c = compare(
                 final,
