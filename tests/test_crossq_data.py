@@ -210,6 +210,52 @@ def test_a_medium_level_rebuilt_from_the_cut_run_is_the_committed_one(
         datasets.generate_dataset(f"hopper-{level}", tier="smoke", progress=False, learner="crossq")
 
 
+@pytest.mark.slow
+def test_generating_a_committed_medium_level_on_a_bare_machine_rebuilds_it(
+    tiny, monkeypatch, tmp_path, capsys
+) -> None:
+    """No whole run here: `generate_dataset` (what a suite's cell calls) cuts the run at the
+    committed table's pick; a table the cut run does not reproduce sends it to the whole run."""
+    full_pick = datasets.medium_pick
+    monkeypatch.setattr(
+        datasets, "cached_medium_pick", lambda run, seed: {**full_pick(run, seed), "picked": EVERY}
+    )
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "full"))
+    datasets.generate_dataset("hopper-medium", tier="smoke", progress=False, learner="crossq")
+    table = tmp_path / "table.csv"
+    full_rows = [r for r in datasets.level_rows("smoke", 0) if r["learner"] == "crossq"]
+    pd.DataFrame(full_rows).to_csv(table, index=False)
+
+    bare = tmp_path / "bare"
+    monkeypatch.setattr(sac, "runs_dir", lambda: bare)
+    monkeypatch.setattr(rebuild, "committed_table", lambda tier, seed: table)
+    real_train = sac.train_sac
+
+    def cut_only(*args, **kwargs):
+        if kwargs.get("steps") is None:
+            raise HdbenchError("trained the whole run")
+        return real_train(*args, **kwargs)
+
+    monkeypatch.setattr(sac, "train_sac", cut_only)
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "auto"))
+    dataset_id = datasets.generate_dataset(
+        "hopper-medium", tier="smoke", progress=False, learner="crossq"
+    )
+    assert read_local_metadata(dataset_id)["hdbench"]["rebuilt"]["cut_run_steps"] == EVERY
+    assert [r for r in datasets.level_rows("smoke", 0) if r["learner"] == "crossq"] == full_rows
+    assert sorted(p.name for p in bare.iterdir() if p.is_dir()) == [
+        f"crossq-hopper-smoke-n{EVERY}-s0"
+    ]
+
+    wrong = pd.read_csv(table, dtype=str, keep_default_na=False).assign(content_hash="0" * 16)
+    wrong.to_csv(table, index=False)
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "mismatch"))
+    with pytest.raises(HdbenchError, match="trained the whole run"):
+        datasets.generate_dataset("hopper-medium", tier="smoke", learner="crossq")
+    assert "did not reproduce the committed one here" in capsys.readouterr().err
+    assert read_local_metadata(dataset_id) is None
+
+
 def test_generating_a_medium_level_without_its_run_names_the_rebuild(
     monkeypatch, tmp_path, capsys
 ) -> None:

@@ -26,10 +26,30 @@ from hdbench.data.publish import Built, generate_once, say
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.locomotion import datasets, sac
 from hdbench.families.locomotion.envs import split_name
+from hdbench.paths import project_root
 
 REBUILDABLE = datasets.REBUILT_LEVELS
 # One candidate of the table's medium_candidates cell: `<steps> <curve>/<data>[*]`.
 _CANDIDATE = re.compile(r"^(\d+) (-?\d+)/(-?\d+)(\*?)$")
+
+
+class RebuildMismatch(HdbenchError):
+    """The cut run's level is not the committed one (another content hash): nothing written."""
+
+
+def committed_table(tier: str, seed: int) -> Path:
+    """The committed dataset table of `tier` and `seed` (`hdbench data refs --csv` writes it):
+    `<project>/results/datasets/locomotion-<tier>-s<seed>.csv`."""
+    return project_root() / "results" / "datasets" / f"locomotion-{tier}-s{seed}.csv"
+
+
+def rebuildable(table: Path, dataset_id: str) -> bool:
+    """Whether `table` has a row for `dataset_id` with a picked medium snapshot to cut at."""
+    try:
+        committed_pick(committed_row(table, dataset_id), table)
+    except ConfigError:
+        return False
+    return True
 
 
 def committed_row(table: Path, dataset_id: str) -> dict[str, str]:
@@ -121,7 +141,7 @@ def rebuild_dataset(
         collect_s = time.perf_counter() - t0
         digest = datasets.content_hash(trajs)
         if digest[:16] != row["content_hash"]:
-            raise HdbenchError(
+            raise RebuildMismatch(
                 f"{dataset_id}: rebuilt from {cut.path.name}, its content hash is {digest[:16]}, "
                 f"not {row['content_hash']} as {table} records: the cut run did not reproduce the "
                 f"committed one here; nothing was written. Generate it in full: `hdbench data "
