@@ -267,3 +267,82 @@ def _cells_of(loaded) -> list[CellWork]:
         for c in expand(loaded)
         if c.kind == "planner"
     ]
+
+
+def test_missing_locomotion_data_costs_its_learner_steps_once_per_run(monkeypatch, tmp_path):
+    """A committed medium level costs the cut run up to its pick (less what a partial run here
+    has trained, at that run's own rate); expert the whole run; data here or a finished run
+    cost nothing; medium and medium-replay share one cut run, counted once."""
+    from types import SimpleNamespace
+
+    import pandas as pd
+
+    from hdbench.estimate.data import data_costs, data_hours
+    from hdbench.families.base import DatasetSpec
+    from hdbench.families.locomotion import data_cost, datasets, rebuild, sac
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    monkeypatch.setattr(sac, "runs_dir", lambda: tmp_path / "sac")
+    table = tmp_path / "table.csv"
+    ids = {
+        lvl: datasets.dataset_id_for(f"hopper-{lvl}", "cpu", learner="crossq")
+        for lvl in ("medium", "medium-replay")
+    }
+    pd.DataFrame(
+        [
+            {
+                "dataset_id": i,
+                "content_hash": "0" * 16,
+                "sac_final_return": "3000",
+                "medium_candidates": "35000 1110/1059; 40000 918/1139*",
+            }
+            for i in ids.values()
+        ]
+    ).to_csv(table, index=False)
+    monkeypatch.setattr(rebuild, "committed_table", lambda tier, seed: table)
+
+    def spec(level):
+        return DatasetSpec(name=f"hopper-{level}", tier="cpu", learner="crossq")
+
+    medium = data_cost.data_cost(spec("medium"))
+    assert (medium.run, medium.steps) == ("crossq-hopper-cpu-n40000-s0", 40_000)
+    assert medium.rate == data_cost.SECONDS_PER_STEP["crossq"]
+    expert = data_cost.data_cost(spec("expert"))
+    assert (expert.run, expert.steps) == (
+        "crossq-hopper-cpu-s0",
+        sac.default_steps("hopper", "cpu", "crossq"),
+    )
+    assert data_cost.data_cost(spec("random")) is None
+    assert (
+        data_cost.data_cost(
+            DatasetSpec(name="hopper-medium", tier="cpu", minari_id="mujoco/hopper/medium-v0")
+        )
+        is None
+    )
+
+    # Part of the cut run is here: the rest, at its own rate.
+    cut = tmp_path / "sac" / "crossq-hopper-cpu-n40000-s0"
+    cut.mkdir(parents=True)
+    sac._write_curve(cut, [sac.CurveRow(10_000, 300.0, 1.0, 200.0)])
+    medium = data_cost.data_cost(spec("medium"))
+    assert (medium.steps, medium.rate) == (30_000, 0.02)
+
+    cells = [
+        SimpleNamespace(key=f"k{i}", family="locomotion", dataset=spec(level))
+        for i, level in enumerate(["medium", "medium-replay", "medium", "expert"])
+    ]
+    costs = data_costs(cells, done={"k3"})
+    assert [(c.run, made) for c, made in costs] == [(medium.run, list(ids.values()))]
+    assert data_hours(costs) == pytest.approx(30_000 * 0.02 / 3600)
+
+    # The dataset here: nothing to make.
+    here = ids["medium"]
+    monkeypatch.setattr(data_cost, "read_local_metadata", lambda i: {} if i == here else None)
+    assert data_cost.data_cost(spec("medium")) is None
+    assert data_cost.data_cost(spec("medium-replay")) is not None
+
+    # A finished whole run: the level is only collected (minutes), not counted.
+    whole = tmp_path / "sac" / "crossq-hopper-cpu-s0"
+    whole.mkdir()
+    (whole / "done.json").write_text("{}")
+    assert data_cost.data_cost(spec("expert")) is None

@@ -31,7 +31,7 @@ def tiny(tmp_path_factory):
         mp.setitem(sac.CHECKPOINT_EVERY, "smoke", EVERY)
         train_killed_at(mp, KILL_AT, lambda: sac.train_sac("hopper", "smoke", 0, progress=False))
         run_dir = root / "sac" / sac.run_name("hopper", "smoke", 0)
-        before = sac._read_curve(run_dir)
+        before = sac.read_curve(run_dir)
         ids = {
             lvl: datasets.generate_dataset(
                 f"hopper-{lvl}",

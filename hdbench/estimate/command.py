@@ -71,11 +71,35 @@ def refused(cell, device: str | None) -> str:
     return "refused: bf16 emulated on this CPU (run --slow-bf16: ~10x fp32)"
 
 
+def missing_data(
+    loaded,
+    *,
+    tier: str | None = None,
+    only: list[str] | None = None,
+    seeds: list[int] | None = None,
+    envs: list[str] | None = None,
+    results_dir: Path | None = None,
+    ignore_finished: bool = False,
+    **_ignored,
+) -> list:
+    """The learner runs the unfinished cells' missing data need (`data.data_costs`); keywords
+    as `estimate`'s (the timing ones ignored)."""
+    from hdbench.estimate.data import data_costs
+
+    loaded = with_tier(loaded, tier)
+    cells = _cells(loaded, only, seeds, envs)
+    done = set() if ignore_finished else finished_keys(loaded, cells, results_dir)
+    return data_costs(cells, done)
+
+
 def total_hours(loaded, **kwargs) -> float:
     """The hours `hdbench run` with the same filters would take on this machine (training and
-    evaluation of the unfinished cells, shared models once); keywords as `estimate`'s."""
+    evaluation of the unfinished cells, shared models once, and the learner runs their missing
+    data need); keywords as `estimate`'s."""
+    from hdbench.estimate.data import data_hours
+
     rows, _ = estimate(loaded, **kwargs)
-    return totals(rows)["hours"]
+    return totals(rows)["hours"] + data_hours(missing_data(loaded, **kwargs))
 
 
 def _h(x: float | None) -> str:
@@ -193,10 +217,24 @@ def main(args: argparse.Namespace) -> int:
             updates=args.updates,
             echo=lambda line: print(line, file=sys.stderr),
         )
+        costs = missing_data(
+            loaded,
+            tier=args.tier,
+            only=args.only,
+            seeds=args.seeds,
+            envs=args.envs,
+            results_dir=args.results_dir,
+            ignore_finished=args.ignore_finished,
+        )
     except HdbenchError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     print(render(loaded.name, args.tier or loaded.suite.tier, rows, device))
+    if costs:
+        from hdbench.estimate import data
+
+        print("\n".join(data.render(costs)))
+        print(f"Data total: {data.data_hours(costs):.2f} h here, before the cells above.")
     if device == "cpu" and hasattr(os, "getloadavg"):
         import torch
 

@@ -72,6 +72,24 @@ class DatasetSpec(_Frozen):
 
 
 @dataclass(frozen=True)
+class DataCost:
+    """What making a dataset that is not on this machine costs before a run can train on it:
+    the learner env steps still to train in `run` (several datasets share one run, counted
+    once), and their hours at `rate` seconds per step, which `rate_from` names."""
+
+    dataset_id: str
+    run: str
+    steps: int
+    rate: float
+    rate_from: str
+    how: str
+
+    @property
+    def hours(self) -> float:
+        return self.steps * self.rate / 3600.0
+
+
+@dataclass(frozen=True)
 class DatasetInfo:
     """A dataset ready for training: its id, a content hash, and the env's dimensions.
     `summary`: what a report should say about the data (size, behaviour policy, its return), as
@@ -223,6 +241,9 @@ class EnvFamily(Protocol):
     # Values a kept row of that table (a dataset not on this machine) gets for columns added
     # after it was written, from the row alone: (row) -> {column: value}; None: none.
     level_row_fill: Callable[[dict[str, str]], dict[str, Any]] | None
+    # `hdbench estimate`: (spec) -> the learner training a dataset not on this machine needs
+    # first, None where it is here or takes no learner (default None: not estimated).
+    data_cost: Callable[[DatasetSpec], DataCost | None] | None
     # Online learners other than the default that can make the generated data (default ()).
     learners: tuple[str, ...]
     # Retrace saved open-loop plans: (env, plans, seed, EvalSpec) -> (executed positions,

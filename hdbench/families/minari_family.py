@@ -13,6 +13,7 @@ from hdbench.data.minari_io import load_episodes
 from hdbench.errors import ConfigError
 from hdbench.families.base import (
     DEFAULT_SCALES,
+    DataCost,
     DatasetInfo,
     DatasetSpec,
     EnvSpec,
@@ -41,6 +42,7 @@ class MinariFamily:
     learners: tuple[str, ...] = ()
     level_rows: Callable[[str, int], list[dict[str, Any]]] | None = None
     level_row_fill: Callable[[dict[str, str]], dict[str, Any]] | None = None
+    data_cost: Callable[[DatasetSpec], DataCost | None] | None = None
     replay_plans: Callable[..., tuple[Any, list[dict[str, Any]]]] | None = None
     # How `load_episodes` reads this family's data (e.g. `stitched`, `observe`).
     episode_options: dict[str, Any] = {}

@@ -16,6 +16,7 @@ from typing import Any
 from hdbench.data.minari_io import require_local
 from hdbench.errors import ConfigError
 from hdbench.families.base import (
+    DataCost,
     DatasetInfo,
     DatasetSpec,
     EnvSpec,
@@ -216,6 +217,12 @@ class LocomotionFamily(MinariFamily):
     def level_rows(self, tier: str, seed: int) -> list[dict[str, Any]]:
         """`hdbench data refs --csv`: one row per generated dataset (see _datasets().level_rows)."""
         return _datasets().level_rows(tier, seed)
+
+    def data_cost(self, spec: DatasetSpec) -> DataCost | None:
+        """`hdbench estimate`: the learner steps a missing dataset needs (data_cost.py)."""
+        from hdbench.families.locomotion.data_cost import data_cost
+
+        return data_cost(spec)
 
     def level_row_fill(self, row: dict[str, str]) -> dict[str, Any]:
         """A kept row's learner and D4RL's data score (columns newer than some rows)."""

@@ -321,7 +321,7 @@ def load_run(path: Path) -> SacRun:
         tier=done["tier"],
         seed=done["seed"],
         steps=done["steps"],
-        curve=_read_curve(path),
+        curve=read_curve(path),
         final_return=done["final_return"],
         final_std=done["final_std"],
         random_return=done["random_return"],
@@ -356,7 +356,8 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
-def _read_curve(path: Path) -> list[CurveRow]:
+def read_curve(path: Path) -> list[CurveRow]:
+    """A run folder's curve so far, one row per checkpoint ([] before the first)."""
     if not (path / "curve.csv").exists():
         return []
     with open(path / "curve.csv", newline="") as f:
@@ -482,7 +483,7 @@ def _train(path: Path, config: dict[str, Any], progress: bool) -> None:
         }
         model = _new_model(config)
     # Rows past the checkpoint were written by a process killed before its state.json.
-    curve = [r for r in _read_curve(path) if r.steps <= state["steps"]]
+    curve = [r for r in read_curve(path) if r.steps <= state["steps"]]
     seeds = eval_seeds(config["seed"], config["eval_episodes"])
     every = config["checkpoint_every"]
     while model.num_timesteps < n_steps:
