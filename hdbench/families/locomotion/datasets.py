@@ -202,10 +202,10 @@ def generate_dataset(
             say(f"{dataset_id}: collecting {level} data")
         medium, pick = _medium(run, seed) if level.startswith("medium") else (None, None)
         t0 = time.perf_counter()
-        trajs, snapshot, policy_return = _collect_level(run, level, n, seed, medium)
+        trajs, snapshot, policy_return = collect_level(run, level, n, seed, medium)
         collect_s = time.perf_counter() - t0
         return Built(
-            write=lambda: _write(dataset_id, env, level, trajs, run),
+            write=lambda: write_level(dataset_id, env, level, trajs, run),
             block={
                 **level_block(run, trajs, snapshot, policy_return, collect_s, content_hash(trajs)),
                 # CrossQ's medium levels: the candidates probed and the one picked.
@@ -340,7 +340,7 @@ def cached_medium_pick(run: sac.SacRun, seed: int) -> dict[str, Any]:
     return pick
 
 
-def _collect_level(
+def collect_level(
     run: sac.SacRun, level: str, n: int, seed: int, medium: int | None
 ) -> tuple[list, Any, Any]:
     """(trajectories, learner snapshot step(s) used, their evaluation return(s)) of one level;
@@ -403,7 +403,8 @@ def content_hash(trajs: list[Trajectory]) -> str:
     return h.hexdigest()
 
 
-def _write(dataset_id: str, env: str, level: str, trajs: list[Trajectory], run) -> None:
+def write_level(dataset_id: str, env: str, level: str, trajs: list[Trajectory], run) -> None:
+    """Publish one level's trajectories as the local Minari dataset `dataset_id`."""
     made_by = "SAC (stable-baselines3)" if run.learner == "sac" else "CrossQ (sb3-contrib)"
     spec = dataclasses.replace(gym.spec(ENVS[env]), max_episode_steps=MAX_STEPS)
     episodes = [

@@ -135,9 +135,7 @@ def rebuild_dataset(
         if progress:
             say(f"{dataset_id}: collecting {level} data from {cut.path.name}")
         t0 = time.perf_counter()
-        trajs, snapshot, policy_return = datasets._collect_level(
-            run, level, n, seed, pick["picked"]
-        )
+        trajs, snapshot, policy_return = datasets.collect_level(run, level, n, seed, pick["picked"])
         collect_s = time.perf_counter() - t0
         digest = datasets.content_hash(trajs)
         if digest[:16] != row["content_hash"]:
@@ -148,7 +146,7 @@ def rebuild_dataset(
                 f"generate {name} --tier {tier} --seed {seed} --learner {learner}`"
             )
         return Built(
-            write=lambda: datasets._write(dataset_id, env, level, trajs, run),
+            write=lambda: datasets.write_level(dataset_id, env, level, trajs, run),
             block={
                 # `run` is the cut run with the full run's final return: the block names the cut.
                 **datasets.level_block(run, trajs, snapshot, policy_return, collect_s, digest),
