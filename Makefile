@@ -78,7 +78,8 @@ reproduce-table6_wallclock: $(STAMP)
 # which lists every dataset whose content differs from its committed row: a suite's cells stored
 # on the old content refuse the new one (a run says so before it trains).
 # The committed CrossQ medium / medium-replay levels alone, in minutes rather than hours:
-# `hdbench data rebuild <robot>-medium-replay` (docs/data.md).
+# `hdbench data rebuild <robot>-medium-replay` (docs/data.md); `data generate` and a suite's
+# cells do the same by themselves where the robot's whole run is not on the machine.
 ROBOTS := hopper walker2d halfcheetah
 LEVELS := medium medium-replay medium-expert expert random
 TIER   ?= cpu
