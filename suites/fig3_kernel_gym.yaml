@@ -18,11 +18,11 @@ episodes: 20
 # Every Gym suite that copies table2_gym's cells says the same.
 eval_checkpoints: [1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}}
-  - {label: Diffuser-KS13, planner: diffuser, overrides: {kernel_size: 13, guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}}
-  - {label: Diffuser-KS21, planner: diffuser, overrides: {kernel_size: 21, guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}}
-  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}}
-  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, hopper-medium-replay: 0.0001}}}
+  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, walker2d-medium: 0.0001, hopper-medium-replay: 0.01, walker2d-medium-replay: 0.001}}}
+  - {label: Diffuser-KS13, planner: diffuser, overrides: {kernel_size: 13, guide_scale: {hopper-medium: 0.0001, walker2d-medium: 0.0001, hopper-medium-replay: 0.01, walker2d-medium-replay: 0.001}}}
+  - {label: Diffuser-KS21, planner: diffuser, overrides: {kernel_size: 21, guide_scale: {hopper-medium: 0.0001, walker2d-medium: 0.0001, hopper-medium-replay: 0.01, walker2d-medium-replay: 0.001}}}
+  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {walker2d-medium: 0.0001, walker2d-medium-replay: 0.001}}}
+  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, hopper-medium-replay: 0.0001, walker2d-medium-replay: 0.001}}}
 rows:
   - {id: hopper-medium, label: Medium Hopper, envs: [hopper-medium]}
   - {id: walker2d-medium, label: Medium Walker2d, envs: [walker2d-medium]}

@@ -12,17 +12,17 @@ name: gym_guide_effect
 description: "Gym guide scale: the cpu tier's against the one chosen on validation episodes, on Table 2's episodes (diagnostic)"
 tier: cpu
 dataset_learner: crossq
-envs: [hopper-medium, hopper-medium-replay, walker2d-medium-replay]
+envs: [hopper-medium, walker2d-medium, hopper-medium-replay, walker2d-medium-replay]
 seeds: [0]
 episodes: 20
 eval_checkpoints: [1.0]
 baselines:
   # The `(chosen)` ones hold table2_gym's scales on these envs (gym_guide_select's choices; a
   # test checks it), so their cells are Table 2's own.
-  - {label: Diffuser g0.1 (tier), planner: diffuser, overrides: {guide_scale: 0.1}, envs: [hopper-medium, hopper-medium-replay]}
-  - {label: Diffuser (chosen), planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}, envs: [hopper-medium, hopper-medium-replay]}
-  - {label: HD-DA g0.1 (tier), planner: hd_da, overrides: {guide_scale: 0.1}, envs: [hopper-medium-replay]}
-  - {label: HD-DA (chosen), planner: hd_da, overrides: {guide_scale: {hopper-medium-replay: 0.0001}}, envs: [hopper-medium-replay]}
+  - {label: Diffuser g0.1 (tier), planner: diffuser, overrides: {guide_scale: 0.1}, envs: [hopper-medium, hopper-medium-replay, walker2d-medium-replay]}
+  - {label: Diffuser (chosen), planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01, walker2d-medium-replay: 0.001}}, envs: [hopper-medium, hopper-medium-replay, walker2d-medium-replay]}
+  - {label: HD-DA g0.1 (tier), planner: hd_da, overrides: {guide_scale: 0.1}, envs: [walker2d-medium, hopper-medium-replay, walker2d-medium-replay]}
+  - {label: HD-DA (chosen), planner: hd_da, overrides: {guide_scale: {walker2d-medium: 0.0001, hopper-medium-replay: 0.0001, walker2d-medium-replay: 0.001}}, envs: [walker2d-medium, hopper-medium-replay, walker2d-medium-replay]}
   - {label: SD-DA g0.1 (tier), planner: sd_da, overrides: {guide_scale: 0.1}, envs: [walker2d-medium-replay]}
   - {label: SD-DA (chosen), planner: sd_da, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}, envs: [walker2d-medium-replay]}
   - {label: HD g0.1 (tier), planner: hd, overrides: {guide_scale: 0.1}, envs: [walker2d-medium-replay]}

@@ -18,10 +18,10 @@ episodes: 20
 # Every Gym suite that copies table2_gym's cells says the same.
 eval_checkpoints: [1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}}
-  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}}
+  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, walker2d-medium: 0.0001, hopper-medium-replay: 0.01, walker2d-medium-replay: 0.001}}}
+  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {walker2d-medium: 0.0001, walker2d-medium-replay: 0.001}}}
   - {label: HD, planner: hd, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}}
-  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, hopper-medium-replay: 0.0001}}}
+  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, hopper-medium-replay: 0.0001, walker2d-medium-replay: 0.001}}}
   # The paper's BC column, as a reference row: an MLP trained by regression on the data's
   # actions (hdbench/planners/bc.py), at a budget of its own (~7 s per 1,000 updates here).
   - {label: BC, planner: bc, overrides: {train_steps: 50000, batch_size: 256, lr: 0.0003, checkpoint_every: 5000}}

@@ -18,8 +18,8 @@ episodes: 20
 # Every Gym suite that copies table2_gym's cells says the same.
 eval_checkpoints: [1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}}
-  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}}
+  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, walker2d-medium: 0.0001, hopper-medium-replay: 0.01, walker2d-medium-replay: 0.001}}}
+  - {label: SD-DA, planner: sd_da, overrides: {guide_scale: {walker2d-medium: 0.0001, walker2d-medium-replay: 0.001}}}
   - {label: HD, planner: hd, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}}
 references: [random]
 rows:

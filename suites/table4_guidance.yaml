@@ -17,7 +17,7 @@ episodes: 20
 eval_checkpoints: [1.0]
 baselines:
   - {label: HD, planner: hd, overrides: {guide_scale: {walker2d-medium-replay: 0.001}}}
-  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, hopper-medium-replay: 0.0001}}}
+  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, hopper-medium-replay: 0.0001, walker2d-medium-replay: 0.001}}}
 rows:
   - {id: hopper-medium-replay, label: Hopper, envs: [hopper-medium-replay]}
   - {id: walker2d-medium-replay, label: Walker2d, envs: [walker2d-medium-replay]}

@@ -17,9 +17,9 @@ episodes: 20
 # Every Gym suite that copies table2_gym's cells says the same.
 eval_checkpoints: [1.0]
 baselines:
-  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, hopper-medium-replay: 0.01}}}
-  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, hopper-medium-replay: 0.0001}}}
-  - {label: HD-DA-K8, planner: hd_da, overrides: {K: 8, guide_scale: {hopper-medium: 0.1, hopper-medium-replay: 0.0001}}}
+  - {label: Diffuser, planner: diffuser, overrides: {guide_scale: {hopper-medium: 0.0001, walker2d-medium: 0.0001, hopper-medium-replay: 0.01, walker2d-medium-replay: 0.001}}}
+  - {label: HD-DA, planner: hd_da, overrides: {guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, hopper-medium-replay: 0.0001, walker2d-medium-replay: 0.001}}}
+  - {label: HD-DA-K8, planner: hd_da, overrides: {K: 8, guide_scale: {hopper-medium: 0.1, walker2d-medium: 0.0001, hopper-medium-replay: 0.0001, walker2d-medium-replay: 0.001}}}
 rows:
   - {id: halfcheetah-medium-expert, label: Med-Expert HalfCheetah, envs: [halfcheetah-medium-expert]}
   - {id: hopper-medium-expert, label: Med-Expert Hopper, envs: [hopper-medium-expert]}
