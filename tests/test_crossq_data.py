@@ -20,6 +20,7 @@ from hdbench.data.minari_io import read_local_metadata
 from hdbench.errors import ConfigError, HdbenchError
 from hdbench.families.locomotion import datasets, rebuild, sac
 from hdbench.families.locomotion.envs import D4RL_REFS, ENVS, dims
+from hdbench.families.locomotion.family import LocomotionFamily
 from hdbench.families.locomotion.sac import CurveRow, SacRun
 from hdbench.suites.cells import expand
 from hdbench.suites.loading import load_suite
@@ -214,8 +215,9 @@ def test_a_medium_level_rebuilt_from_the_cut_run_is_the_committed_one(
 def test_generating_a_committed_medium_level_on_a_bare_machine_rebuilds_it(
     tiny, monkeypatch, tmp_path, capsys
 ) -> None:
-    """No whole run here: `generate_dataset` (what a suite's cell calls) cuts the run at the
-    committed table's pick; a table the cut run does not reproduce sends it to the whole run."""
+    """No whole run here: the family's `generate_dataset` (what a suite's cell and `hdbench data
+    generate` call) cuts the run at the committed table's pick; a table the cut run does not
+    reproduce sends it to the whole run."""
     full_pick = datasets.medium_pick
     monkeypatch.setattr(
         datasets, "cached_medium_pick", lambda run, seed: {**full_pick(run, seed), "picked": EVERY}
@@ -238,8 +240,9 @@ def test_generating_a_committed_medium_level_on_a_bare_machine_rebuilds_it(
 
     monkeypatch.setattr(sac, "train_sac", cut_only)
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "auto"))
-    dataset_id = datasets.generate_dataset(
-        "hopper-medium", tier="smoke", progress=False, learner="crossq"
+    family = LocomotionFamily()
+    dataset_id = family.generate_dataset(
+        "hopper-medium", tier="smoke", seed=0, steps=None, progress=False, learner="crossq"
     )
     assert read_local_metadata(dataset_id)["hdbench"]["rebuilt"]["cut_run_steps"] == EVERY
     assert [r for r in datasets.level_rows("smoke", 0) if r["learner"] == "crossq"] == full_rows
@@ -251,7 +254,7 @@ def test_generating_a_committed_medium_level_on_a_bare_machine_rebuilds_it(
     wrong.to_csv(table, index=False)
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "mismatch"))
     with pytest.raises(HdbenchError, match="trained the whole run"):
-        datasets.generate_dataset("hopper-medium", tier="smoke", learner="crossq")
+        family.generate_dataset("hopper-medium", tier="smoke", seed=0, steps=None, learner="crossq")
     assert "did not reproduce the committed one here" in capsys.readouterr().err
     assert read_local_metadata(dataset_id) is None
 

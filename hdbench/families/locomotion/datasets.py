@@ -166,36 +166,20 @@ def generate_dataset(
 ) -> str:
     """Generate `name` (e.g. `hopper-medium`) and return its Minari id, training the env's
     learner run (SAC, or CrossQ: `sac.LEARNERS`) first where it is not done. `steps` overrides
-    the tier's transition count (for medium-replay: a cap on the buffer's transitions). A
-    non-SAC medium or medium-replay level whose whole run is not here, and which the committed
-    dataset table records with its pick, is rebuilt from the run's start (`rebuild`), falling
-    back to the whole run if that does not reproduce the table's content hash. An existing
-    dataset with matching provenance is returned as is; one with other settings raises
-    HdbenchError."""
+    the tier's transition count (for medium-replay: a cap on the buffer's transitions). An
+    existing dataset with matching provenance is returned as is; one with other settings raises
+    HdbenchError. (What a cell calls is `rebuild.generate_or_rebuild`, which tries the run's
+    start first for a committed medium level.)"""
     env, level = _check(name, tier)
     dataset_id, n, want = dataset_spec(name, tier, seed, steps, learner)
-    whole = sac.runs_dir() / sac.run_name(env, tier, seed, learner=learner) / "done.json"
-    cut_short = learner != "sac" and level in REBUILT_LEVELS and steps is None
-    if cut_short and not whole.exists():
-        # The committed table's pick lets the run's start (minutes) stand in for the whole run
-        # (hours): the same level, to the content hash, or nothing (then the whole run).
-        from hdbench.families.locomotion import rebuild  # it imports this module
-
-        table = rebuild.committed_table(tier, seed)
-        if rebuild.rebuildable(table, dataset_id):
-            try:
-                return rebuild.rebuild_dataset(
-                    name, table, tier, seed, learner=learner, progress=progress
-                )
-            except rebuild.RebuildMismatch as err:
-                say(f"{err}; training the whole {learner} run instead")
 
     def build() -> Built:
-        if progress and cut_short and not whole.exists():
+        whole = sac.runs_dir() / sac.run_name(env, tier, seed, learner=learner) / "done.json"
+        if progress and learner != "sac" and level in REBUILT_LEVELS and not whole.exists():
             say(
-                f"{dataset_id}: training the whole {learner} run first: the committed dataset "
-                f"table has no row with a picked snapshot, or its rebuild did not reproduce it "
-                f"(`hdbench data rebuild {name}` cuts the run there; docs/data.md)"
+                f"{dataset_id}: training the whole {learner} run first; where the committed "
+                f"dataset table has this level, `hdbench data rebuild {name}` needs only the "
+                "run's start (docs/data.md)"
             )
         run = sac.train_sac(env, tier, seed, progress=progress, learner=learner)
         if progress:

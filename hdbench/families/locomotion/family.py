@@ -90,11 +90,13 @@ class LocomotionFamily(MinariFamily):
     """See the module docstring."""
 
     name = "locomotion"
-    # Imported on first use (`families.pin`: at a run's start): the data module (`_datasets`)
-    # and SAC's checkpoint state, which `sac` imports only to resume or replay a run (torch and
-    # SB3).
+    # Imported on first use (`families.pin`: at a run's start): the data modules (`_datasets`,
+    # the rebuild a cell's data may come from, the estimate's data cost) and SAC's checkpoint
+    # state, which `sac` imports only to resume or replay a run (torch and SB3).
     deferred_modules = (
         "hdbench.families.locomotion.datasets",
+        "hdbench.families.locomotion.rebuild",
+        "hdbench.families.locomotion.data_cost",
         "hdbench.families.locomotion.sac_state",
     )
     extra_columns = (
@@ -186,7 +188,10 @@ class LocomotionFamily(MinariFamily):
         progress: bool = True,
         learner: str = "sac",
     ) -> str:
-        return _datasets().generate_dataset(
+        # A committed medium level comes from its run's start where the whole run is not here.
+        from hdbench.families.locomotion import rebuild
+
+        return rebuild.generate_or_rebuild(
             name, tier=tier, seed=seed, steps=steps, progress=progress, learner=learner
         )
 

@@ -157,3 +157,30 @@ def rebuild_dataset(
         )
 
     return generate_once(dataset_id, want, build)
+
+
+def generate_or_rebuild(
+    name: str,
+    tier: str = "cpu",
+    seed: int = 0,
+    steps: int | None = None,
+    *,
+    progress: bool = True,
+    learner: str = "sac",
+) -> str:
+    """`datasets.generate_dataset`, except that a non-SAC medium or medium-replay level whose
+    whole run is not here, and which the committed table (`committed_table`) records with its
+    pick, is rebuilt from the run's start (minutes, not the run's hours); a rebuild that does
+    not reproduce the table's content hash says so and falls back to the whole run."""
+    env, level = split_name(name)
+    # ConfigError here for an unknown tier, learner or size, as generate_dataset's own.
+    dataset_id, _, _ = datasets.dataset_spec(name, tier, seed, steps, learner)
+    if learner != "sac" and level in REBUILDABLE and steps is None:
+        whole = sac.runs_dir() / sac.run_name(env, tier, seed, learner=learner) / "done.json"
+        table = committed_table(tier, seed)
+        if not whole.exists() and rebuildable(table, dataset_id):
+            try:
+                return rebuild_dataset(name, table, tier, seed, learner=learner, progress=progress)
+            except RebuildMismatch as err:
+                say(f"{err}; training the whole {learner} run instead")
+    return datasets.generate_dataset(name, tier, seed, steps, progress=progress, learner=learner)
