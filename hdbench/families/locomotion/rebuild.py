@@ -9,7 +9,8 @@ snapshot and the same replay buffer. `rebuild_dataset` trains that cut run, coll
 as `generate_dataset` would, and publishes it only when its content hash is the committed one;
 the pick's evidence and the full run's final return (the own-scale reference) come from the
 table's row. Levels that need the final snapshot (expert, medium-expert) cannot be rebuilt so;
-random needs no learner (`hdbench data generate`).
+random needs no learner (`hdbench data generate`). `generate_or_rebuild`, what the family's
+`generate_dataset` (a cell's data, `hdbench data generate`) calls, rebuilds where it can.
 """
 
 from __future__ import annotations
