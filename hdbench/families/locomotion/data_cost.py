@@ -32,12 +32,12 @@ def data_cost(spec: DatasetSpec) -> DataCost | None:
     whole = sac.run_name(env, spec.tier, spec.seed, learner=learner)
     if (sac.runs_dir() / whole / "done.json").exists():
         return None
-    table = rebuild.committed_table(spec.tier, spec.seed)
-    cut_short = learner != "sac" and level in datasets.REBUILT_LEVELS and spec.steps is None
-    if cut_short and rebuild.rebuildable(table, dataset_id):
-        target = rebuild.committed_pick(rebuild.committed_row(table, dataset_id), table)["picked"]
+    # The run `generate_or_rebuild` would train: the cut one where it rebuilds.
+    target = rebuild.cut_at(spec.name, spec.tier, spec.seed, spec.steps, learner)
+    if target is not None:
         run = sac.run_name(env, spec.tier, spec.seed, steps=target, learner=learner)
-        how = f"the run's first {target:,} steps ({table.name}'s pick), rebuilt to its hash"
+        table = rebuild.committed_table(spec.tier, spec.seed).name
+        how = f"the run's first {target:,} steps ({table}'s pick), rebuilt to its hash"
     else:
         target = sac.default_steps(env, spec.tier, learner)
         run, how = whole, f"the whole {learner} run"

@@ -44,13 +44,22 @@ def committed_table(tier: str, seed: int) -> Path:
     return project_root() / "results" / "datasets" / f"locomotion-{tier}-s{seed}.csv"
 
 
-def rebuildable(table: Path, dataset_id: str) -> bool:
-    """Whether `table` has a row for `dataset_id` with a picked medium snapshot to cut at."""
+def cut_at(name: str, tier: str, seed: int, steps: int | None, learner: str) -> int | None:
+    """The learner step `generate_or_rebuild` cuts `name`'s run at instead of training the whole
+    run: the committed table's pick, for a non-SAC medium or medium-replay level at its default
+    size whose whole run is not here and whose row records a pick; else None. ConfigError for an
+    unknown tier, learner or size, as `generate_dataset`'s own."""
+    env, level = split_name(name)
+    dataset_id, _, _ = datasets.dataset_spec(name, tier, seed, steps, learner)
+    if learner == "sac" or level not in REBUILDABLE or steps is not None:
+        return None
+    if (sac.runs_dir() / sac.run_name(env, tier, seed, learner=learner) / "done.json").exists():
+        return None
+    table = committed_table(tier, seed)
     try:
-        committed_pick(committed_row(table, dataset_id), table)
+        return int(committed_pick(committed_row(table, dataset_id), table)["picked"])
     except ConfigError:
-        return False
-    return True
+        return None
 
 
 def committed_row(table: Path, dataset_id: str) -> dict[str, str]:
@@ -173,15 +182,10 @@ def generate_or_rebuild(
     whole run is not here, and which the committed table (`committed_table`) records with its
     pick, is rebuilt from the run's start (minutes, not the run's hours); a rebuild that does
     not reproduce the table's content hash says so and falls back to the whole run."""
-    env, level = split_name(name)
-    # ConfigError here for an unknown tier, learner or size, as generate_dataset's own.
-    dataset_id, _, _ = datasets.dataset_spec(name, tier, seed, steps, learner)
-    if learner != "sac" and level in REBUILDABLE and steps is None:
-        whole = sac.runs_dir() / sac.run_name(env, tier, seed, learner=learner) / "done.json"
+    if cut_at(name, tier, seed, steps, learner) is not None:
         table = committed_table(tier, seed)
-        if not whole.exists() and rebuildable(table, dataset_id):
-            try:
-                return rebuild_dataset(name, table, tier, seed, learner=learner, progress=progress)
-            except RebuildMismatch as err:
-                say(f"{err}; training the whole {learner} run instead")
+        try:
+            return rebuild_dataset(name, table, tier, seed, learner=learner, progress=progress)
+        except RebuildMismatch as err:
+            say(f"{err}; training the whole {learner} run instead")
     return datasets.generate_dataset(name, tier, seed, steps, progress=progress, learner=learner)
