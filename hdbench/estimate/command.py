@@ -28,7 +28,7 @@ def _cells(loaded, only, seeds, envs):
     return [runner.at_precision(cell) for cell in runner.cells()]
 
 
-def estimate(
+def costs(
     loaded,
     *,
     tier: str | None = None,
@@ -41,9 +41,10 @@ def estimate(
     updates: int | None = None,
     timings: Timings | None = None,
     echo=None,
-) -> tuple[list[CellCost], Timings]:
-    """The suite's (at `tier`) cost table and the timings behind it. `timings` given: nothing
-    is timed (device None: only the paper's GPU column)."""
+) -> tuple[list[CellCost], Timings, list]:
+    """`estimate`'s cost table and timings, and for the same unfinished cells the learner runs
+    their missing data need (`data.data_costs`)."""
+    from hdbench.estimate.data import data_costs
     from hdbench.estimate.timing import DEFAULT_UPDATES, measure
 
     loaded = with_tier(loaded, tier)
@@ -56,7 +57,14 @@ def estimate(
             if device is None
             else measure(cells, works, updates=updates or DEFAULT_UPDATES, device=device, echo=echo)
         )
-    return cost_table(works, timings), timings
+    return cost_table(works, timings), timings, data_costs(cells, done)
+
+
+def estimate(loaded, **kwargs) -> tuple[list[CellCost], Timings]:
+    """The suite's (at `tier`) cost table and the timings behind it; keywords as `costs`'s.
+    `timings` given: nothing is timed (device None: only the paper's GPU column)."""
+    rows, timings, _ = costs(loaded, **kwargs)
+    return rows, timings
 
 
 def refused(cell, device: str | None) -> str:
@@ -71,35 +79,14 @@ def refused(cell, device: str | None) -> str:
     return "refused: bf16 emulated on this CPU (run --slow-bf16: ~10x fp32)"
 
 
-def missing_data(
-    loaded,
-    *,
-    tier: str | None = None,
-    only: list[str] | None = None,
-    seeds: list[int] | None = None,
-    envs: list[str] | None = None,
-    results_dir: Path | None = None,
-    ignore_finished: bool = False,
-    **_ignored,
-) -> list:
-    """The learner runs the unfinished cells' missing data need (`data.data_costs`); keywords
-    as `estimate`'s (the timing ones ignored)."""
-    from hdbench.estimate.data import data_costs
-
-    loaded = with_tier(loaded, tier)
-    cells = _cells(loaded, only, seeds, envs)
-    done = set() if ignore_finished else finished_keys(loaded, cells, results_dir)
-    return data_costs(cells, done)
-
-
 def total_hours(loaded, **kwargs) -> float:
     """The hours `hdbench run` with the same filters would take on this machine (training and
     evaluation of the unfinished cells, shared models once, and the learner runs their missing
     data need); keywords as `estimate`'s."""
     from hdbench.estimate.data import data_hours
 
-    rows, _ = estimate(loaded, **kwargs)
-    return totals(rows)["hours"] + data_hours(missing_data(loaded, **kwargs))
+    rows, _, data = costs(loaded, **kwargs)
+    return totals(rows)["hours"] + data_hours(data)
 
 
 def _h(x: float | None) -> str:
@@ -205,7 +192,7 @@ def main(args: argparse.Namespace) -> int:
             import torch
 
             torch.set_num_threads(args.threads)
-        rows, _ = estimate(
+        rows, _, data = costs(
             loaded,
             tier=args.tier,
             only=args.only,
@@ -217,24 +204,16 @@ def main(args: argparse.Namespace) -> int:
             updates=args.updates,
             echo=lambda line: print(line, file=sys.stderr),
         )
-        costs = missing_data(
-            loaded,
-            tier=args.tier,
-            only=args.only,
-            seeds=args.seeds,
-            envs=args.envs,
-            results_dir=args.results_dir,
-            ignore_finished=args.ignore_finished,
-        )
     except HdbenchError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     print(render(loaded.name, args.tier or loaded.suite.tier, rows, device))
-    if costs:
-        from hdbench.estimate import data
+    if data:
+        from hdbench.estimate.data import data_hours
+        from hdbench.estimate.data import render as render_data
 
-        print("\n".join(data.render(costs)))
-        print(f"Data total: {data.data_hours(costs):.2f} h here, before the cells above.")
+        print("\n".join(render_data(data)))
+        print(f"Data total: {data_hours(data):.2f} h here, before the cells above.")
     if device == "cpu" and hasattr(os, "getloadavg"):
         import torch
 
